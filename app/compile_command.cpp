@@ -1,0 +1,82 @@
+// cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating]
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include "cfid/hypotheses.hpp"
+#include "cfid/library.hpp"
+#include "commands.hpp"
+
+namespace cfid::app {
+namespace {
+
+struct CompileArgs {
+  std::string hypotheses;
+  std::string output;
+  Arithmetic arithmetic = Arithmetic::kExact;
+};
+
+// Progress on stderr, only once a compile has run for a while, at most twice a second.
+class Progress {
+ public:
+  void operator()(std::size_t done, std::size_t total, const std::string& name) {
+    const double elapsed = Seconds();
+    if (elapsed < kQuietSeconds || (done < total && elapsed - last_ < kInterval)) return;
+    last_ = elapsed;
+    shown_ = true;
+    std::fprintf(stderr, "%scfid: compiled %zu/%zu hypotheses (%.1f s, last: %s)%s", tty_ ? "\r" : "",
+                 done, total, elapsed, name.c_str(), tty_ ? "\033[K" : "\n");
+    std::fflush(stderr);
+  }
+  ~Progress() {
+    if (shown_ && tty_) std::fputc('\n', stderr);
+  }
+
+ private:
+  static constexpr double kQuietSeconds = 1.0;
+  static constexpr double kInterval = 0.5;
+  double Seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  double last_ = 0;
+  bool shown_ = false;
+  bool tty_ = isatty(STDERR_FILENO) != 0;
+};
+
+void RunCompile(const CompileArgs& args) {
+  const std::vector<ContactFormation> hypotheses = LoadHypotheses(args.hypotheses);
+  auto progress = std::make_shared<Progress>();
+  CompileOptions options;
+  options.arithmetic = args.arithmetic;
+  options.progress = [progress](std::size_t done, std::size_t total, const std::string& name) {
+    (*progress)(done, total, name);
+  };
+  const Library library = CompileLibrary(hypotheses, options);
+  library.Save(args.output);
+}
+
+}  // namespace
+
+void AddCompileCommand(CLI::App& app) {
+  auto args = std::make_shared<CompileArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "compile", "Convert every hypothesis's contact wrench cone to face form (exact by default)");
+  cmd->add_option("hypotheses", args->hypotheses, "Hypotheses file (cfid-hypotheses/1 JSON)")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "Library file to write (atomically)")->required();
+  const std::map<std::string, Arithmetic> arithmetics{{"exact", Arithmetic::kExact},
+                                                       {"floating", Arithmetic::kFloating}};
+  cmd->add_option("--arithmetic", args->arithmetic,
+                  "exact (GMP rationals, default) or floating (double, checked)")
+      ->transform(CLI::CheckedTransformer(arithmetics, CLI::ignore_case));
+  cmd->callback([args] { RunCompile(*args); });
+}
+
+}  // namespace cfid::app

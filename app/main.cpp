@@ -1,0 +1,37 @@
+// cfid: contact formation identification from force/torque readings.
+//
+// Exit status: 0 on success, 2 on any bad input or usage (with one line `cfid: error: ...` on
+// stderr), 3 on an internal error (a bug; please report it).
+
+#include <exception>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cfid/error.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cfid: identify contact formations from force/torque readings", "cfid"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "cfid 0.1.0");
+  cfid::app::AddCompileCommand(app);
+  cfid::app::AddInspectCommand(app);
+  try {
+    app.parse(argc, argv);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "cfid: error: " << e.what() << " (see cfid --help)\n";
+    return 2;
+  } catch (const cfid::Error& e) {
+    std::cerr << "cfid: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "cfid: error: out of memory\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "cfid: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,68 @@
+#pragma once
+/// @file
+/// The compiled library: every hypothesis's contacts, span form and face form, as one immutable
+/// object and as a versioned, checksummed binary file (format in docs/library-format.md).
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cfid/cone.hpp"
+#include "cfid/contact.hpp"
+#include "cfid/double_description.hpp"
+
+namespace cfid {
+
+/// One hypothesis after the offline compile.
+///
+/// Invariant: `span` is MakeSpanForm(formation) and `face` its face form, computed in
+/// `arithmetic`.
+struct CompiledFormation {
+  ContactFormation formation;
+  SpanForm span;
+  FaceForm face;
+  Arithmetic arithmetic;
+};
+
+/// A set of compiled hypotheses with unique names, in the order they were given. Immutable once
+/// built, so one library can serve several threads.
+class Library {
+ public:
+  Library() = default;
+  /// @throws cfid::Error if two formations share a name.
+  explicit Library(std::vector<CompiledFormation> formations);
+
+  const std::vector<CompiledFormation>& formations() const { return formations_; }
+  [[nodiscard]] std::size_t size() const { return formations_.size(); }
+
+  /// Writes the library to `path` atomically (a temporary file in the same folder, flushed, then
+  /// renamed over `path`): an interrupted or failed save leaves any existing file untouched.
+  /// @throws cfid::Error naming `path` if it cannot be written.
+  void Save(const std::string& path) const;
+
+  /// Reads a library written by Save.
+  /// @throws cfid::Error naming `path` if the file is missing, foreign (wrong magic), of another
+  ///   format version, truncated, corrupt (checksum mismatch) or inconsistent.
+  [[nodiscard]] static Library Load(const std::string& path);
+
+ private:
+  std::vector<CompiledFormation> formations_;
+};
+
+/// How to compile a set of hypotheses.
+struct CompileOptions {
+  /// The number system of the double description conversion.
+  Arithmetic arithmetic = Arithmetic::kExact;
+  /// Called after each hypothesis with (number done, total, name of the one just done). May be
+  /// empty.
+  std::function<void(std::size_t, std::size_t, const std::string&)> progress;
+};
+
+/// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm).
+/// @throws cfid::Error if two hypotheses share a name or a floating conversion fails its check;
+///   the message names the hypothesis.
+[[nodiscard]] Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
+                                     const CompileOptions& options = {});
+
+}  // namespace cfid

@@ -1,0 +1,39 @@
+#pragma once
+/// @file
+/// The sensor model file, `cfid-sensor/1` (SPEC §4; fields in docs/file-formats.md): where the
+/// sensor sits relative to C and how wrong its readings can be.
+
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "cfid/error_box.hpp"
+#include "cfid/wrench.hpp"
+
+namespace cfid {
+
+/// The `format` value of a sensor file (the field is optional; when present it must match).
+inline constexpr const char* kSensorFormat = "cfid-sensor/1";
+
+/// A force/torque sensor: its frame, its error bounds, its noise statistics and the weights of
+/// the distance d_min (eq. 35).
+struct SensorModel {
+  /// `T`, sensor frame S to object frame C (eq. 3).
+  SensorFrame frame;
+  /// `δg_C`, from sensor-frame bounds through `|T_f|` or given directly in C (eqs. 8–11).
+  ErrorBox box;
+  /// Sensor-frame standard deviations of Gaussian noise; absent means uniform within the bounds.
+  std::optional<Wrench> sigma;
+  /// `Q` of eq. 35, symmetric positive definite; `diag(1/δg_C²)` unless the file gives one.
+  Eigen::Matrix<double, 6, 6> Q;
+};
+
+/// Reads and validates a sensor file.
+/// @throws cfid::Error as `PATH: FIELD: problem` for a missing file, malformed JSON, an unknown
+///   field, a rotation that is not orthonormal with det +1 (tolerance 1e-6), a non-finite value,
+///   both or neither of `bounds` and `bounds_C`, a bound or sigma that is not positive, or a `Q`
+///   that is not symmetric positive definite.
+[[nodiscard]] SensorModel LoadSensorModel(const std::string& path);
+
+}  // namespace cfid

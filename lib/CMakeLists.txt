@@ -1,0 +1,21 @@
+add_library(cfid
+  cdd_adapter.cpp
+  cone.cpp
+  contact.cpp
+  double_description.cpp
+  error.cpp
+  error_box.cpp
+  hypotheses.cpp
+  json_reader.cpp
+  library.cpp
+  lp.cpp
+  sensor.cpp
+  wrench.cpp
+)
+add_library(cfid::cfid ALIAS cfid)
+target_include_directories(cfid PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(cfid
+  PUBLIC Eigen3::Eigen
+  PRIVATE Cddgmp::Cddgmp nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)

@@ -1,0 +1,149 @@
+#include "cdd_adapter.hpp"
+
+#include <mutex>
+
+#include "cdd_handles.hpp"
+#include "cfid/error.hpp"
+
+namespace cfid::internal {
+namespace {
+
+constexpr int kWrenchDim = 6;
+
+// cddlib 0.94m is not thread-safe and needs its global constants set before any call. Every
+// adapter function holds this lock for its whole duration.
+class CddLock {
+ public:
+  CddLock() : lock_(Mutex()) { static const Globals globals; }
+
+ private:
+  struct Globals {
+    Globals() { dd_set_global_constants(); }  // also sets the ddf_* (floating) constants
+    ~Globals() { dd_free_global_constants(); }
+  };
+  static std::mutex& Mutex() {
+    static std::mutex mutex;
+    return mutex;
+  }
+  std::lock_guard<std::mutex> lock_;
+};
+
+}  // namespace
+
+RationalFaceRows ExactDoubleDescription(const std::vector<RationalVector6>& generators) {
+  CFID_DEMAND(!generators.empty());
+  CddLock lock;
+  const auto rows = static_cast<dd_rowrange>(generators.size());
+  DdMatrixHandle input(dd_CreateMatrix(rows, kWrenchDim + 1));
+  CFID_DEMAND(input != nullptr);
+  input->representation = dd_Generator;
+  input->numbtype = dd_Rational;
+  for (dd_rowrange i = 0; i < rows; ++i) {
+    dd_set_si(input->matrix[i][0], 0);  // 0 in the first column: a ray, not a vertex
+    for (int j = 0; j < kWrenchDim; ++j) {
+      mpq_set(input->matrix[i][j + 1], generators[i][j].get_mpq_t());
+    }
+  }
+  dd_ErrorType error = dd_NoError;
+  DdPolyhedraHandle polyhedron(dd_DDMatrix2Poly(input.get(), &error));
+  CFID_DEMAND(error == dd_NoError && polyhedron != nullptr);
+  DdMatrixHandle output(dd_CopyInequalities(polyhedron.get()));
+  CFID_DEMAND(output != nullptr && output->colsize == kWrenchDim + 1);
+
+  // cddlib's row [b, c] means b + c . w >= 0, with b = 0 for a cone; linset marks equalities.
+  RationalFaceRows face;
+  for (dd_rowrange i = 0; i < output->rowsize; ++i) {
+    CFID_DEMAND(mpq_sgn(output->matrix[i][0]) == 0);
+    RationalVector6 row;
+    for (int j = 0; j < kWrenchDim; ++j) row[j] = mpq_class(output->matrix[i][j + 1]);
+    if (set_member(i + 1, output->linset)) {
+      face.equalities.push_back(std::move(row));
+    } else {
+      for (mpq_class& x : row) x = -x;
+      face.inequalities.push_back(std::move(row));
+    }
+  }
+  return face;
+}
+
+void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& inequalities,
+                               RowMatrix& equalities) {
+  CFID_DEMAND(generators.cols() > 0);
+  CddLock lock;
+  const auto rows = static_cast<ddf_rowrange>(generators.cols());
+  DdfMatrixHandle input(ddf_CreateMatrix(rows, kWrenchDim + 1));
+  CFID_DEMAND(input != nullptr);
+  input->representation = ddf_Generator;
+  input->numbtype = ddf_Real;
+  for (ddf_rowrange i = 0; i < rows; ++i) {
+    ddf_set_d(input->matrix[i][0], 0.0);
+    for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(input->matrix[i][j + 1], generators(j, i));
+  }
+  ddf_ErrorType error = ddf_NoError;
+  DdfPolyhedraHandle polyhedron(ddf_DDMatrix2Poly(input.get(), &error));
+  CFID_DEMAND(error == ddf_NoError && polyhedron != nullptr);
+  DdfMatrixHandle output(ddf_CopyInequalities(polyhedron.get()));
+  CFID_DEMAND(output != nullptr && output->colsize == kWrenchDim + 1);
+
+  Eigen::Index n_equalities = 0;
+  for (ddf_rowrange i = 0; i < output->rowsize; ++i) {
+    if (set_member(i + 1, output->linset)) ++n_equalities;
+  }
+  inequalities.resize(output->rowsize - n_equalities, kWrenchDim);
+  equalities.resize(n_equalities, kWrenchDim);
+  Eigen::Index a = 0;
+  Eigen::Index e = 0;
+  for (ddf_rowrange i = 0; i < output->rowsize; ++i) {
+    const bool equality = set_member(i + 1, output->linset);
+    for (int j = 0; j < kWrenchDim; ++j) {
+      const double c = ddf_get_d(output->matrix[i][j + 1]);
+      if (equality) {
+        equalities(e, j) = c;
+      } else {
+        inequalities(a, j) = -c;
+      }
+    }
+    equality ? ++e : ++a;
+  }
+}
+
+}  // namespace cfid::internal
+
+namespace cfid::internal {
+
+double FloatingFarkasSeparation(const GeneratorMatrix& generators, const Wrench& w) {
+  CddLock lock;
+  const auto k = static_cast<ddf_rowrange>(generators.cols());
+  // Rows [b, -a] mean b - a . y >= 0: k rows h_k . y <= 0, then 12 rows |y_i| <= 1.
+  DdfMatrixHandle problem(ddf_CreateMatrix(k + 2 * kWrenchDim, kWrenchDim + 1));
+  CFID_DEMAND(problem != nullptr);
+  problem->representation = ddf_Inequality;
+  problem->numbtype = ddf_Real;
+  for (ddf_rowrange i = 0; i < k; ++i) {
+    ddf_set_d(problem->matrix[i][0], 0.0);
+    for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(problem->matrix[i][j + 1], -generators(j, i));
+  }
+  for (int i = 0; i < kWrenchDim; ++i) {
+    for (int sign = 0; sign < 2; ++sign) {
+      const ddf_rowrange row = k + 2 * i + sign;
+      ddf_set_d(problem->matrix[row][0], 1.0);
+      for (int j = 0; j < kWrenchDim; ++j) {
+        ddf_set_d(problem->matrix[row][j + 1], j == i ? (sign == 0 ? -1.0 : 1.0) : 0.0);
+      }
+    }
+  }
+  problem->objective = ddf_LPmax;
+  ddf_set_d(problem->rowvec[0], 0.0);
+  for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(problem->rowvec[j + 1], w[j]);
+
+  ddf_ErrorType error = ddf_NoError;
+  DdfLpHandle lp(ddf_Matrix2LP(problem.get(), &error));
+  CFID_DEMAND(error == ddf_NoError && lp != nullptr);
+  ddf_LPSolve(lp.get(), ddf_DualSimplex, &error);
+  CFID_DEMAND(error == ddf_NoError);
+  // y = 0 is feasible and the box bounds y, so the LP always has an optimum.
+  CFID_DEMAND(lp->LPS == ddf_Optimal);
+  return ddf_get_d(lp->optvalue);
+}
+
+}  // namespace cfid::internal

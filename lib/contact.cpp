@@ -1,0 +1,98 @@
+#include "cfid/contact.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "cfid/error.hpp"
+
+namespace cfid {
+namespace {
+
+// The smallest tangential part of a user tangent accepted before projection: below it the
+// tangent is (numerically) parallel to the normal and defines no direction.
+constexpr double kMinTangentialPart = 1e-6;
+
+double RoundToDirectionGrid(double x) {
+  return std::ldexp(std::nearbyint(std::ldexp(x, kDirectionGridBits)), -kDirectionGridBits);
+}
+
+}  // namespace
+
+const char* to_string(ContactType type) {
+  switch (type) {
+    case ContactType::kA: return "A";
+    case ContactType::kB: return "B";
+    case ContactType::kC: return "C";
+  }
+  return "?";
+}
+
+std::string ContactProblem(const Contact& c) {
+  std::ostringstream out;
+  if (!c.point.allFinite()) {
+    out << "point: must be 3 finite numbers";
+  } else if (!c.normal.allFinite()) {
+    out << "normal: must be 3 finite numbers";
+  } else if (std::abs(c.normal.norm() - 1.0) > kUnitNormalTolerance) {
+    out.precision(9);
+    out << "normal: not unit length (|n| = " << c.normal.norm() << ", tolerance "
+        << kUnitNormalTolerance << ")";
+  } else if (!(std::isfinite(c.mu) && c.mu >= 0)) {
+    out << "mu: must be finite and >= 0 (got " << c.mu << ")";
+  } else if (c.mu > 0 && !(c.pyramid_sides >= kMinPyramidSides && c.pyramid_sides <= kMaxPyramidSides)) {
+    out << "pyramid_sides: must be an integer in [" << kMinPyramidSides << ", " << kMaxPyramidSides << "] (got "
+        << c.pyramid_sides << ")";
+  } else if (c.tangent.has_value()) {
+    const Vector3& t = *c.tangent;
+    if (!t.allFinite()) {
+      out << "tangent: must be 3 finite numbers";
+    } else if ((t - t.dot(c.normal) * c.normal).norm() < kMinTangentialPart * t.norm() ||
+               t.norm() == 0) {
+      out << "tangent: parallel to the normal (it must have a part in the contact plane)";
+    }
+  }
+  return out.str();
+}
+
+Vector3 DefaultTangent(const Vector3& n) {
+  Eigen::Index axis = 0;
+  n.cwiseAbs().minCoeff(&axis);
+  const Vector3 e = Vector3::Unit(axis);
+  return (e - e.dot(n) * n).normalized();
+}
+
+Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& c) {
+  CFID_DEMAND(ContactProblem(c).empty());
+  if (c.mu == 0) {
+    return c.normal.unaryExpr(&RoundToDirectionGrid);
+  }
+  const Vector3 t_raw = c.tangent.value_or(DefaultTangent(c.normal));
+  const Vector3 t = (t_raw - t_raw.dot(c.normal) * c.normal).normalized();
+  const Vector3 o = c.normal.cross(t);
+  const int m = c.pyramid_sides;
+  Eigen::Matrix3Xd edges(3, m);
+  for (int k = 0; k < m; ++k) {
+    const double angle = 2.0 * M_PI * k / m;
+    const Vector3 d = c.normal + c.mu * (std::cos(angle) * t + std::sin(angle) * o);
+    edges.col(k) = d.unaryExpr(&RoundToDirectionGrid);
+  }
+  return edges;
+}
+
+ContactFormation::ContactFormation(std::string name, std::vector<Contact> contacts)
+    : name_(std::move(name)), contacts_(std::move(contacts)) {
+  CFID_THROW_UNLESS(!name_.empty(), "name: must be a non-empty string");
+  CFID_THROW_UNLESS(!contacts_.empty(), "contacts: a contact formation needs at least one contact");
+  for (std::size_t j = 0; j < contacts_.size(); ++j) {
+    const std::string problem = ContactProblem(contacts_[j]);
+    CFID_THROW_UNLESS(problem.empty(), "contacts[" + std::to_string(j) + "]." + problem);
+  }
+}
+
+int ContactFormation::generator_count() const {
+  int count = 0;
+  for (const Contact& c : contacts_) count += c.mu == 0 ? 1 : c.pyramid_sides;
+  return count;
+}
+
+}  // namespace cfid

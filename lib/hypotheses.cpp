@@ -1,0 +1,110 @@
+#include "cfid/hypotheses.hpp"
+
+#include <map>
+#include <optional>
+
+#include "cfid/error.hpp"
+#include "json_reader.hpp"
+
+namespace cfid {
+namespace {
+
+using internal::JsonField;
+
+struct Defaults {
+  std::optional<double> mu;
+  int pyramid_sides = kDefaultPyramidSides;
+};
+
+ContactType ReadType(const JsonField& field) {
+  const std::string type = field.String();
+  if (type == "A") return ContactType::kA;
+  if (type == "B") return ContactType::kB;
+  if (type == "C") return ContactType::kC;
+  field.Fail("must be \"A\", \"B\" or \"C\" (got \"" + type + "\")");
+}
+
+int ReadPyramidSides(const JsonField& field) {
+  const long long sides = field.Integer();
+  if (sides < kMinPyramidSides || sides > kMaxPyramidSides) {
+    field.Fail("must be an integer in [" + std::to_string(kMinPyramidSides) + ", " +
+               std::to_string(kMaxPyramidSides) + "] (got " + std::to_string(sides) + ")");
+  }
+  return static_cast<int>(sides);
+}
+
+double ReadMu(const JsonField& field) {
+  const double mu = field.Number();
+  if (mu < 0) field.Fail("must be >= 0 (got " + std::to_string(mu) + ")");
+  return mu;
+}
+
+Contact ReadContact(const JsonField& field, const Defaults& defaults) {
+  field.RequireObject({"type", "point", "normal", "mu", "pyramid_sides", "tangent"});
+  Contact contact;
+  contact.type = ReadType(field["type"]);
+  contact.point = field["point"].Vector3Value();
+  contact.normal = field["normal"].Vector3Value();
+  if (const auto mu = field.Optional("mu")) {
+    contact.mu = ReadMu(*mu);
+  } else if (defaults.mu.has_value()) {
+    contact.mu = *defaults.mu;
+  } else {
+    field.FailAt("mu", "missing (and the file has no defaults.mu)");
+  }
+  const auto sides = field.Optional("pyramid_sides");
+  contact.pyramid_sides = sides ? ReadPyramidSides(*sides) : defaults.pyramid_sides;
+  if (const auto tangent = field.Optional("tangent")) contact.tangent = tangent->Vector3Value();
+
+  const std::string problem = ContactProblem(contact);
+  if (!problem.empty()) {
+    const std::size_t colon = problem.find(": ");  // ContactProblem says "field: problem"
+    field.FailAt(problem.substr(0, colon), problem.substr(colon + 2));
+  }
+  return contact;
+}
+
+}  // namespace
+
+std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
+  const nlohmann::json json = JsonField::ParseFile(path);
+  const JsonField root(json, path);
+  root.RequireObject({"format", "defaults", "hypotheses"});
+  const std::string format = root["format"].String();
+  if (format != kHypothesesFormat) {
+    root["format"].Fail("must be \"" + std::string(kHypothesesFormat) + "\" (got \"" + format + "\")");
+  }
+
+  Defaults defaults;
+  if (const auto d = root.Optional("defaults")) {
+    d->RequireObject({"mu", "pyramid_sides"});
+    if (const auto mu = d->Optional("mu")) defaults.mu = ReadMu(*mu);
+    if (const auto sides = d->Optional("pyramid_sides")) defaults.pyramid_sides = ReadPyramidSides(*sides);
+  }
+
+  const JsonField list = root["hypotheses"];
+  const std::size_t count = list.RequireArray(/*non_empty=*/true);
+  std::vector<ContactFormation> formations;
+  formations.reserve(count);
+  std::map<std::string, std::size_t> first_index;
+  for (std::size_t i = 0; i < count; ++i) {
+    const JsonField item = list[i];
+    item.RequireObject({"name", "contacts"});
+    const std::string name = item["name"].String();
+    if (name.empty()) item["name"].Fail("must not be empty");
+    const auto [it, inserted] = first_index.emplace(name, i);
+    if (!inserted) {
+      item["name"].Fail("duplicate name \"" + name + "\" (also hypotheses[" +
+                        std::to_string(it->second) + "])");
+    }
+    const JsonField contacts = item["contacts"];
+    const std::size_t n = contacts.RequireArray(/*non_empty=*/true);
+    std::vector<Contact> parsed;
+    parsed.reserve(n);
+    for (std::size_t j = 0; j < n; ++j) parsed.push_back(ReadContact(contacts[j], defaults));
+    formations.emplace_back(name, std::move(parsed));
+  }
+  return formations;
+}
+
+}  // namespace cfid

@@ -1,0 +1,294 @@
+#include "cfid/library.hpp"
+
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <sstream>
+
+#include <fcntl.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "cfid/error.hpp"
+
+namespace cfid {
+namespace {
+
+// File layout (docs/library-format.md): a 32-byte header, then the payload.
+constexpr char kMagic[8] = {'C', 'F', 'I', 'D', 'L', 'I', 'B', '\0'};
+constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::size_t kHeaderSize = 32;
+
+std::uint32_t Crc32(const std::string& bytes) {
+  return static_cast<std::uint32_t>(
+      crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uInt>(bytes.size())));
+}
+
+// Little-endian writer, whatever the host's byte order.
+class ByteWriter {
+ public:
+  void U8(std::uint8_t v) { bytes_.push_back(static_cast<char>(v)); }
+  void U32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) U8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void U64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) U8(static_cast<std::uint8_t>(v >> (8 * i)));
+  }
+  void F64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    U64(bits);
+  }
+  void String(const std::string& s) {
+    U32(static_cast<std::uint32_t>(s.size()));
+    bytes_ += s;
+  }
+  template <typename Matrix>
+  void Doubles(const Matrix& m) {  // element by element, in the matrix's storage order
+    for (Eigen::Index i = 0; i < m.size(); ++i) F64(m.data()[i]);
+  }
+  std::string& bytes() { return bytes_; }
+
+ private:
+  std::string bytes_;
+};
+
+// Reader of the payload; every read is bounds-checked, so a damaged file is an error, not a crash.
+class ByteReader {
+ public:
+  ByteReader(const std::string& bytes, const std::string& path) : bytes_(bytes), path_(path) {}
+  std::uint8_t U8() {
+    Need(1);
+    return static_cast<std::uint8_t>(bytes_[offset_++]);
+  }
+  std::uint32_t U32() {
+    std::uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(U8()) << (8 * i);
+    return v;
+  }
+  std::uint64_t U64() {
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(U8()) << (8 * i);
+    return v;
+  }
+  double F64() {
+    const std::uint64_t bits = U64();
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    if (!std::isfinite(v)) Fail("a stored number is not finite");
+    return v;
+  }
+  std::string String() {
+    const std::uint32_t size = U32();
+    Need(size);
+    std::string s = bytes_.substr(offset_, size);
+    offset_ += size;
+    return s;
+  }
+  // A count of items of `item_bytes` each, checked against what is left so a damaged count
+  // cannot make the reader allocate without bound.
+  std::uint32_t Count(std::size_t item_bytes) {
+    const std::uint32_t count = U32();
+    if (static_cast<std::uint64_t>(count) * item_bytes > bytes_.size() - offset_) {
+      Fail("a stored count exceeds the file size");
+    }
+    return count;
+  }
+  template <typename Matrix>
+  void Doubles(Matrix& m) {
+    for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = F64();
+  }
+  bool AtEnd() const { return offset_ == bytes_.size(); }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw Error(path_ + ": corrupt library file: " + what);
+  }
+
+ private:
+  void Need(std::size_t n) const {
+    if (n > bytes_.size() - offset_) Fail("unexpected end of data");
+  }
+  const std::string& bytes_;
+  const std::string& path_;
+  std::size_t offset_ = 0;
+};
+
+void WriteFormation(ByteWriter& out, const CompiledFormation& compiled) {
+  out.String(compiled.formation.name());
+  out.U8(compiled.arithmetic == Arithmetic::kExact ? 0 : 1);
+  out.U32(static_cast<std::uint32_t>(compiled.formation.contacts().size()));
+  for (const Contact& c : compiled.formation.contacts()) {
+    out.U8(static_cast<std::uint8_t>(c.type));
+    out.Doubles(c.point);
+    out.Doubles(c.normal);
+    out.F64(c.mu);
+    out.U32(static_cast<std::uint32_t>(c.pyramid_sides));
+    out.U8(c.tangent.has_value() ? 1 : 0);
+    out.Doubles(c.tangent.value_or(Vector3::Zero()));
+  }
+  out.U32(static_cast<std::uint32_t>(compiled.span.generators.cols()));
+  out.Doubles(compiled.span.generators);
+  out.U32(static_cast<std::uint32_t>(compiled.face.inequalities().rows()));
+  out.Doubles(compiled.face.inequalities());
+  out.U32(static_cast<std::uint32_t>(compiled.face.equalities().rows()));
+  out.Doubles(compiled.face.equalities());
+}
+
+constexpr std::size_t kContactBytes = 1 + 3 * 8 + 3 * 8 + 8 + 4 + 1 + 3 * 8;
+constexpr std::size_t kRowBytes = 6 * 8;
+
+CompiledFormation ReadFormation(ByteReader& in) {
+  std::string name = in.String();
+  const std::uint8_t arithmetic = in.U8();
+  if (arithmetic > 1) in.Fail("unknown arithmetic code");
+  std::vector<Contact> contacts(in.Count(kContactBytes));
+  for (Contact& c : contacts) {
+    const std::uint8_t type = in.U8();
+    if (type > 2) in.Fail("unknown contact type code");
+    c.type = static_cast<ContactType>(type);
+    in.Doubles(c.point);
+    in.Doubles(c.normal);
+    c.mu = in.F64();
+    c.pyramid_sides = static_cast<int>(in.U32());
+    const bool has_tangent = in.U8() != 0;
+    Vector3 tangent;
+    in.Doubles(tangent);
+    if (has_tangent) c.tangent = tangent;
+  }
+  GeneratorMatrix generators(6, in.Count(kRowBytes));
+  in.Doubles(generators);
+  RowMatrix inequalities(in.Count(kRowBytes), 6);
+  in.Doubles(inequalities);
+  RowMatrix equalities(in.Count(kRowBytes), 6);
+  in.Doubles(equalities);
+  try {
+    ContactFormation formation(name, std::move(contacts));
+    if (generators.cols() != formation.generator_count()) {
+      in.Fail("hypothesis '" + name + "' has a generator count that does not match its contacts");
+    }
+    return CompiledFormation{std::move(formation), SpanForm{std::move(generators)},
+                             FaceForm(std::move(inequalities), std::move(equalities)),
+                             arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating};
+  } catch (const Error& e) {
+    in.Fail("hypothesis '" + name + "': " + e.what());
+  }
+}
+
+std::string ReadWholeFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw Error(path + ": cannot open library file (" + std::strerror(errno) + ")");
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (file.bad()) throw Error(path + ": cannot read library file");
+  return bytes;
+}
+
+// Writes `bytes` to a temporary file beside `path`, flushes it to disk, and renames it over
+// `path`, so that readers see either the old file or the whole new one.
+void WriteFileAtomically(const std::string& path, const std::string& bytes) {
+  std::string temp = path + ".tmp-XXXXXX";
+  const int fd = mkstemp(temp.data());
+  if (fd < 0) throw Error(path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    written += static_cast<std::size_t>(n);
+  }
+  const bool ok = written == bytes.size() && ::fsync(fd) == 0;
+  const int saved_errno = errno;
+  ::close(fd);
+  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int error = ok ? errno : saved_errno;
+    std::remove(temp.c_str());
+    throw Error(path + ": cannot write library file (" + std::strerror(error) + ")");
+  }
+}
+
+void RequireNewName(std::set<std::string>& seen, const std::string& name) {
+  CFID_THROW_UNLESS(seen.insert(name).second, "duplicate hypothesis name '" + name + "'");
+}
+
+}  // namespace
+
+Library::Library(std::vector<CompiledFormation> formations) : formations_(std::move(formations)) {
+  std::set<std::string> names;
+  for (const CompiledFormation& f : formations_) RequireNewName(names, f.formation.name());
+}
+
+void Library::Save(const std::string& path) const {
+  ByteWriter payload;
+  payload.U32(static_cast<std::uint32_t>(formations_.size()));
+  for (const CompiledFormation& f : formations_) WriteFormation(payload, f);
+
+  ByteWriter file;
+  file.bytes().append(kMagic, sizeof kMagic);
+  file.U32(kFormatVersion);
+  file.U32(0);  // flags, reserved
+  file.U64(payload.bytes().size());
+  file.U32(Crc32(payload.bytes()));
+  file.U32(0);  // reserved, keeps the payload 8-byte aligned
+  file.bytes() += payload.bytes();
+  WriteFileAtomically(path, file.bytes());
+}
+
+Library Library::Load(const std::string& path) {
+  const std::string bytes = ReadWholeFile(path);
+  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
+    throw Error(path + ": not a cfid library file (wrong magic bytes)");
+  }
+  if (bytes.size() < kHeaderSize) throw Error(path + ": truncated library file (incomplete header)");
+  const std::string header = bytes.substr(0, kHeaderSize);
+  ByteReader head(header, path);
+  head.U64();  // magic, checked above
+  const std::uint32_t version = head.U32();
+  if (version != kFormatVersion) {
+    throw Error(path + ": library format version " + std::to_string(version) +
+                " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
+                "); recompile the hypotheses");
+  }
+  head.U32();
+  const std::uint64_t payload_size = head.U64();
+  const std::uint32_t checksum = head.U32();
+  if (bytes.size() - kHeaderSize < payload_size) {
+    throw Error(path + ": truncated library file (" + std::to_string(bytes.size()) + " bytes, " +
+                std::to_string(kHeaderSize + payload_size) + " expected)");
+  }
+  if (bytes.size() - kHeaderSize > payload_size) {
+    throw Error(path + ": corrupt library file: trailing bytes after the payload");
+  }
+  const std::string payload = bytes.substr(kHeaderSize);
+  if (Crc32(payload) != checksum) throw Error(path + ": corrupt library file (checksum mismatch)");
+
+  ByteReader in(payload, path);
+  std::vector<CompiledFormation> formations;
+  const std::uint32_t count = in.Count(1);
+  formations.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
+  if (!in.AtEnd()) in.Fail("trailing bytes after the last hypothesis");
+  try {
+    return Library(std::move(formations));
+  } catch (const Error& e) {
+    in.Fail(e.what());
+  }
+}
+
+Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
+                       const CompileOptions& options) {
+  std::vector<CompiledFormation> compiled;
+  compiled.reserve(hypotheses.size());
+  std::set<std::string> names;  // checked before the first conversion, not after the last
+  for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
+  for (const ContactFormation& formation : hypotheses) {
+    compiled.push_back(CompiledFormation{formation, MakeSpanForm(formation),
+                                         ComputeFaceForm(formation, options.arithmetic),
+                                         options.arithmetic});
+    if (options.progress) options.progress(compiled.size(), hypotheses.size(), formation.name());
+  }
+  return Library(std::move(compiled));
+}
+
+}  // namespace cfid

@@ -1,0 +1,27 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per library source, as tests/ mirrors lib/.
+function(cfid_add_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE cfid::cfid GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    CFID_BINARY="$<TARGET_FILE:cfid_app>"
+    CFID_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CFID_TEST_TMPDIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
+
+cfid_add_test(wrench_test)
+cfid_add_test(contact_test)
+cfid_add_test(cone_test)
+cfid_add_test(double_description_test)
+cfid_add_test(lp_test)
+cfid_add_test(library_test)
+cfid_add_test(hypotheses_test)
+cfid_add_test(sensor_test)
+cfid_add_test(cli_test)
+add_dependencies(cli_test cfid_app)
