@@ -1,1 +1,6 @@
+# Offline-compile benchmark (SPEC §5). Built with the project, never run by ctest: speed is
+# measured here, not asserted in unit tests.
+find_package(benchmark REQUIRED)
 
+add_executable(cfid_compile_bench compile_bench.cpp)
+target_link_libraries(cfid_compile_bench PRIVATE cfid::cfid benchmark::benchmark)

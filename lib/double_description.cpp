@@ -4,6 +4,7 @@
 #include <sstream>
 #include <vector>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "cdd_adapter.hpp"
@@ -110,6 +111,30 @@ void VerifyExact(const std::string& name, const std::vector<RationalVector6>& ge
   }
 }
 
+// Makes the face form canonical: equalities mutually orthogonal (Gram-Schmidt), and every
+// inequality orthogonal to them (its part along the equalities is zero on the cone, so removing
+// it changes nothing inside the linear hull). Then |E w| is the distance from w to the linear hull
+// once rows are unit, and A w is not polluted by it.
+void Orthogonalise(RationalFaceRows& face) {
+  auto remove_part_along = [](RationalVector6& v, const RationalVector6& q, const mpq_class& qq) {
+    const mpq_class factor = Dot(v, q) / qq;
+    for (int j = 0; j < 6; ++j) v[j] -= factor * q[j];
+  };
+  std::vector<mpq_class> squared_norms;
+  for (std::size_t i = 0; i < face.equalities.size(); ++i) {
+    for (std::size_t p = 0; p < i; ++p) {
+      remove_part_along(face.equalities[i], face.equalities[p], squared_norms[p]);
+    }
+    squared_norms.push_back(Dot(face.equalities[i], face.equalities[i]));
+    CFID_DEMAND(sgn(squared_norms.back()) > 0);
+  }
+  for (RationalVector6& a : face.inequalities) {
+    for (std::size_t p = 0; p < face.equalities.size(); ++p) {
+      remove_part_along(a, face.equalities[p], squared_norms[p]);
+    }
+  }
+}
+
 RowMatrix ToUnitRows(const std::vector<RationalVector6>& rows) {
   RowMatrix out(static_cast<Eigen::Index>(rows.size()), 6);
   for (std::size_t i = 0; i < rows.size(); ++i) {
@@ -167,8 +192,9 @@ void VerifyFloating(const std::string& name, const GeneratorMatrix& unit_generat
 
 FaceForm ExactFaceForm(const ContactFormation& formation) {
   const std::vector<RationalVector6> generators = ExactGenerators(formation);
-  const RationalFaceRows face = internal::ExactDoubleDescription(generators);
+  RationalFaceRows face = internal::ExactDoubleDescription(generators);
   VerifyExact(formation.name(), generators, face);
+  Orthogonalise(face);
   return FaceForm(ToUnitRows(face.inequalities), ToUnitRows(face.equalities));
 }
 
@@ -181,6 +207,14 @@ FaceForm FloatingFaceForm(const ContactFormation& formation) {
   A.rowwise().normalize();
   E.rowwise().normalize();
   VerifyFloating(formation.name(), unit_generators, A, E);
+  // As Orthogonalise does exactly: orthonormal equalities, inequalities orthogonal to them.
+  if (E.rows() > 0) {
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(E.transpose());
+    const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(6, E.rows());
+    E = basis.transpose();
+    A -= (A * E.transpose()) * E;
+    A.rowwise().normalize();
+  }
   return FaceForm(std::move(A), std::move(E));
 }
 

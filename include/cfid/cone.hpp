@@ -29,7 +29,9 @@ struct SpanForm {
 /// equalities of a lower-dimensional cone kept apart).
 ///
 /// Invariants: every row of `A` and `E` has unit Euclidean norm; the rows of `E` are linearly
-/// independent, so the cone's dimension is `6 - E.rows()`; no row of `A` is redundant. A cone of
+/// independent, so the cone's dimension is `6 - E.rows()`; no row of `A` is redundant. Face forms
+/// made by ComputeFaceForm are also canonical: the rows of `E` are orthonormal (so `|E w|` is the
+/// distance from w to the cone's linear hull) and every row of `A` is orthogonal to them. A cone of
 /// dimension d has at least one inequality when d >= 1 (except the full space, which contact
 /// cones never are).
 class FaceForm {
@@ -46,8 +48,8 @@ class FaceForm {
   [[nodiscard]] int dimension() const { return 6 - static_cast<int>(E_.rows()); }
 
   /// How far `w` is outside the cone, in the units of `w`: `max(max_i A_i w, max_j |E_j w|)`.
-  /// Negative or zero inside; for a full-dimensional cone, minus the distance to the nearest
-  /// facet hyperplane when inside.
+  /// Zero or negative inside: zero inside a lower-dimensional cone (its equalities hold), and for
+  /// a full-dimensional cone minus the distance to the nearest facet hyperplane.
   [[nodiscard]] double Violation(const Wrench& w) const;
   /// Membership with an absolute tolerance: `Violation(w) <= tolerance`.
   [[nodiscard]] bool Contains(const Wrench& w, double tolerance) const {

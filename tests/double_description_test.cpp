@@ -1,0 +1,251 @@
+// Span form to face form: known answers, exact against floating, and face form against LP.
+
+#include <algorithm>
+#include <random>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "cfid/cone.hpp"
+#include "cfid/double_description.hpp"
+#include "cfid/error.hpp"
+#include "cfid/lp.hpp"
+#include "eigen_compare.hpp"
+#include "random_formations.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::CompareMatrices;
+using testing::RandomFormation;
+using testing::RandomFormationSpec;
+
+constexpr double kTolerance = 1e-9;
+
+Contact PointContact(const Vector3& point, const Vector3& normal, double mu, int sides = 8) {
+  Contact c;
+  c.point = point;
+  c.normal = normal;
+  c.mu = mu;
+  c.pyramid_sides = sides;
+  return c;
+}
+
+// The orthogonal projector onto the row space of E (so two equality sets can be compared).
+Eigen::Matrix<double, 6, 6> RowSpaceProjector(const RowMatrix& E) {
+  if (E.rows() == 0) return Eigen::Matrix<double, 6, 6>::Zero();
+  const Eigen::MatrixXd Et = E.transpose();
+  return Et * (E * Et).inverse() * E;
+}
+
+// Indices of the generators on which row a is tight, for unit generators.
+std::vector<int> TightGenerators(const Eigen::Matrix<double, 1, 6>& a, const GeneratorMatrix& H) {
+  std::vector<int> tight;
+  for (int k = 0; k < H.cols(); ++k) {
+    if (std::abs(a.dot(H.col(k).normalized())) <= kTolerance) tight.push_back(k);
+  }
+  return tight;
+}
+
+class ArithmeticTest : public ::testing::TestWithParam<Arithmetic> {};
+
+}  // namespace
+
+// Names the parameter in test output ("exact", "floating") instead of its bytes.
+void PrintTo(Arithmetic arithmetic, std::ostream* out) { *out << to_string(arithmetic); }
+
+namespace {
+
+TEST_P(ArithmeticTest, FrictionlessPointContactIsARay) {
+  // Points off any dyadic grid, so that an inexact cross product would show.
+  const Contact c = PointContact(Vector3(0.1, -4.12, 0.3), Vector3(0, 0.6, 0.8), 0.0);
+  const ContactFormation formation("ray", {c});
+  const FaceForm face = ComputeFaceForm(formation, GetParam());
+  ASSERT_EQ(face.equalities().rows(), 5);
+  ASSERT_EQ(face.inequalities().rows(), 1);
+  EXPECT_EQ(face.dimension(), 1);
+  const Wrench h = MakeSpanForm(formation).generators.col(0);
+  EXPECT_TRUE(CompareMatrices(face.inequalities().row(0).transpose(), -h.normalized(), kTolerance));
+  EXPECT_TRUE(CompareMatrices(face.equalities() * h, Eigen::VectorXd::Zero(5), kTolerance));
+}
+
+TEST_P(ArithmeticTest, FrictionalPointContactIsATriangularPyramidPerSide) {
+  for (const int m : {3, 4, 5, 8, 16}) {
+    SCOPED_TRACE(m);
+    const Contact c = PointContact(Vector3(0.1, -4.12, 0.3), Vector3(0.36, 0, 0.48) / 0.6, 0.4, m);
+    const ContactFormation formation("point", {c});
+    const FaceForm face = ComputeFaceForm(formation, GetParam());
+    ASSERT_EQ(face.equalities().rows(), 3);
+    ASSERT_EQ(face.inequalities().rows(), m);
+    // Its linear hull is { [f ; r x f] }: the moment of a force through r.
+    const Vector3 f(0.2, -1.0, 3.0);
+    Wrench w;
+    w << f, c.point.cross(f);
+    EXPECT_LT((face.equalities() * w).cwiseAbs().maxCoeff(), kTolerance);
+    EXPECT_GT((face.equalities() * (Wrench() << 0, 0, 0, 1, 0, 0).finished()).norm(), 0.1);
+    // Each facet is the plane through two adjacent pyramid edges.
+    const GeneratorMatrix H = MakeSpanForm(formation).generators;
+    for (Eigen::Index i = 0; i < face.inequalities().rows(); ++i) {
+      const std::vector<int> tight = TightGenerators(face.inequalities().row(i), H);
+      ASSERT_EQ(tight.size(), 2u);
+      EXPECT_TRUE(tight[1] == tight[0] + 1 || (tight[0] == 0 && tight[1] == m - 1));
+    }
+  }
+}
+
+TEST_P(ArithmeticTest, TwoPointContactsSpanFiveDimensions) {
+  const Vector3 r1(1.25, -4.12, -5), r2(-0.7, 0.33, -5.1);
+  const ContactFormation formation(
+      "edge", {PointContact(r1, Vector3::UnitZ(), 0.3), PointContact(r2, Vector3(0, 0.6, 0.8), 0.3)});
+  const FaceForm face = ComputeFaceForm(formation, GetParam());
+  ASSERT_EQ(face.equalities().rows(), 1);
+  EXPECT_EQ(face.dimension(), 5);
+  // No moment about the line through both contact points: [r2 x r1 ; r1 - r2] . w = 0.
+  Wrench e;
+  e << r2.cross(r1), r1 - r2;
+  e.normalize();
+  const double alignment = std::abs(face.equalities().row(0).dot(e));
+  EXPECT_NEAR(alignment, 1.0, kTolerance);
+}
+
+TEST_P(ArithmeticTest, FrictionlessRectangularFaceIsAQuadrilateralCone) {
+  // Four corners of the paper's peg, normals +z: wrenches [0 0 fz mx my 0], a 3-D cone over
+  // the rectangle of corners.
+  std::vector<Contact> corners;
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    corners.push_back(PointContact(Vector3(x, y, -5), Vector3::UnitZ(), 0.0));
+  }
+  const FaceForm face = ComputeFaceForm(ContactFormation("face", corners), GetParam());
+  EXPECT_EQ(face.equalities().rows(), 3);
+  EXPECT_EQ(face.inequalities().rows(), 4);
+  // The centre of pressure must lie within the rectangle: |my| <= 1.25 fz, |mx| <= 4.12 fz.
+  EXPECT_TRUE(face.Contains((Wrench() << 0, 0, 1, 4.0, -1.2, 0).finished(), kTolerance));
+  EXPECT_FALSE(face.Contains((Wrench() << 0, 0, 1, 4.2, 0, 0).finished(), kTolerance));
+  EXPECT_FALSE(face.Contains((Wrench() << 0, 0, 1, 0, 1.3, 0).finished(), kTolerance));
+}
+
+TEST_P(ArithmeticTest, FrictionalRectangularFaceHas132Facets) {
+  // The paper's face-face formation: four corners with 8-sided pyramids (SPEC §5: 132 facets).
+  std::vector<Contact> corners;
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    corners.push_back(PointContact(Vector3(x, y, -5), Vector3::UnitZ(), 0.3));
+  }
+  const ContactFormation formation("face-face", corners);
+  const FaceForm face = ComputeFaceForm(formation, GetParam());
+  EXPECT_EQ(face.dimension(), 6);
+  EXPECT_EQ(face.inequalities().rows(), 132);
+  // Pure normal load through the centre is interior; a pull (negative fz) is not.
+  EXPECT_TRUE(face.Contains((Wrench() << 0, 0, 10, 0, 0, 0).finished(), -kTolerance));
+  EXPECT_FALSE(face.Contains((Wrench() << 0, 0, -10, 0, 0, 0).finished(), kTolerance));
+}
+
+TEST_P(ArithmeticTest, FaceFormIsCanonical) {
+  const ContactFormation formation(
+      "edge", {PointContact(Vector3(1.25, -4.12, -5), Vector3::UnitZ(), 0.3),
+               PointContact(Vector3(0.1, 0.2, -4.9), Vector3(0, 0.6, 0.8), 0.3)});
+  const FaceForm face = ComputeFaceForm(formation, GetParam());
+  const Eigen::Index e = face.equalities().rows();
+  EXPECT_TRUE(CompareMatrices(face.equalities() * face.equalities().transpose(),
+                              Eigen::MatrixXd::Identity(e, e), kTolerance));
+  EXPECT_LT((face.inequalities() * face.equalities().transpose()).cwiseAbs().maxCoeff(), kTolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothArithmetics, ArithmeticTest,
+                         ::testing::Values(Arithmetic::kExact, Arithmetic::kFloating),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+// Exact and floating conversion give the same facets (up to order) and the same linear hull.
+TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
+  std::mt19937_64 rng(20261214);
+  for (int contacts = 1; contacts <= 6; ++contacts) {
+    for (const double tilt : {M_PI / 3, M_PI}) {
+      SCOPED_TRACE(::testing::Message() << contacts << " contacts, max tilt " << tilt);
+      const ContactFormation formation =
+          RandomFormation({contacts, contacts <= 3 ? 8 : 4, 0.3, tilt}, rng);
+      const FaceForm exact = ComputeFaceForm(formation, Arithmetic::kExact);
+      const FaceForm floating = ComputeFaceForm(formation, Arithmetic::kFloating);
+      ASSERT_EQ(exact.equalities().rows(), floating.equalities().rows());
+      ASSERT_EQ(exact.inequalities().rows(), floating.inequalities().rows());
+      EXPECT_TRUE(CompareMatrices(RowSpaceProjector(exact.equalities()),
+                                  RowSpaceProjector(floating.equalities()), 1e-7));
+      // Compare inequalities within the linear hull (rows may differ by an equality part).
+      const Eigen::Matrix<double, 6, 6> hull =
+          Eigen::Matrix<double, 6, 6>::Identity() - RowSpaceProjector(exact.equalities());
+      const Eigen::MatrixXd a_exact = (exact.inequalities() * hull).rowwise().normalized();
+      const Eigen::MatrixXd a_float = (floating.inequalities() * hull).rowwise().normalized();
+      for (Eigen::Index i = 0; i < a_exact.rows(); ++i) {
+        const double nearest =
+            (a_float.rowwise() - a_exact.row(i)).rowwise().norm().minCoeff();
+        EXPECT_LT(nearest, 1e-7) << "exact facet " << i << " has no floating counterpart";
+      }
+    }
+  }
+}
+
+// Face-form membership against LP membership (w = H c, c >= 0, solved by cddlib's LP without
+// the face form), on unit wrenches, for random cones of 1 to 8 contacts. Points within the band
+// |violation| <= kBand of the boundary are not compared: there either answer is right.
+TEST(DoubleDescriptionTest, FaceFormMembershipAgreesWithLpMembership) {
+  constexpr double kBand = 1e-6;
+  constexpr double kLpTolerance = 1e-9;
+  constexpr int kConesPerSize = 6;
+  constexpr int kWrenchesPerCone = 220;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> gaussian;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  int compared = 0, excluded = 0, inside = 0;
+  for (int contacts = 1; contacts <= 8; ++contacts) {
+    for (int cone = 0; cone < kConesPerSize; ++cone) {
+      const ContactFormation formation = RandomFormation(
+          {contacts, contacts <= 4 ? 8 : 4, 0.2 + 0.4 * uniform(rng), cone % 3 == 2 ? M_PI : M_PI / 3},
+          rng);
+      const SpanForm span = MakeSpanForm(formation);
+      const FaceForm face = ComputeFaceForm(formation, Arithmetic::kExact);
+      const Eigen::Index k = span.generators.cols();
+      for (int trial = 0; trial < kWrenchesPerCone; ++trial) {
+        Eigen::VectorXd c(k);
+        Wrench w;
+        switch (trial % 3) {
+          case 0:  // a non-negative combination: inside (or on a face)
+            for (Eigen::Index i = 0; i < k; ++i) c[i] = uniform(rng) < 0.5 ? uniform(rng) : 0.0;
+            w = span.generators * c;
+            break;
+          case 1:  // a mixed combination: in the linear hull, often outside the cone
+            for (Eigen::Index i = 0; i < k; ++i) c[i] = gaussian(rng) + 0.5;
+            w = span.generators * c;
+            break;
+          default:  // anywhere
+            for (int i = 0; i < 6; ++i) w[i] = gaussian(rng);
+        }
+        if (w.norm() == 0) continue;
+        w.normalize();
+        const double inequality =
+            face.inequalities().rows() ? (face.inequalities() * w).maxCoeff() : -1.0;
+        const double equality =
+            face.equalities().rows() ? (face.equalities() * w).cwiseAbs().maxCoeff() : 0.0;
+        const bool face_in = inequality < -kBand && equality < 1e-12;
+        const bool face_out = inequality > kBand || equality > kBand;
+        if (!face_in && !face_out) {
+          ++excluded;
+          continue;
+        }
+        const bool lp_in = LpContains(span, w, kLpTolerance);
+        ASSERT_EQ(face_in, lp_in) << formation.contacts().size() << " contacts, trial " << trial
+                                  << ", A-violation " << inequality << ", E-violation " << equality
+                                  << ", LP separation " << LpSeparation(span, w);
+        ++compared;
+        inside += face_in;
+      }
+    }
+  }
+  EXPECT_GE(compared, 10000);
+  EXPECT_GT(inside, compared / 5);
+  EXPECT_LT(inside, compared * 4 / 5);
+  RecordProperty("compared", compared);
+  RecordProperty("excluded_boundary_band", excluded);
+  std::cout << "compared " << compared << " wrenches (" << inside << " inside), excluded "
+            << excluded << " within " << kBand << " of the boundary\n";
+}
+
+}  // namespace
+}  // namespace cfid
