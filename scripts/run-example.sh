@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Sets everything up from a clean clone and runs cfid on the bundled example, the paper's
+# rectangular peg on a plate (examples/paper/): compiles its nine contact formations to exact face
+# forms and prints what was compiled.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/build.sh >/dev/null
+example=examples/paper
+out=build/example
+mkdir -p "$out"
+set -x
+build/cfid compile "$example/hypotheses.json" -o "$out/paper.cfidlib"
+build/cfid inspect "$out/paper.cfidlib" | grep -v '^    '

@@ -1,0 +1,81 @@
+// Cone membership by LP (the Farkas form of eqs. 51–53), checked on cones with known answers.
+
+#include <gtest/gtest.h>
+
+#include "cfid/cone.hpp"
+#include "cfid/double_description.hpp"
+#include "cfid/error.hpp"
+#include "cfid/lp.hpp"
+
+namespace cfid {
+namespace {
+
+constexpr double kTolerance = 1e-9;
+
+ContactFormation PaperVertexFace(double mu) {
+  Contact c;
+  c.point = Vector3(1.25, -4.12, -5);
+  c.normal = Vector3::UnitZ();
+  c.mu = mu;
+  c.pyramid_sides = 8;
+  return ContactFormation("vertex-face", {c});
+}
+
+Wrench ForceAt(const Vector3& r, const Vector3& f) {
+  Wrench w;
+  w << f, r.cross(f);
+  return w;
+}
+
+TEST(LpTest, ForceInsideThePyramidIsContained) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  const Vector3 r(1.25, -4.12, -5);
+  EXPECT_LE(LpSeparation(span, ForceAt(r, Vector3(0.1, -0.2, 1.0))), kTolerance);
+  EXPECT_TRUE(LpContains(span, ForceAt(r, Vector3(0, 0, 17.2)), kTolerance));
+}
+
+TEST(LpTest, ForceOutsideTheFrictionPyramidIsSeparated) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  const Vector3 r(1.25, -4.12, -5);
+  // Tangential 0.5 > mu = 0.3 at unit normal force.
+  const Wrench w = ForceAt(r, Vector3(0.5, 0, 1.0));
+  EXPECT_GT(LpSeparation(span, w), 0.1);
+  EXPECT_FALSE(LpContains(span, w, kTolerance));
+}
+
+TEST(LpTest, WrenchOutsideTheLinearHullIsSeparated) {
+  // A force through another point: not a single contact force at r.
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  EXPECT_FALSE(LpContains(span, ForceAt(Vector3(0, 0, -5), Vector3(0, 0, 1)), kTolerance));
+  // A pull.
+  EXPECT_FALSE(LpContains(span, ForceAt(Vector3(1.25, -4.12, -5), Vector3(0, 0, -1)), kTolerance));
+}
+
+TEST(LpTest, SeparationBoundsTheFaceFormViolationFromAbove) {
+  const ContactFormation formation = PaperVertexFace(0.3);
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  for (const Wrench& w : {ForceAt(Vector3(1.25, -4.12, -5), Vector3(0.5, 0.1, 1.0)),
+                          ForceAt(Vector3(0, 0, -5), Vector3(0, 0, 1)),
+                          (Wrench() << 0, 0, 0, 1, 0, 0).finished()}) {
+    EXPECT_GE(LpSeparation(span, w), face.Violation(w) - kTolerance);
+  }
+}
+
+TEST(LpTest, FrictionlessRayContainsOnlyItsDirection) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.0));
+  const Wrench h = span.generators.col(0);
+  EXPECT_TRUE(LpContains(span, 3.0 * h, kTolerance));
+  EXPECT_FALSE(LpContains(span, -h, kTolerance));
+  EXPECT_FALSE(LpContains(span, h + 0.01 * Wrench::Unit(0), kTolerance));
+}
+
+TEST(LpTest, RejectsNonFiniteWrench) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  Wrench w = Wrench::Zero();
+  w[2] = std::nan("");
+  EXPECT_THROW((void)LpSeparation(span, w), Error);
+}
+
+}  // namespace
+}  // namespace cfid
