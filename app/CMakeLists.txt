@@ -1,6 +1,7 @@
 add_executable(cfid_app
   main.cpp
   compile_command.cpp
+  identify_command.cpp
   inspect_command.cpp
 )
 set_target_properties(cfid_app PROPERTIES OUTPUT_NAME cfid RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

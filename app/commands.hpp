@@ -8,5 +8,6 @@ namespace cfid::app {
 
 void AddCompileCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
+void AddIdentifyCommand(CLI::App& app);
 
 }  // namespace cfid::app

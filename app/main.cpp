@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "cfid 0.1.0");
   cfid::app::AddCompileCommand(app);
   cfid::app::AddInspectCommand(app);
+  cfid::app::AddIdentifyCommand(app);
   try {
     app.parse(argc, argv);
     return 0;

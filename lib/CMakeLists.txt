@@ -2,13 +2,19 @@ add_library(cfid
   cdd_adapter.cpp
   cone.cpp
   contact.cpp
+  distance.cpp
   double_description.cpp
   error.cpp
   error_box.cpp
   hypotheses.cpp
+  identify.cpp
   json_reader.cpp
   library.cpp
   lp.cpp
+  membership.cpp
+  monte_carlo.cpp
+  nnls.cpp
+  readings.cpp
   sensor.cpp
   wrench.cpp
 )

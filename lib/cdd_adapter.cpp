@@ -107,42 +107,26 @@ void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& ine
   }
 }
 
-}  // namespace cfid::internal
-
-namespace cfid::internal {
-
-double FloatingFarkasSeparation(const GeneratorMatrix& generators, const Wrench& w) {
+double FloatingLpMaximum(const Eigen::MatrixXd& constraints, const Eigen::VectorXd& objective) {
+  CFID_DEMAND(constraints.cols() == objective.size() && constraints.rows() > 0);
   CddLock lock;
-  const auto k = static_cast<ddf_rowrange>(generators.cols());
-  // Rows [b, -a] mean b - a . y >= 0: k rows h_k . y <= 0, then 12 rows |y_i| <= 1.
-  DdfMatrixHandle problem(ddf_CreateMatrix(k + 2 * kWrenchDim, kWrenchDim + 1));
+  const auto rows = static_cast<ddf_rowrange>(constraints.rows());
+  const auto cols = static_cast<ddf_colrange>(constraints.cols());
+  DdfMatrixHandle problem(ddf_CreateMatrix(rows, cols));
   CFID_DEMAND(problem != nullptr);
   problem->representation = ddf_Inequality;
   problem->numbtype = ddf_Real;
-  for (ddf_rowrange i = 0; i < k; ++i) {
-    ddf_set_d(problem->matrix[i][0], 0.0);
-    for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(problem->matrix[i][j + 1], -generators(j, i));
-  }
-  for (int i = 0; i < kWrenchDim; ++i) {
-    for (int sign = 0; sign < 2; ++sign) {
-      const ddf_rowrange row = k + 2 * i + sign;
-      ddf_set_d(problem->matrix[row][0], 1.0);
-      for (int j = 0; j < kWrenchDim; ++j) {
-        ddf_set_d(problem->matrix[row][j + 1], j == i ? (sign == 0 ? -1.0 : 1.0) : 0.0);
-      }
-    }
+  for (ddf_rowrange i = 0; i < rows; ++i) {
+    for (ddf_colrange j = 0; j < cols; ++j) ddf_set_d(problem->matrix[i][j], constraints(i, j));
   }
   problem->objective = ddf_LPmax;
-  ddf_set_d(problem->rowvec[0], 0.0);
-  for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(problem->rowvec[j + 1], w[j]);
+  for (ddf_colrange j = 0; j < cols; ++j) ddf_set_d(problem->rowvec[j], objective[j]);
 
   ddf_ErrorType error = ddf_NoError;
   DdfLpHandle lp(ddf_Matrix2LP(problem.get(), &error));
   CFID_DEMAND(error == ddf_NoError && lp != nullptr);
   ddf_LPSolve(lp.get(), ddf_DualSimplex, &error);
-  CFID_DEMAND(error == ddf_NoError);
-  // y = 0 is feasible and the box bounds y, so the LP always has an optimum.
-  CFID_DEMAND(lp->LPS == ddf_Optimal);
+  CFID_DEMAND(error == ddf_NoError && lp->LPS == ddf_Optimal);
   return ddf_get_d(lp->optvalue);
 }
 

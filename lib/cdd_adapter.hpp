@@ -34,13 +34,11 @@ struct RationalFaceRows {
 void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& inequalities,
                                RowMatrix& equalities);
 
-}  // namespace cfid::internal
-
-namespace cfid::internal {
-
-/// The Farkas test of `w` in `{ H c : c >= 0 }`: `max { y . w : H^T y <= 0, |y_i| <= 1 }`, solved
-/// by cddlib's dual simplex in double precision. Zero iff `w` is in the cone; otherwise `y` is a
-/// separating direction and the value is positive. Columns of `H` should have unit norm.
-[[nodiscard]] double FloatingFarkasSeparation(const GeneratorMatrix& generators, const Wrench& w);
+/// `max { objective . [1; x] : constraints [1; x] >= 0 }` by cddlib's dual simplex in double
+/// precision (cddlib's row form `b - A x >= 0` is a row `[b, -A]` here). The caller guarantees a
+/// bounded feasible problem; anything else is an internal error.
+/// @pre `constraints.cols() == objective.size()`.
+[[nodiscard]] double FloatingLpMaximum(const Eigen::MatrixXd& constraints,
+                                       const Eigen::VectorXd& objective);
 
 }  // namespace cfid::internal

@@ -23,6 +23,9 @@ struct SensorModel {
   SensorFrame frame;
   /// `δg_C`, from sensor-frame bounds through `|T_f|` or given directly in C (eqs. 8–11).
   ErrorBox box;
+  /// `δg_S` when the bounds were given in the sensor frame (the Monte Carlo set then draws its
+  /// errors there); absent when they were given in C.
+  std::optional<Wrench> bounds_S;
   /// Sensor-frame standard deviations of Gaussian noise; absent means uniform within the bounds.
   std::optional<Wrench> sigma;
   /// `Q` of eq. 35, symmetric positive definite; `diag(1/δg_C²)` unless the file gives one.

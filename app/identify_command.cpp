@@ -1,0 +1,111 @@
+// cfid identify [LIBRARY] [--hypotheses FILE.json] --sensor SENSOR.json
+//               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv)
+//               [--samples N] [--seed S] [--tolerance T]
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cfid/error.hpp"
+#include "cfid/hypotheses.hpp"
+#include "cfid/identify.hpp"
+#include "cfid/library.hpp"
+#include "cfid/readings.hpp"
+#include "cfid/sensor.hpp"
+#include "commands.hpp"
+
+namespace cfid::app {
+namespace {
+
+struct IdentifyArgs {
+  std::string library;
+  std::string hypotheses;
+  std::string sensor;
+  std::string wrench;
+  std::string input;
+  IdentifyOptions options;
+};
+
+template <typename T>
+nlohmann::json OrNull(const std::optional<T>& value) {
+  return value.has_value() ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+// One JSON Lines record (SPEC §4); d_min_box is cfid's addition.
+std::string ResultLine(const Identifier& identifier, const IdentifyResult& result,
+                       std::size_t index) {
+  nlohmann::json hypotheses = nlohmann::json::array();
+  for (const HypothesisResult& h : result.ranked) {
+    hypotheses.push_back({{"name", identifier.name(h.hypothesis)},
+                          {"nominal_in_cone", h.nominal_in_cone},
+                          {"box_feasible", OrNull(h.box_feasible)},
+                          {"d_min", OrNull(h.d_min)},
+                          {"d_min_box", OrNull(h.d_min_box)},
+                          {"confidence", OrNull(h.confidence)}});
+  }
+  const nlohmann::json line = {{"index", index},
+                               {"case", to_string(result.identify_case)},
+                               {"best", identifier.name(result.ranked.front().hypothesis)},
+                               {"hypotheses", std::move(hypotheses)}};
+  return line.dump();
+}
+
+void RunIdentify(const IdentifyArgs& args) {
+  if (args.library.empty() && args.hypotheses.empty()) {
+    throw Error("give a compiled LIBRARY, --hypotheses FILE.json, or both");
+  }
+  const Library library = args.library.empty() ? Library() : Library::Load(args.library);
+  const std::vector<ContactFormation> uncompiled =
+      args.hypotheses.empty() ? std::vector<ContactFormation>() : LoadHypotheses(args.hypotheses);
+  const SensorModel sensor = LoadSensorModel(args.sensor);
+  const std::vector<Wrench> readings = args.input.empty()
+                                           ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
+                                           : LoadReadingsCsv(args.input);
+  const Identifier identifier(library, uncompiled, sensor, args.options);
+  Workspace workspace(identifier);
+  std::string out;
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    out += ResultLine(identifier, Identify(identifier, workspace, readings[i], i), i);
+    out += '\n';
+    if (out.size() > (1 << 16)) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      out.clear();
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void AddIdentifyCommand(CLI::App& app) {
+  auto args = std::make_shared<IdentifyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "identify", "Identify the contact formation of sensor readings (JSON Lines on stdout)");
+  cmd->add_option("library", args->library, "Compiled library (face-form route)");
+  cmd->add_option("--hypotheses", args->hypotheses,
+                  "Hypotheses without a face form (cfid-hypotheses/1 JSON), tested by LP");
+  cmd->add_option("--sensor", args->sensor, "Sensor model (cfid-sensor/1 JSON)")->required();
+  auto* wrench = cmd->add_option("--wrench", args->wrench,
+                                 "One sensor-frame reading fx,fy,fz,mx,my,mz");
+  auto* input = cmd->add_option("--input", args->input,
+                                "CSV of sensor-frame readings with header fx,fy,fz,mx,my,mz");
+  wrench->excludes(input);
+  cmd->add_option("--samples", args->options.samples, "Monte Carlo samples N (eq. 40)")
+      ->default_val(args->options.samples);
+  cmd->add_option("--seed", args->options.seed, "Monte Carlo seed")->default_val(args->options.seed);
+  cmd->add_option("--tolerance", args->options.tolerance,
+                  "Membership tolerance in error-box units (docs/identification.md)")
+      ->default_val(args->options.tolerance);
+  cmd->callback([args, wrench, input] {
+    if (wrench->count() + input->count() != 1) throw Error("give exactly one of --wrench and --input");
+    RunIdentify(*args);
+  });
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,137 @@
+#pragma once
+/// @file
+/// The online identifier (paper section 5.3, SPEC §3): which hypothesised contact formations are
+/// consistent with a reading, ranked.
+///
+/// The split follows Pinocchio's Model / Data: an Identifier holds everything fixed (the
+/// compiled cones laid out for the sensor, immutable, shareable between threads), a Workspace
+/// holds every buffer one reading writes, and Identify(identifier, workspace, reading) allocates
+/// nothing on the compiled route.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cfid/contact.hpp"
+#include "cfid/distance.hpp"
+#include "cfid/library.hpp"
+#include "cfid/membership.hpp"
+#include "cfid/monte_carlo.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/wrench.hpp"
+
+namespace cfid {
+
+/// The outcome of the nominal test (section 5.3).
+enum class IdentifyCase {
+  kUnique,   ///< the nominal reading lies in exactly one cone: that formation is the answer
+  kNone,     ///< in no cone: formations ranked by box feasibility, then d_min (section 5.1)
+  kSeveral,  ///< in several cones: those ranked by Monte Carlo confidence p_i / N (section 5.2)
+};
+
+/// "unique", "none" or "several".
+[[nodiscard]] const char* to_string(IdentifyCase c);
+
+/// The default membership tolerance, in error-box units (see BatchedFaceForm).
+inline constexpr double kDefaultTolerance = 1e-6;
+
+/// Parameters of the identification.
+struct IdentifyOptions {
+  /// Membership tolerance in units of the error box, >= 0 (BatchedFaceForm documents its exact
+  /// meaning). The default is cfid's numerical tolerance: membership as the paper defines it,
+  /// which lower-dimensional cones meet with probability zero under continuous noise.
+  double tolerance = kDefaultTolerance;
+  /// N, the size of the Monte Carlo set F (eq. 40), >= 1.
+  int samples = 4096;
+  /// Seed of F; reading `index` uses ReadingSeed(seed, index).
+  std::uint64_t seed = 0;
+};
+
+/// What identification found for one hypothesis. Fields a case does not compute are empty.
+struct HypothesisResult {
+  /// Index of the hypothesis in Identifier::names().
+  std::size_t hypothesis = 0;
+  /// Whether the nominal reading's `-ĝ_C` is in the cone, within the tolerance.
+  bool nominal_in_cone = false;
+  /// Case none: whether the error box meets the cone (LP, eqs. 29–32).
+  std::optional<bool> box_feasible;
+  /// Case none: the weighted distance from ĝ_C to the cone of consistent readings (eq. 35
+  /// with constraints 36, 37 and 39), in error-box units with the default Q.
+  std::optional<double> d_min;
+  /// Case none, compiled and box-feasible formations: the distance to the cone intersected with
+  /// the box (eqs. 34–39).
+  std::optional<double> d_min_box;
+  /// Case several, the candidates: p_i / N.
+  std::optional<double> confidence;
+};
+
+/// The answer for one reading: the case and every hypothesis, best first.
+struct IdentifyResult {
+  IdentifyCase identify_case = IdentifyCase::kNone;
+  std::vector<HypothesisResult> ranked;
+};
+
+class Workspace;
+
+/// The fixed part of identification: hypotheses prepared for one sensor model and one set of
+/// options. Compiled hypotheses are tested by face form; hypotheses without a face form by LP.
+///
+/// Invariant: names are unique; immutable after construction.
+class Identifier {
+ public:
+  /// @param library compiled hypotheses (face-form route)
+  /// @param uncompiled hypotheses with no face form (LP route), may be empty
+  /// @throws cfid::Error if there is no hypothesis, a name repeats, or an option is out of range.
+  Identifier(const Library& library, const std::vector<ContactFormation>& uncompiled,
+             const SensorModel& sensor, const IdentifyOptions& options = {});
+
+  [[nodiscard]] std::size_t size() const { return hypotheses_.size(); }
+  [[nodiscard]] const std::string& name(std::size_t i) const { return hypotheses_[i].name; }
+  [[nodiscard]] bool compiled(std::size_t i) const { return hypotheses_[i].compiled; }
+  [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
+  [[nodiscard]] const IdentifyOptions& options() const { return options_; }
+
+ private:
+  friend class Workspace;
+  friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
+                                        std::uint64_t);
+  struct Hypothesis {
+    std::string name;
+    bool compiled;
+    SpanForm span;
+    WeightedCone cone;
+    BatchedFaceForm face;  // empty unless compiled
+  };
+  std::vector<Hypothesis> hypotheses_;
+  SensorModel sensor_;
+  IdentifyOptions options_;
+  std::optional<ErrorBox> tolerance_box_;  // τ δg_C, the LP route's nominal tolerance
+};
+
+/// Every buffer one reading writes, sized for one Identifier. Not shared between threads: give
+/// each thread its own.
+class Workspace {
+ public:
+  explicit Workspace(const Identifier& identifier);
+
+ private:
+  friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
+                                        std::uint64_t);
+  MonteCarloSet samples_;
+  std::vector<double> kernel_scratch_;
+  DistanceWorkspace distance_;
+  IdentifyResult result_;
+};
+
+/// Identifies the formation of one reading (section 5.3).
+/// @param identifier the hypotheses, sensor and options
+/// @param workspace scratch memory built from `identifier`
+/// @param g_hat_S the reading in the sensor frame
+/// @param index the reading's index in its stream (selects its Monte Carlo seed)
+/// @return the result, stored in `workspace` (valid until its next use)
+/// @throws cfid::Error if the reading is not finite.
+const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
+                               const Wrench& g_hat_S, std::uint64_t index = 0);
+
+}  // namespace cfid

@@ -1,0 +1,147 @@
+#include "cfid/identify.hpp"
+
+#include <set>
+
+#include "cfid/error.hpp"
+#include "cfid/lp.hpp"
+
+namespace cfid {
+namespace {
+
+// The largest Monte Carlo set accepted: 2^24 samples already take 800 MB of workspace.
+constexpr int kMaxSamples = 1 << 24;
+
+// Relative tolerance on the LP optima, which are in the units of the reading.
+constexpr double kLpRelativeTolerance = 1e-9;
+
+// A stable insertion sort: no allocation (std::stable_sort may allocate), and the lists are short.
+template <typename Less>
+void StableSort(std::vector<HypothesisResult>& items, Less less) {
+  for (std::size_t i = 1; i < items.size(); ++i) {
+    HypothesisResult item = items[i];
+    std::size_t j = i;
+    for (; j > 0 && less(item, items[j - 1]); --j) items[j] = items[j - 1];
+    items[j] = item;
+  }
+}
+
+}  // namespace
+
+const char* to_string(IdentifyCase c) {
+  switch (c) {
+    case IdentifyCase::kUnique: return "unique";
+    case IdentifyCase::kNone: return "none";
+    case IdentifyCase::kSeveral: return "several";
+  }
+  return "?";
+}
+
+Identifier::Identifier(const Library& library, const std::vector<ContactFormation>& uncompiled,
+                       const SensorModel& sensor, const IdentifyOptions& options)
+    : sensor_(sensor), options_(options) {
+  CFID_THROW_UNLESS(std::isfinite(options.tolerance) && options.tolerance >= 0,
+                    "tolerance must be finite and >= 0 (got " + std::to_string(options.tolerance) + ")");
+  CFID_THROW_UNLESS(options.samples >= 1 && options.samples <= kMaxSamples,
+                    "samples must be in [1, " + std::to_string(kMaxSamples) + "] (got " +
+                        std::to_string(options.samples) + ")");
+  CFID_THROW_UNLESS(library.size() + uncompiled.size() > 0, "there is no hypothesis to test");
+  if (options.tolerance > 0) {
+    tolerance_box_ = ErrorBox::FromCBounds(options.tolerance * sensor.box.half_widths());
+  }
+  std::set<std::string> names;
+  auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
+    CFID_THROW_UNLESS(names.insert(formation.name()).second,
+                      "duplicate hypothesis name '" + formation.name() + "'");
+    SpanForm span = compiled != nullptr ? compiled->span : MakeSpanForm(formation);
+    const FaceForm* face = compiled != nullptr ? &compiled->face : nullptr;
+    WeightedCone cone(span, face, sensor.Q);
+    hypotheses_.push_back(Hypothesis{
+        formation.name(), compiled != nullptr, std::move(span), std::move(cone),
+        face != nullptr ? BatchedFaceForm(*face, sensor.box.half_widths(), options.tolerance)
+                        : BatchedFaceForm()});
+  };
+  for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
+  for (const ContactFormation& f : uncompiled) add(f, nullptr);
+}
+
+Workspace::Workspace(const Identifier& identifier)
+    : samples_(identifier.options().samples), kernel_scratch_(BatchedFaceForm::kBlock) {
+  Eigen::Index max_generators = 0;
+  Eigen::Index max_face_rows = 0;
+  for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
+    max_generators = std::max(max_generators, h.cone.generator_count());
+    max_face_rows = std::max(max_face_rows, h.cone.face_row_count());
+  }
+  distance_ = DistanceWorkspace(max_generators, max_face_rows);
+  result_.ranked.resize(identifier.size());
+}
+
+const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
+                               const Wrench& g_hat_S, std::uint64_t index) {
+  CFID_THROW_UNLESS(g_hat_S.allFinite(), "the reading must be finite");
+  const SensorModel& sensor = identifier.sensor_;
+  const Wrench g = sensor.frame.ToC(g_hat_S);
+  const double lp_tolerance =
+      kLpRelativeTolerance * (g.cwiseAbs().maxCoeff() + sensor.box.half_widths().maxCoeff());
+  const std::vector<Identifier::Hypothesis>& hypotheses = identifier.hypotheses_;
+  auto& ranked = workspace.result_.ranked;
+
+  // Membership of one wrench (the reading or a sample) in hypothesis h, within the tolerance.
+  auto contains = [&](const Identifier::Hypothesis& h, const Wrench& x) {
+    if (h.compiled) return h.face.Contains(x);
+    return identifier.tolerance_box_.has_value()
+               ? LpBoxFeasible(h.span, *identifier.tolerance_box_, x, lp_tolerance)
+               : LpContains(h.span, -x, lp_tolerance);
+  };
+
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+    ranked[i] = HypothesisResult{};
+    ranked[i].hypothesis = i;
+    ranked[i].nominal_in_cone = contains(hypotheses[i], g);
+    inside += ranked[i].nominal_in_cone;
+  }
+  // Nominal members first, in library order.
+  StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+    return a.nominal_in_cone && !b.nominal_in_cone;
+  });
+
+  if (inside == 1) {
+    workspace.result_.identify_case = IdentifyCase::kUnique;
+  } else if (inside == 0) {
+    workspace.result_.identify_case = IdentifyCase::kNone;
+    for (HypothesisResult& r : ranked) {
+      const Identifier::Hypothesis& h = hypotheses[r.hypothesis];
+      r.box_feasible = LpBoxFeasible(h.span, sensor.box, g, lp_tolerance);
+      r.d_min = h.cone.Distance(g, workspace.distance_);
+      if (h.compiled && *r.box_feasible) {
+        r.d_min_box = h.cone.FaceDistance(g, &sensor.box, workspace.distance_);
+      }
+    }
+    StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+      if (*a.box_feasible != *b.box_feasible) return *a.box_feasible;
+      return *a.d_min < *b.d_min;
+    });
+  } else {
+    workspace.result_.identify_case = IdentifyCase::kSeveral;
+    MonteCarloSet& F = workspace.samples_;
+    F.Draw(sensor, g_hat_S, identifier.options_.samples, ReadingSeed(identifier.options_.seed, index));
+    for (std::size_t k = 0; k < inside; ++k) {
+      const Identifier::Hypothesis& h = hypotheses[ranked[k].hypothesis];
+      Eigen::Index count = 0;
+      if (h.compiled) {
+        count = h.face.CountContained(F, workspace.kernel_scratch_.data());
+      } else {
+        for (Eigen::Index s = 0; s < F.size(); ++s) count += contains(h, F.sample(s));
+      }
+      ranked[k].confidence = static_cast<double>(count) / static_cast<double>(F.size());
+    }
+    StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+      if (a.nominal_in_cone != b.nominal_in_cone) return a.nominal_in_cone;
+      return a.nominal_in_cone && *a.confidence > *b.confidence;
+    });
+  }
+  return workspace.result_;
+}
+
+}  // namespace cfid
