@@ -1,7 +1,10 @@
 #include "cfid/hypotheses.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <map>
 #include <optional>
+#include <sstream>
 
 #include "cfid/error.hpp"
 #include "json_reader.hpp"
@@ -10,6 +13,7 @@ namespace cfid {
 namespace {
 
 using internal::JsonField;
+using internal::Quoted;
 
 struct Defaults {
   std::optional<double> mu;
@@ -21,7 +25,7 @@ ContactType ReadType(const JsonField& field) {
   if (type == "A") return ContactType::kA;
   if (type == "B") return ContactType::kB;
   if (type == "C") return ContactType::kC;
-  field.Fail("must be \"A\", \"B\" or \"C\" (got \"" + type + "\")");
+  field.Fail("must be \"A\", \"B\" or \"C\" (got " + Quoted(type) + ")");
 }
 
 int ReadPyramidSides(const JsonField& field) {
@@ -35,7 +39,11 @@ int ReadPyramidSides(const JsonField& field) {
 
 double ReadMu(const JsonField& field) {
   const double mu = field.Number();
-  if (mu < 0) field.Fail("must be >= 0 (got " + std::to_string(mu) + ")");
+  if (mu < 0) {
+    std::ostringstream out;  // not std::to_string, which shows -1e-9 as "-0.000000"
+    out << "must be >= 0 (got " << mu << ")";
+    field.Fail(out.str());
+  }
   return mu;
 }
 
@@ -54,12 +62,36 @@ Contact ReadContact(const JsonField& field, const Defaults& defaults) {
   }
   const auto sides = field.Optional("pyramid_sides");
   contact.pyramid_sides = sides ? ReadPyramidSides(*sides) : defaults.pyramid_sides;
-  if (const auto tangent = field.Optional("tangent")) contact.tangent = tangent->Vector3Value();
+  if (const auto tangent = field.Optional("tangent")) {
+    contact.tangent = tangent->Vector3Value();
+    // |t| must be computable to normalise t: a tangent like [1e300, 1e300, 0] would overflow to
+    // a zero direction and silently collapse the pyramid onto its normal.
+    const double squared = contact.tangent->squaredNorm();
+    const double largest = contact.tangent->cwiseAbs().maxCoeff();
+    if (largest != 0 && !(squared <= std::numeric_limits<double>::max() &&
+                          squared >= std::numeric_limits<double>::min())) {
+      std::ostringstream out;
+      out << "too large or too small to normalise in double precision (largest component "
+          << largest << ")";
+      tangent->Fail(out.str());
+    }
+  }
 
   const std::string problem = ContactProblem(contact);
   if (!problem.empty()) {
     const std::size_t colon = problem.find(": ");  // ContactProblem says "field: problem"
     field.FailAt(problem.substr(0, colon), problem.substr(colon + 2));
+  }
+  // A valid contact can still overflow a double once it becomes the generators [d ; r x d] of
+  // its span form (a huge mu or point); the library file could not store them.
+  const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
+  if (!edges.allFinite()) {
+    field.FailAt("mu", "too large (the friction pyramid's edges overflow a double)");
+  }
+  for (Eigen::Index k = 0; k < edges.cols(); ++k) {
+    if (!contact.point.cross(Vector3(edges.col(k))).allFinite()) {
+      field.FailAt("point", "too far from the origin of C (the moment r x d overflows a double)");
+    }
   }
   return contact;
 }
@@ -72,7 +104,8 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
   root.RequireObject({"format", "defaults", "hypotheses"});
   const std::string format = root["format"].String();
   if (format != kHypothesesFormat) {
-    root["format"].Fail("must be \"" + std::string(kHypothesesFormat) + "\" (got \"" + format + "\")");
+    root["format"].Fail("must be \"" + std::string(kHypothesesFormat) + "\" (got " +
+                        Quoted(format) + ")");
   }
 
   Defaults defaults;
@@ -92,9 +125,14 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
     item.RequireObject({"name", "contacts"});
     const std::string name = item["name"].String();
     if (name.empty()) item["name"].Fail("must not be empty");
+    // Names appear in messages and in the one-line-per-hypothesis text output.
+    if (std::any_of(name.begin(), name.end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+      item["name"].Fail("must not contain control characters (got " + Quoted(name) + ")");
+    }
     const auto [it, inserted] = first_index.emplace(name, i);
     if (!inserted) {
-      item["name"].Fail("duplicate name \"" + name + "\" (also hypotheses[" +
+      item["name"].Fail("duplicate name " + Quoted(name) + " (also hypotheses[" +
                         std::to_string(it->second) + "])");
     }
     const JsonField contacts = item["contacts"];

@@ -45,9 +45,6 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
                     "samples must be in [1, " + std::to_string(kMaxSamples) + "] (got " +
                         std::to_string(options.samples) + ")");
   CFID_THROW_UNLESS(library.size() + uncompiled.size() > 0, "there is no hypothesis to test");
-  if (options.tolerance > 0) {
-    tolerance_box_ = ErrorBox::FromCBounds(options.tolerance * sensor.box.half_widths());
-  }
   std::set<std::string> names;
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
@@ -55,17 +52,18 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     SpanForm span = compiled != nullptr ? compiled->span : MakeSpanForm(formation);
     const FaceForm* face = compiled != nullptr ? &compiled->face : nullptr;
     WeightedCone cone(span, face, sensor.Q);
-    hypotheses_.push_back(Hypothesis{
-        formation.name(), compiled != nullptr, std::move(span), std::move(cone),
-        face != nullptr ? BatchedFaceForm(*face, sensor.box.half_widths(), options.tolerance)
-                        : BatchedFaceForm()});
+    WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
+    BatchedFaceForm batched =
+        face != nullptr ? BatchedFaceForm(*face, hull, options.tolerance) : BatchedFaceForm();
+    hypotheses_.push_back(Hypothesis{formation.name(), compiled != nullptr, std::move(span),
+                                     std::move(cone), std::move(hull), std::move(batched)});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
 }
 
 Workspace::Workspace(const Identifier& identifier)
-    : samples_(identifier.options().samples), kernel_scratch_(BatchedFaceForm::kBlock) {
+    : samples_(identifier.options().samples), kernel_scratch_(BatchedFaceForm::kScratchSize) {
   Eigen::Index max_generators = 0;
   Eigen::Index max_face_rows = 0;
   for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
@@ -86,12 +84,12 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
   const std::vector<Identifier::Hypothesis>& hypotheses = identifier.hypotheses_;
   auto& ranked = workspace.result_.ranked;
 
-  // Membership of one wrench (the reading or a sample) in hypothesis h, within the tolerance.
+  // Whether -x is in hypothesis h's cone within the tolerance (membership.hpp), x a reading or
+  // a sample: by face form when compiled, else the same test with an LP for its second half.
   auto contains = [&](const Identifier::Hypothesis& h, const Wrench& x) {
     if (h.compiled) return h.face.Contains(x);
-    return identifier.tolerance_box_.has_value()
-               ? LpBoxFeasible(h.span, *identifier.tolerance_box_, x, lp_tolerance)
-               : LpContains(h.span, -x, lp_tolerance);
+    return h.hull.Distance(x) <= identifier.options_.tolerance &&
+           LpContains(h.span, -h.hull.Project(x), lp_tolerance);
   };
 
   std::size_t inside = 0;
@@ -130,7 +128,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
       const Identifier::Hypothesis& h = hypotheses[ranked[k].hypothesis];
       Eigen::Index count = 0;
       if (h.compiled) {
-        count = h.face.CountContained(F, workspace.kernel_scratch_.data());
+        count = h.face.CountContained(F, workspace.kernel_scratch_);
       } else {
         for (Eigen::Index s = 0; s < F.size(); ++s) count += contains(h, F.sample(s));
       }

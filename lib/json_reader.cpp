@@ -1,12 +1,14 @@
 #include "json_reader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <vector>
 
 #include "cfid/error.hpp"
 
@@ -26,18 +28,128 @@ std::string WithoutExceptionTag(const std::string& message) {
              : message;
 }
 
+// Builds the document like nlohmann's own parser, without recursion (so any nesting depth is
+// safe), and keeps the path of the value being read, so that a number too large for a double
+// and a key given twice are reported at their field instead of passing as a bare parse error or
+// (nlohmann's default for a repeated key) silently keeping the last value.
+class DomBuilder : public nlohmann::json::json_sax_t {
+ public:
+  DomBuilder(nlohmann::json& root, const std::string& source) : root_(root), source_(source) {}
+
+  bool null() override { return Add(nullptr); }
+  bool boolean(bool v) override { return Add(v); }
+  bool number_integer(number_integer_t v) override { return Add(v); }
+  bool number_unsigned(number_unsigned_t v) override { return Add(v); }
+  bool number_float(number_float_t v, const string_t&) override { return Add(v); }
+  bool string(string_t& v) override { return Add(std::move(v)); }
+  bool binary(binary_t& v) override { return Add(nlohmann::json::binary(std::move(v))); }
+  bool start_object(std::size_t) override { return Open(nlohmann::json::object()); }
+  bool start_array(std::size_t) override { return Open(nlohmann::json::array()); }
+  bool end_object() override { return Close(); }
+  bool end_array() override { return Close(); }
+  bool key(string_t& key) override {
+    Level& top = open_.back();
+    if (top.container->contains(key)) {
+      const std::string path = ContainerPath();
+      throw Error(source_ + ": " + (path.empty() ? "" : path + ".") + PathKey(key) +
+                  ": duplicate field (a field may appear only once in an object)");
+    }
+    top.key = std::move(key);
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string& last_token,
+                   const nlohmann::json::exception& e) override {
+    if (dynamic_cast<const nlohmann::json::out_of_range*>(&e) != nullptr) {  // "1e999"
+      throw Error(source_ + ": " + ValuePath() + ": must be finite (" + last_token.substr(0, 40) +
+                  " overflows a double)");
+    }
+    throw Error(source_ + ": invalid JSON: " + WithoutExceptionTag(e.what()));
+  }
+
+ private:
+  struct Level {
+    nlohmann::json* container;
+    std::string key;  // the current member of an object
+  };
+
+  // The path of the innermost open container ("" for the top level).
+  std::string ContainerPath() const {
+    std::string path;
+    for (std::size_t i = 0; i + 1 < open_.size(); ++i) {  // each one's current element is in it
+      path = Member(path, open_[i], open_[i].container->size() - 1);
+    }
+    return path;
+  }
+  // The path of the value being read, which is not yet in its container ("top level" if none).
+  std::string ValuePath() const {
+    if (open_.empty()) return "top level";
+    return Member(ContainerPath(), open_.back(), open_.back().container->size());
+  }
+  static std::string Member(const std::string& path, const Level& level, std::size_t index) {
+    if (level.container->is_array()) return path + "[" + std::to_string(index) + "]";
+    return (path.empty() ? "" : path + ".") + PathKey(level.key);
+  }
+
+  static std::string PathKey(const std::string& key) {
+    const bool plain = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+    });
+    return plain ? key : Quoted(key);
+  }
+
+  bool Add(nlohmann::json value) {
+    Insert(std::move(value));
+    return true;
+  }
+  // Puts `value` where the parser is and returns where it now lives.
+  nlohmann::json* Insert(nlohmann::json value) {
+    if (open_.empty()) {
+      root_ = std::move(value);
+      return &root_;
+    }
+    Level& top = open_.back();
+    if (top.container->is_array()) {
+      top.container->push_back(std::move(value));
+      return &top.container->back();
+    }
+    return &((*top.container)[top.key] = std::move(value));
+  }
+  bool Open(nlohmann::json container) {
+    open_.push_back(Level{Insert(std::move(container)), std::string()});
+    return true;
+  }
+  bool Close() {
+    open_.pop_back();
+    return true;
+  }
+
+  nlohmann::json& root_;
+  const std::string& source_;
+  // The open containers, outermost first. Each is the newest element of the one before, which
+  // grows only after it closes, so the pointers stay valid.
+  std::vector<Level> open_;
+};
+
 }  // namespace
 
 nlohmann::json JsonField::ParseFile(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (file.bad()) throw Error(path + ": cannot read");
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": invalid JSON: " + WithoutExceptionTag(e.what()));
+  std::string text;
+  try {  // libstdc++ throws from the iterator, e.g. when `path` is a directory
+    text.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure&) {
+    throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
   }
+  if (file.bad()) throw Error(path + ": cannot read");
+  nlohmann::json json;
+  DomBuilder builder(json, path);
+  nlohmann::json::sax_parse(text, &builder);
+  return json;
+}
+
+std::string Quoted(const std::string& text) {
+  return nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 JsonField::JsonField(const nlohmann::json& value, std::string source, std::string path)
@@ -59,7 +171,7 @@ void JsonField::RequireObject(std::initializer_list<const char*> allowed) const 
     if (!known) {
       std::string keys;
       for (const char* key : allowed) keys += std::string(keys.empty() ? "" : ", ") + key;
-      Fail("unknown field \"" + item.key() + "\" (expected one of: " + keys + ")");
+      Fail("unknown field " + Quoted(item.key()) + " (expected one of: " + keys + ")");
     }
   }
 }
@@ -102,6 +214,7 @@ long long JsonField::Integer() const {
   if (value_.is_number_unsigned() && value_.get<unsigned long long>() > (1ULL << 62)) {
     Fail("integer out of range");
   }
+  if (value_.is_number_float()) Fail("must be an integer (got " + value_.dump() + ")");
   if (!value_.is_number_integer()) Fail(std::string("must be an integer, not ") + TypeName(value_));
   return value_.get<long long>();
 }

@@ -12,6 +12,10 @@
 
 namespace cfid::internal {
 
+/// `text` as a JSON string literal: quoted, with control characters escaped, so that a message
+/// quoting it stays on one line.
+[[nodiscard]] std::string Quoted(const std::string& text);
+
 /// A JSON value together with where it came from: the file and the path of the field in it
 /// (`hypotheses[2].contacts[0].normal`). Every accessor checks the value's type and range and
 /// throws cfid::Error as `FILE: PATH: problem` when it is wrong.

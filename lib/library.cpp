@@ -1,6 +1,7 @@
 #include "cfid/library.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +23,16 @@ namespace {
 constexpr char kMagic[8] = {'C', 'F', 'I', 'D', 'L', 'I', 'B', '\0'};
 constexpr std::uint32_t kFormatVersion = 1;
 constexpr std::size_t kHeaderSize = 32;
+
+// A hypothesis name as messages quote it: control characters (possible in a damaged file) become
+// '?', so that a message stays on one line.
+std::string Printable(const std::string& name) {
+  std::string out = "'" + name + "'";
+  for (char& c : out) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  }
+  return out;
+}
 
 std::uint32_t Crc32(const std::string& bytes) {
   return static_cast<std::uint32_t>(
@@ -167,20 +178,26 @@ CompiledFormation ReadFormation(ByteReader& in) {
   try {
     ContactFormation formation(name, std::move(contacts));
     if (generators.cols() != formation.generator_count()) {
-      in.Fail("hypothesis '" + name + "' has a generator count that does not match its contacts");
+      in.Fail("hypothesis " + Printable(name) +
+              " has a generator count that does not match its contacts");
     }
     return CompiledFormation{std::move(formation), SpanForm{std::move(generators)},
                              FaceForm(std::move(inequalities), std::move(equalities)),
                              arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating};
   } catch (const Error& e) {
-    in.Fail("hypothesis '" + name + "': " + e.what());
+    in.Fail("hypothesis " + Printable(name) + ": " + e.what());
   }
 }
 
 std::string ReadWholeFile(const std::string& path) {
   std::ifstream file(path, std::ios::binary);
   if (!file) throw Error(path + ": cannot open library file (" + std::strerror(errno) + ")");
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  std::string bytes;
+  try {  // libstdc++ throws from the iterator, e.g. when `path` is a directory
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure&) {
+    throw Error(path + ": cannot read library file (" + std::strerror(errno) + ")");
+  }
   if (file.bad()) throw Error(path + ": cannot read library file");
   return bytes;
 }
@@ -209,7 +226,7 @@ void WriteFileAtomically(const std::string& path, const std::string& bytes) {
 }
 
 void RequireNewName(std::set<std::string>& seen, const std::string& name) {
-  CFID_THROW_UNLESS(seen.insert(name).second, "duplicate hypothesis name '" + name + "'");
+  CFID_THROW_UNLESS(seen.insert(name).second, "duplicate hypothesis name " + Printable(name));
 }
 
 }  // namespace
@@ -237,6 +254,7 @@ void Library::Save(const std::string& path) const {
 
 Library Library::Load(const std::string& path) {
   const std::string bytes = ReadWholeFile(path);
+  if (bytes.empty()) throw Error(path + ": empty file, not a cfid library file");
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw Error(path + ": not a cfid library file (wrong magic bytes)");
   }
@@ -283,7 +301,15 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
   std::set<std::string> names;  // checked before the first conversion, not after the last
   for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
   for (const ContactFormation& formation : hypotheses) {
-    compiled.push_back(CompiledFormation{formation, MakeSpanForm(formation),
+    SpanForm span = MakeSpanForm(formation);
+    // A valid but huge friction coefficient or contact point can overflow the double
+    // generators: the exact conversion would abort in GMP on an infinite pyramid edge, and the
+    // library file could not store an infinite moment.
+    CFID_THROW_UNLESS(span.generators.allFinite(),
+                      "hypothesis " + Printable(formation.name()) +
+                          ": its generators [d ; r x d] overflow a double (a friction "
+                          "coefficient or contact point is too large)");
+    compiled.push_back(CompiledFormation{formation, std::move(span),
                                          ComputeFaceForm(formation, options.arithmetic),
                                          options.arithmetic});
     if (options.progress) options.progress(compiled.size(), hypotheses.size(), formation.name());

@@ -28,12 +28,13 @@ std::vector<std::string> SplitFields(const std::string& line) {
   }
 }
 
-// A finite number filling the whole field, or nullopt-like failure through `ok`.
+// A finite number filling the whole field, or failure through `ok`. Overflow ("1e999") gives
+// ±HUGE_VAL and fails the finiteness test; underflow ("1e-400") is a finite number, read as the
+// nearest double (0 or subnormal), although strtod flags it with ERANGE too.
 double ParseNumber(const std::string& field, bool& ok) {
-  errno = 0;
   char* end = nullptr;
   const double value = std::strtod(field.c_str(), &end);
-  ok = !field.empty() && end == field.c_str() + field.size() && errno != ERANGE && std::isfinite(value);
+  ok = !field.empty() && end == field.c_str() + field.size() && std::isfinite(value);
   return value;
 }
 
@@ -57,6 +58,8 @@ std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
   std::string line;
   if (!std::getline(file, line)) throw Error(path + ": empty file (expected a header fx,fy,fz,mx,my,mz)");
+  // A UTF-8 byte order mark, as spreadsheet exports write, is not part of the first column name.
+  if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
   const std::vector<std::string> header = SplitFields(line);
   std::array<std::size_t, 6> column{};
   for (int i = 0; i < 6; ++i) {

@@ -53,7 +53,8 @@ SensorModel LoadSensorModel(const std::string& path) {
   if (const auto format = root.Optional("format")) {
     const std::string tag = format->String();
     if (tag != kSensorFormat) {
-      format->Fail("must be \"" + std::string(kSensorFormat) + "\" (got \"" + tag + "\")");
+      format->Fail("must be \"" + std::string(kSensorFormat) + "\" (got " + internal::Quoted(tag) +
+                   ")");
     }
   }
   const Matrix3 R = root["rotation"].Matrix3Value();
@@ -64,16 +65,27 @@ SensorModel LoadSensorModel(const std::string& path) {
   if (in_sensor == root.Has("bounds_C")) {
     root.Fail("give exactly one of \"bounds\" (sensor frame) and \"bounds_C\" (frame C)");
   }
-  const ErrorBox box =
-      in_sensor ? ErrorBox::FromSensorBounds(frame, ReadPositive6(root["bounds"]))
-                : ErrorBox::FromCBounds(ReadPositive6(root["bounds_C"]));
+  const JsonField bounds = root[in_sensor ? "bounds" : "bounds_C"];
+  const ErrorBox box = in_sensor ? ErrorBox::FromSensorBounds(frame, ReadPositive6(bounds))
+                                 : ErrorBox::FromCBounds(ReadPositive6(bounds));
+  // |T_f| δg_S can overflow for huge bounds or a huge translation, and the default weights
+  // 1/δg_C² for tiny bounds; either would break ErrorBox's and Q's finiteness.
+  if (!box.half_widths().allFinite()) {
+    bounds.Fail("too large: the bounds in C, |T_f| bounds, overflow a double");
+  }
 
-  SensorModel model{frame, box, std::nullopt, Eigen::Matrix<double, 6, 6>::Zero()};
+  SensorModel model{frame, box, std::nullopt, std::nullopt, Eigen::Matrix<double, 6, 6>::Zero()};
+  if (in_sensor) model.bounds_S = ReadPositive6(bounds);
   if (const auto sigma = root.Optional("sigma")) model.sigma = ReadPositive6(*sigma);
   if (const auto q = root.Optional("Q")) {
     model.Q = ReadQ(*q);
   } else {
     model.Q = box.half_widths().cwiseAbs2().cwiseInverse().asDiagonal();
+    const Wrench weights = model.Q.diagonal();
+    if (!(weights.allFinite() && (weights.array() > 0).all())) {
+      bounds.Fail("out of range: the default Q = diag(1/bound^2) in C is not a finite positive "
+                  "double");
+    }
   }
   return model;
 }

@@ -33,14 +33,15 @@ enum class IdentifyCase {
 /// "unique", "none" or "several".
 [[nodiscard]] const char* to_string(IdentifyCase c);
 
-/// The default membership tolerance, in error-box units (see BatchedFaceForm).
+/// The default membership tolerance, in error-box units (see membership.hpp).
 inline constexpr double kDefaultTolerance = 1e-6;
 
 /// Parameters of the identification.
 struct IdentifyOptions {
-  /// Membership tolerance in units of the error box, >= 0 (BatchedFaceForm documents its exact
-  /// meaning). The default is cfid's numerical tolerance: membership as the paper defines it,
-  /// which lower-dimensional cones meet with probability zero under continuous noise.
+  /// Membership tolerance τ in units of the error box, >= 0: the largest weighted distance from
+  /// a reading to a cone's linear hull that still counts as in it (membership.hpp gives the exact
+  /// meaning). The default is a numerical tolerance: membership as the paper defines it, which a
+  /// lower-dimensional cone meets with probability zero under continuous noise.
   double tolerance = kDefaultTolerance;
   /// N, the size of the Monte Carlo set F (eq. 40), >= 1.
   int samples = 4096;
@@ -101,12 +102,12 @@ class Identifier {
     bool compiled;
     SpanForm span;
     WeightedCone cone;
+    WeightedHull hull;
     BatchedFaceForm face;  // empty unless compiled
   };
   std::vector<Hypothesis> hypotheses_;
   SensorModel sensor_;
   IdentifyOptions options_;
-  std::optional<ErrorBox> tolerance_box_;  // τ δg_C, the LP route's nominal tolerance
 };
 
 /// Every buffer one reading writes, sized for one Identifier. Not shared between threads: give
@@ -119,7 +120,7 @@ class Workspace {
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
   MonteCarloSet samples_;
-  std::vector<double> kernel_scratch_;
+  Eigen::VectorXd kernel_scratch_;
   DistanceWorkspace distance_;
   IdentifyResult result_;
 };

@@ -1,54 +1,90 @@
 #pragma once
 /// @file
-/// Face-form membership of readings, one at a time and batched over the Monte Carlo set F
-/// (paper section 5.2, step 4: `G_i x <= 0`).
+/// Membership of readings in a formation's cone within a tolerance, one at a time and batched
+/// over the Monte Carlo set F (paper section 5.2, step 4: `G_i x <= 0`).
+///
+/// **Tolerance.** A lower-dimensional cone (one point contact spans 3 of the 6 wrench dimensions,
+/// two span 5) contains a noisy reading with probability zero, so membership takes a tolerance
+/// τ in units of the error box. A contact wrench w is in K within τ when
+///   1. its weighted distance to K's linear hull, `min { ‖w - v‖_Q : v in span(K) }`, is at most
+///      τ (with the default `Q = diag(1/δg_C²)`, τ error boxes), and
+///   2. its Q-orthogonal projection onto the hull lies in K exactly.
+/// For a full-dimensional cone this is plain membership; for a lower-dimensional one it is a
+/// slab of half-width τ around the cone. It depends only on the cone and Q (not on how the hull
+/// is written down), so the face-form route and the LP route (lp.hpp) compute the same test.
 
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "cfid/cone.hpp"
+#include "cfid/distance.hpp"
 #include "cfid/monte_carlo.hpp"
 #include "cfid/wrench.hpp"
 
 namespace cfid {
 
+/// The linear hull of a cone and the Q-orthogonal split of a wrench against it.
+class WeightedHull {
+ public:
+  WeightedHull() = default;
+  /// @param generators H, whose column space is the hull
+  /// @param Q the weight (symmetric positive definite)
+  /// @param dimension the hull's dimension when it is known exactly (from a face form); -1 to
+  ///   take the numerical rank of the whitened generators (relative threshold 1e-9)
+  WeightedHull(const GeneratorMatrix& generators, const Weight& Q, int dimension = -1);
+
+  /// `P w`, the Q-orthogonal projection of `w` onto the hull.
+  [[nodiscard]] Wrench Project(const Wrench& w) const { return projector_ * w; }
+  /// `‖w - P w‖_Q`.
+  [[nodiscard]] double Distance(const Wrench& w) const { return (complement_ * w).norm(); }
+  [[nodiscard]] int dimension() const { return 6 - static_cast<int>(complement_.rows()); }
+  /// `P` (6 x 6).
+  [[nodiscard]] const Eigen::Matrix<double, 6, 6>& projector() const { return projector_; }
+  /// Rows `B` with `‖B w‖ = ‖w - P w‖_Q`, one per missing dimension.
+  [[nodiscard]] const RowMatrix& complement() const { return complement_; }
+
+ private:
+  Eigen::Matrix<double, 6, 6> projector_ = Eigen::Matrix<double, 6, 6>::Identity();
+  RowMatrix complement_ = RowMatrix(0, 6);
+};
+
 /// A face form laid out for testing readings g (external wrenches at C; g is consistent iff
-/// `-g` is in K): rows `r` with `r . g <= t_r`, the equalities first (as the pair `±E_j`, since a
-/// lower-dimensional cone rejects most samples there), then the inequalities.
-///
-/// **Tolerance.** Each row gets the slack `t_r = tolerance * sum_j |r_j| δg_C_j`: `tolerance` is in
-/// units of the error box, and `t_r` is how much row r's value can change when g moves within
-/// `tolerance` error boxes. So `tolerance = 0` is exact membership, and `tolerance = τ` accepts g
-/// when, for every row separately, some wrench within τ error boxes of g satisfies it. (This
-/// is exact for a single facet and slightly more accepting than "the τ-box around g meets the
-/// cone" within τ boxes of a ridge, where the LP test of lp.hpp is the exact one.)
+/// `-g` is in K) within a tolerance (see the file comment): first the hull distance, from the
+/// rows of B (a lower-dimensional cone rejects most samples there), then the inequality rows
+/// `A P`, which act on the projection.
 ///
 /// Immutable once built: one instance serves every thread.
 class BatchedFaceForm {
  public:
   /// Number of samples processed per block: 6 component arrays of kBlock doubles stay in L1.
   static constexpr Eigen::Index kBlock = 256;
+  /// Size of the scratch vector CountContained needs.
+  static constexpr Eigen::Index kScratchSize = 2 * kBlock;
 
   BatchedFaceForm() = default;
-  /// @param half_widths δg_C of the sensor's error box
-  /// @param tolerance membership tolerance in error-box units, >= 0
-  BatchedFaceForm(const FaceForm& face, const Wrench& half_widths, double tolerance);
+  /// @param hull the cone's WeightedHull (of the same dimension as `face`)
+  /// @param tolerance τ, in error-box units with the default Q, >= 0
+  /// @throws cfid::Error if the tolerance is negative or not finite.
+  BatchedFaceForm(const FaceForm& face, const WeightedHull& hull, double tolerance);
 
-  /// Whether `g` passes every row.
+  /// Whether `-g` is in K within the tolerance.
   [[nodiscard]] bool Contains(const Wrench& g) const;
 
-  /// The number of samples of F that pass every row, by blocks of kBlock samples: each row is
-  /// applied to a whole block (a loop the compiler vectorises) and a block stops early once no
-  /// sample in it is left. `scratch` must hold kBlock doubles.
-  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F, double* scratch) const;
-
-  [[nodiscard]] Eigen::Index rows() const { return static_cast<Eigen::Index>(tolerances_.size()); }
+  /// The number of samples g of F with `-g` in K within the tolerance, by blocks of kBlock
+  /// samples: each row is applied to a whole block (a loop the compiler vectorises) and a block
+  /// stops early once no sample in it is left.
+  /// @param scratch at least kScratchSize doubles, overwritten
+  /// @throws cfid::Error if `scratch` is too small.
+  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F,
+                                            Eigen::Ref<Eigen::VectorXd> scratch) const;
 
  private:
-  // Row r's coefficients are coefficients_[6 r .. 6 r + 5] (negated face-form rows: r . g <= t).
-  std::vector<double> coefficients_;
-  std::vector<double> tolerances_;
+  // Coefficients of row r are [6 r, 6 r + 6): complement rows, then inequality rows for g
+  // (that is, -A P, so the test reads row . g <= 0).
+  std::vector<double> complement_;
+  std::vector<double> inequalities_;
+  double squared_tolerance_ = 0;
 };
 
 }  // namespace cfid

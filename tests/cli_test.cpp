@@ -1,0 +1,382 @@
+// The cfid command line as a real process (SPEC §4): a bad input or usage gives exit status 2
+// and exactly one stderr line `cfid: error: ...` naming the file and the field, leaves an
+// existing output file untouched, and never crashes; good input compiles and inspects.
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+// Header-only (from the system include path): only to check that `inspect --json` is JSON.
+#include <nlohmann/json.hpp>
+
+#include "test_files.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::ReadTestFile;
+using testing::TestPath;
+using testing::WriteTestFile;
+
+constexpr double kTolerance = 1e-9;  // unit norm of the printed face-form rows
+
+const std::string kPaperHypotheses =
+    std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json";
+
+struct Outcome {
+  bool exited = false;  // false: killed by a signal (a crash)
+  int status = -1;      // the exit status, or the signal number
+  std::string out;
+  std::string err;
+};
+
+// Runs the cfid binary with `args`, stdout and stderr to files, and waits for it.
+Outcome RunCfid(const std::vector<std::string>& args) {
+  const std::string out_path = TestPath("stdout.txt");
+  const std::string err_path = TestPath("stderr.txt");
+  std::vector<std::string> argv_strings = {CFID_BINARY};
+  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& s : argv_strings) argv.push_back(s.data());
+  argv.push_back(nullptr);
+
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (out < 0 || err < 0 || dup2(out, STDOUT_FILENO) < 0 || dup2(err, STDERR_FILENO) < 0) {
+      _exit(127);
+    }
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  Outcome outcome;
+  int wstatus = 0;
+  if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) {
+    ADD_FAILURE() << "cannot run " << CFID_BINARY;
+    return outcome;
+  }
+  outcome.exited = WIFEXITED(wstatus);
+  outcome.status = outcome.exited ? WEXITSTATUS(wstatus) : WTERMSIG(wstatus);
+  outcome.out = ReadTestFile(out_path);
+  outcome.err = ReadTestFile(err_path);
+  return outcome;
+}
+
+std::string Describe(const std::vector<std::string>& args, const Outcome& o) {
+  std::string command = "cfid";
+  for (const std::string& a : args) command += " " + a;
+  return command + (o.exited ? " exited with " : " was killed by signal ") +
+         std::to_string(o.status) + "; stderr: " + o.err;
+}
+
+// Whether `cfid args` failed cleanly: exit status 2 (no signal), nothing on stdout, and stderr
+// exactly one line starting with "cfid: error:" that holds every string of `parts`.
+::testing::AssertionResult FailsWith(const std::vector<std::string>& args,
+                                     const std::vector<std::string>& parts) {
+  const Outcome o = RunCfid(args);
+  if (!o.exited || o.status != 2) return ::testing::AssertionFailure() << Describe(args, o);
+  if (o.err.rfind("cfid: error:", 0) != 0 || o.err.empty() || o.err.back() != '\n' ||
+      o.err.find('\n') != o.err.size() - 1) {
+    return ::testing::AssertionFailure() << "stderr is not one \"cfid: error:\" line: " << o.err;
+  }
+  if (!o.out.empty()) return ::testing::AssertionFailure() << "stdout not empty: " << o.out;
+  for (const std::string& part : parts) {
+    if (o.err.find(part) == std::string::npos) {
+      return ::testing::AssertionFailure() << "stderr lacks \"" << part << "\": " << o.err;
+    }
+  }
+  return ::testing::AssertionSuccess() << o.err;
+}
+
+// Whether compiling the hypotheses `text` fails cleanly naming the file and `parts`, leaving an
+// existing output file byte for byte as it was.
+::testing::AssertionResult CompileFailsWith(const std::string& text,
+                                            std::vector<std::string> parts) {
+  const std::string input = WriteTestFile("hypotheses.json", text);
+  const std::string before = "an existing library file\n";
+  const std::string output = WriteTestFile("existing.cfidlib", before);
+  parts.push_back(input);
+  ::testing::AssertionResult result = FailsWith({"compile", input, "-o", output}, parts);
+  if (result && ReadTestFile(output) != before) {
+    return ::testing::AssertionFailure() << "the existing output file was changed";
+  }
+  return result;
+}
+
+// A one-hypothesis file whose only contact has the JSON members `members`.
+std::string OneContact(const std::string& members) {
+  return R"({ "format": "cfid-hypotheses/1", "hypotheses": [ { "name": "h", "contacts": [ { )" +
+         members + " } ] } ] }";
+}
+
+// Compiles the paper's example into the test's folder and returns the library path.
+std::string CompilePaper() {
+  const std::string library = TestPath("paper.cfidlib");
+  const Outcome o = RunCfid({"compile", kPaperHypotheses, "-o", library});
+  EXPECT_TRUE(o.exited && o.status == 0) << Describe({"compile", kPaperHypotheses}, o);
+  return library;
+}
+
+TEST(CliTest, CompileOfThePaperExampleSucceeds) {
+  const std::string library = CompilePaper();
+  EXPECT_FALSE(ReadTestFile(library).empty());
+  // Atomic save: only the library (and this harness's output files) in the folder.
+  EXPECT_EQ(testing::ListDir(testing::TestDir()),
+            (std::vector<std::string>{"paper.cfidlib", "stderr.txt", "stdout.txt"}));
+}
+
+TEST(CliTest, InspectJsonPrintsNineHypothesesWithUnitRows) {
+  const std::string library = CompilePaper();
+  const Outcome o = RunCfid({"inspect", library, "--json"});
+  ASSERT_TRUE(o.exited && o.status == 0) << Describe({"inspect", library, "--json"}, o);
+  EXPECT_EQ(o.err, "");
+  nlohmann::json json;
+  ASSERT_NO_THROW(json = nlohmann::json::parse(o.out)) << o.out;
+  ASSERT_TRUE(json.contains("hypotheses"));
+  const nlohmann::json& hypotheses = json["hypotheses"];
+  ASSERT_TRUE(hypotheses.is_array());
+  ASSERT_EQ(hypotheses.size(), 9u);
+  for (const nlohmann::json& h : hypotheses) {
+    for (const char* key : {"name", "dimension", "generators", "inequalities", "equalities"}) {
+      ASSERT_TRUE(h.contains(key)) << key << " missing in " << h.dump();
+    }
+    ASSERT_TRUE(h["name"].is_string());
+    SCOPED_TRACE(h["name"].get<std::string>());
+    ASSERT_TRUE(h["dimension"].is_number_integer());
+    const int dimension = h["dimension"].get<int>();
+    EXPECT_GE(dimension, 1);
+    EXPECT_LE(dimension, 6);
+    EXPECT_EQ(static_cast<int>(h["equalities"].size()), 6 - dimension);
+    EXPECT_FALSE(h["generators"].empty());
+    EXPECT_FALSE(h["inequalities"].empty());
+    for (const char* rows : {"generators", "inequalities", "equalities"}) {
+      ASSERT_TRUE(h[rows].is_array());
+      for (const nlohmann::json& row : h[rows]) {
+        ASSERT_TRUE(row.is_array());
+        ASSERT_EQ(row.size(), 6u) << rows;
+        double squared = 0;
+        for (const nlohmann::json& x : row) {
+          ASSERT_TRUE(x.is_number()) << rows;
+          squared += x.get<double>() * x.get<double>();
+        }
+        if (std::string(rows) != "generators") {
+          EXPECT_NEAR(std::sqrt(squared), 1.0, kTolerance) << rows;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(hypotheses[0]["name"], "face-face");
+}
+
+TEST(CliTest, InspectTextSucceeds) {
+  const std::string library = CompilePaper();
+  const Outcome o = RunCfid({"inspect", library});
+  ASSERT_TRUE(o.exited && o.status == 0) << Describe({"inspect", library}, o);
+  EXPECT_NE(o.out.find("9 hypotheses"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("face-face"), std::string::npos);
+}
+
+TEST(CliTest, HelpExitsZero) {
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--help"}, {"compile", "--help"}, {"inspect", "--help"}}) {
+    const Outcome o = RunCfid(args);
+    EXPECT_TRUE(o.exited && o.status == 0) << Describe(args, o);
+    EXPECT_NE(o.out.find("Usage"), std::string::npos) << o.out;
+  }
+}
+
+TEST(CliTest, UnknownOptionIsAUsageError) {
+  EXPECT_TRUE(
+      FailsWith({"compile", kPaperHypotheses, "-o", TestPath("x"), "--bogus"}, {"--bogus"}));
+  EXPECT_TRUE(FailsWith({"inspect", TestPath("x"), "--bogus"}, {"--bogus"}));
+}
+
+TEST(CliTest, MissingArgumentIsAUsageError) {
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses}, {"--output", "required"}));
+  EXPECT_TRUE(FailsWith({"compile"}, {"hypotheses", "required"}));
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o"}, {"--output"}));
+  EXPECT_TRUE(FailsWith({"inspect"}, {"library", "required"}));
+}
+
+TEST(CliTest, MissingSubcommandIsAUsageError) {
+  EXPECT_TRUE(FailsWith({}, {"subcommand"}));
+  EXPECT_TRUE(FailsWith({"frobnicate"}, {}));
+}
+
+TEST(CliTest, BadArithmeticIsAUsageError) {
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o", TestPath("x"), "--arithmetic", "fuzzy"},
+                        {"--arithmetic", "fuzzy"}));
+}
+
+TEST(CliTest, CompileRejectsMissingFile) {
+  const std::string missing = TestPath("missing.json");
+  const std::string output = WriteTestFile("existing.cfidlib", "old");
+  EXPECT_TRUE(FailsWith({"compile", missing, "-o", output}, {missing, "cannot open"}));
+  EXPECT_EQ(ReadTestFile(output), "old");
+}
+
+TEST(CliTest, CompileRejectsDirectory) {
+  const std::string output = WriteTestFile("existing.cfidlib", "old");
+  EXPECT_TRUE(FailsWith({"compile", testing::TestDir(), "-o", output}, {"cannot read"}));
+  EXPECT_EQ(ReadTestFile(output), "old");
+}
+
+TEST(CliTest, CompileRejectsMalformedJson) {
+  EXPECT_TRUE(CompileFailsWith("{\n  \"format\": \"cfid-hypotheses/1\"\n  \"hypotheses\": []\n}",
+                               {"invalid JSON", "line 3", "column"}));
+}
+
+TEST(CliTest, CompileRejectsWrongFormat) {
+  EXPECT_TRUE(CompileFailsWith(R"({ "format": "cfid-sensor/1", "hypotheses": [] })",
+                               {"format", "cfid-hypotheses/1"}));
+}
+
+TEST(CliTest, CompileRejectsUnknownField) {
+  EXPECT_TRUE(CompileFailsWith(
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.3,
+                    "pyramid_side": 4)"),
+      {"hypotheses[0].contacts[0]", "unknown field \"pyramid_side\""}));
+}
+
+TEST(CliTest, CompileRejectsNonUnitNormal) {
+  EXPECT_TRUE(CompileFailsWith(
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 2], "mu": 0.3)"),
+      {"hypotheses[0].contacts[0].normal", "not unit length"}));
+}
+
+TEST(CliTest, CompileRejectsNonFiniteNumber) {
+  EXPECT_TRUE(CompileFailsWith(
+      OneContact(R"("type": "B", "point": [0, 0, 1e999], "normal": [0, 0, 1], "mu": 0.3)"),
+      {"hypotheses[0].contacts[0].point[2]", "finite"}));
+}
+
+TEST(CliTest, CompileRejectsHugeMu) {
+  // Used to die of SIGFPE in the exact conversion.
+  EXPECT_TRUE(CompileFailsWith(
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 1e300)"),
+      {"hypotheses[0].contacts[0].mu", "too large"}));
+}
+
+TEST(CliTest, CompileRejectsDuplicateName) {
+  const std::string h =
+      R"({ "name": "twin", "contacts": [ { "type": "B", "point": [0, 0, 0], "normal": [0, 0, 1],
+                                           "mu": 0.3 } ] })";
+  EXPECT_TRUE(CompileFailsWith(
+      R"({ "format": "cfid-hypotheses/1", "hypotheses": [ )" + h + ", " + h + " ] }",
+      {"hypotheses[1].name", "duplicate", "twin"}));
+}
+
+TEST(CliTest, CompileRejectsNameWithNewline) {
+  EXPECT_TRUE(CompileFailsWith(
+      R"({ "format": "cfid-hypotheses/1", "hypotheses": [ { "name": "a\nb", "contacts": [
+           { "type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.3 } ] } ] })",
+      {"hypotheses[0].name", "control characters"}));
+}
+
+TEST(CliTest, CompileToMissingDirectoryFails) {
+  const std::string output = TestPath("no-such-dir") + "/library.cfidlib";
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o", output}, {output, "cannot"}));
+}
+
+TEST(CliTest, InspectRejectsMissingFile) {
+  const std::string missing = TestPath("missing.cfidlib");
+  EXPECT_TRUE(FailsWith({"inspect", missing}, {missing, "cannot open"}));
+}
+
+TEST(CliTest, InspectRejectsForeignFile) {
+  EXPECT_TRUE(FailsWith({"inspect", kPaperHypotheses}, {kPaperHypotheses, "not a cfid library"}));
+}
+
+TEST(CliTest, InspectRejectsCorruptLibrary) {
+  std::string bytes = ReadTestFile(CompilePaper());
+  bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x40);
+  const std::string corrupt = WriteTestFile("corrupt.cfidlib", bytes);
+  EXPECT_TRUE(FailsWith({"inspect", corrupt, "--json"}, {corrupt, "checksum"}));
+}
+
+TEST(CliTest, InspectRejectsTruncatedLibrary) {
+  const std::string bytes = ReadTestFile(CompilePaper());
+  const std::string truncated =
+      WriteTestFile("truncated.cfidlib", bytes.substr(0, bytes.size() - 9));
+  EXPECT_TRUE(FailsWith({"inspect", truncated}, {truncated, "truncated"}));
+}
+
+// Exit status exactly 2, never a signal or another status, whatever the bytes.
+void ExpectCleanFailure(const std::vector<std::string>& args) {
+  const Outcome o = RunCfid(args);
+  EXPECT_TRUE(o.exited && o.status == 2) << Describe(args, o);
+  EXPECT_EQ(o.err.rfind("cfid: error:", 0), 0u) << o.err;
+  EXPECT_EQ(o.err.find('\n'), o.err.size() - 1) << o.err;
+}
+
+TEST(CliTest, CompileNeverCrashesOnGarbage) {
+  std::mt19937 random(20240601);
+  std::vector<std::string> garbage = {
+      "",
+      std::string(100000, '['),
+      std::string(100000, '[') + std::string(100000, ']'),
+      std::string(1000, '{'),
+      std::string("{\"format\":\"cfid-hypotheses/1\",\"hypotheses\":") + std::string(50000, '[') +
+          std::string(50000, ']') + "}",
+      std::string("\0\0\0\0", 4),
+      "\xff\xfe\"\x80\"",
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.3,
+                    "pyramid_sides": 99999999999999999999999999999)"),
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.3,
+                    "pyramid_sides": 2147483648)"),
+      OneContact(R"("type": "B", "point": [1.7e308, -1.7e308, 1.7e308], "normal": [0, 0, -1],
+                    "mu": 0.3)"),
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 1.7e308)"),
+      OneContact(R"("type": "B", "point": [0, 0, 0], "normal": [0, 0, 1], "mu": 0.3,
+                    "tangent": [1e308, 1e308, 0])"),
+  };
+  for (int i = 0; i < 8; ++i) {
+    std::string bytes(1 + random() % 4096, '\0');
+    for (char& c : bytes) c = static_cast<char>(random());
+    garbage.push_back(bytes);
+  }
+  const std::string output = WriteTestFile("existing.cfidlib", "old");
+  for (std::size_t i = 0; i < garbage.size(); ++i) {
+    SCOPED_TRACE("garbage input " + std::to_string(i));
+    const std::string input = WriteTestFile("garbage.json", garbage[i]);
+    ExpectCleanFailure({"compile", input, "-o", output});
+    for (const char* arithmetic : {"exact", "floating"}) {
+      ExpectCleanFailure({"compile", input, "-o", output, "--arithmetic", arithmetic});
+    }
+  }
+  EXPECT_EQ(ReadTestFile(output), "old");
+}
+
+TEST(CliTest, InspectNeverCrashesOnGarbage) {
+  const std::string library = ReadTestFile(CompilePaper());
+  std::mt19937 random(20240602);
+  std::vector<std::string> garbage = {"", std::string("CFIDLIB\0", 8), library + "x"};
+  for (std::size_t size = 0; size < library.size(); size += 1 + library.size() / 40) {
+    garbage.push_back(library.substr(0, size));  // truncated
+  }
+  for (int i = 0; i < 8; ++i) {
+    std::string bytes(1 + random() % 4096, '\0');
+    for (char& c : bytes) c = static_cast<char>(random());
+    garbage.push_back(bytes);
+    std::string flipped = library;  // one damaged byte
+    flipped[random() % flipped.size()] ^= static_cast<char>(1 + random() % 255);
+    garbage.push_back(flipped);
+  }
+  for (std::size_t i = 0; i < garbage.size(); ++i) {
+    SCOPED_TRACE("garbage library " + std::to_string(i));
+    const std::string path = WriteTestFile("garbage.cfidlib", garbage[i]);
+    ExpectCleanFailure({"inspect", path});
+    ExpectCleanFailure({"inspect", path, "--json"});
+  }
+}
+
+}  // namespace
+}  // namespace cfid

@@ -1,0 +1,300 @@
+// The identifier (section 5.3): its three cases, the compiled route against the LP route,
+// reproducibility, threads, and no allocation per reading.
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "cfid/error.hpp"
+#include "cfid/hypotheses.hpp"
+#include "cfid/identify.hpp"
+
+// Counts allocations while `g_counting` is set, to prove the online path allocates nothing.
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// GCC sees free() on memory from operator new and warns, not knowing that this very file
+// replaces operator new with malloc.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace cfid {
+namespace {
+
+constexpr double kTolerance = 1e-9;
+
+const Wrench kHalfWidths = (Wrench() << 0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356).finished();
+
+SensorModel PaperSensor() {
+  return SensorModel{SensorFrame(), ErrorBox::FromCBounds(kHalfWidths), std::nullopt,
+                     std::nullopt, kHalfWidths.cwiseAbs2().cwiseInverse().asDiagonal()};
+}
+
+const std::vector<ContactFormation>& PaperHypotheses() {
+  static const std::vector<ContactFormation> hypotheses =
+      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
+  return hypotheses;
+}
+
+const Library& PaperLibrary() {
+  static const Library library = CompileLibrary(PaperHypotheses());
+  return library;
+}
+
+// The reading (external wrench at C) of a contact force f applied at r: g = -[f ; r x f].
+Wrench ReadingOfForce(const Vector3& r, const Vector3& f) {
+  Wrench g;
+  g << -f, -r.cross(f);
+  return g;
+}
+
+const Vector3 kNearCorner(1.25 - 0.04, -4.12 + 0.04, -5);
+
+const std::string& Best(const Identifier& identifier, const IdentifyResult& result) {
+  return identifier.name(result.ranked.front().hypothesis);
+}
+
+TEST(IdentifyTest, LoadThroughTheCentreIsUniquelyFaceFace) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(0.2, -0.3, -5), Vector3(0.5, 0, 40)));
+  ASSERT_EQ(result.identify_case, IdentifyCase::kUnique);
+  EXPECT_EQ(Best(identifier, result), "face-face");
+  EXPECT_TRUE(result.ranked.front().nominal_in_cone);
+  for (std::size_t i = 1; i < result.ranked.size(); ++i) {
+    EXPECT_FALSE(result.ranked[i].nominal_in_cone);
+    EXPECT_FALSE(result.ranked[i].d_min.has_value());
+    EXPECT_FALSE(result.ranked[i].confidence.has_value());
+  }
+}
+
+TEST(IdentifyTest, PullIsInNoConeAndRankedByDistance) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  // Lifting the peg: no contact can pull.
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));
+  ASSERT_EQ(result.identify_case, IdentifyCase::kNone);
+  for (std::size_t i = 0; i < result.ranked.size(); ++i) {
+    const HypothesisResult& r = result.ranked[i];
+    ASSERT_TRUE(r.box_feasible.has_value() && r.d_min.has_value());
+    EXPECT_FALSE(*r.box_feasible);
+    EXPECT_FALSE(r.d_min_box.has_value());
+    if (i > 0) {
+      EXPECT_LE(*result.ranked[i - 1].d_min, *r.d_min);
+    }
+  }
+  // The nearest consistent reading is zero wrench: d = 10 N / 0.0445 N in fz.
+  EXPECT_NEAR(*result.ranked.front().d_min, 10 / 0.0445, 1e-6);
+}
+
+TEST(IdentifyTest, ReadingJustOutsideAConeIsBoxFeasibleAndRankedFirst) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  // A single force at the corner (1.25, -4.12) plus half an error box of moment off every cone.
+  Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 17));
+  g[5] += 0.5 * kHalfWidths[5];  // a torsion no point contact can make; face-face barely can
+  g[3] += 0.5 * kHalfWidths[3];
+  const IdentifyResult& result = Identify(identifier, workspace, g);
+  ASSERT_EQ(result.identify_case, IdentifyCase::kNone);
+  const HypothesisResult& best = result.ranked.front();
+  EXPECT_TRUE(*best.box_feasible);
+  ASSERT_TRUE(best.d_min_box.has_value());
+  EXPECT_LT(*best.d_min, 1.0);
+  EXPECT_NEAR(*best.d_min_box, *best.d_min, 1e-7);  // within one box the nearest point is in it
+}
+
+TEST(IdentifyTest, CornerForceWithToleranceIsInSeveralConesRankedByConfidence) {
+  IdentifyOptions options;
+  options.tolerance = 1.0;
+  options.samples = 2048;
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  Workspace workspace(identifier);
+  // A force 0.04 cm inside the corner (1.25, -4.12) along the diagonal: inside face-face, and
+  // within 0.7 error boxes of the hulls of the corner's vertex-face and edge-face formations.
+  const IdentifyResult& result = Identify(
+      identifier, workspace, ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17)));
+  ASSERT_EQ(result.identify_case, IdentifyCase::kSeveral);
+  std::vector<std::string> candidates;
+  double previous = 1.0;
+  for (const HypothesisResult& r : result.ranked) {
+    if (!r.nominal_in_cone) {
+      EXPECT_FALSE(r.confidence.has_value());
+      continue;
+    }
+    candidates.push_back(identifier.name(r.hypothesis));
+    ASSERT_TRUE(r.confidence.has_value());
+    EXPECT_GE(*r.confidence, 0.0);
+    EXPECT_LE(*r.confidence, previous);
+    previous = *r.confidence;
+  }
+  // The corner belongs to face-face, two edge-face and one vertex-face formations.
+  std::sort(candidates.begin(), candidates.end());
+  EXPECT_EQ(candidates, (std::vector<std::string>{"edge-face-x+", "edge-face-y-", "face-face",
+                                                  "vertex-face-x+y-"}));
+}
+
+TEST(IdentifyTest, RejectsNonFiniteReadingsAndBadOptions) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  Wrench g = Wrench::Zero();
+  g[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Identify(identifier, workspace, g), Error);
+  IdentifyOptions options;
+  options.samples = 0;
+  EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error);
+  options = IdentifyOptions{};
+  options.tolerance = -1;
+  EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error);
+  EXPECT_THROW(Identifier(PaperLibrary(), PaperHypotheses(), PaperSensor()), Error);  // same names
+  EXPECT_THROW(Identifier(Library(), {}, PaperSensor()), Error);
+}
+
+// Readings around the paper's cones: minus random contact wrenches of each formation in turn,
+// plus 0.5 to 1.5 error boxes of noise (never none: a reading exactly on a cone's boundary may
+// fall either way on either route).
+std::vector<Wrench> RandomReadings(int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> gaussian;
+  std::vector<Wrench> readings;
+  for (int i = 0; i < count; ++i) {
+    const CompiledFormation& f = PaperLibrary().formations()[i % PaperLibrary().size()];
+    Eigen::VectorXd c(f.span.generators.cols());
+    for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = uniform(rng) < 0.6 ? 5 * uniform(rng) : 0;
+    Wrench noise;
+    for (int j = 0; j < 6; ++j) noise[j] = 0.5 * (1 + i % 3) * kHalfWidths[j] * gaussian(rng);
+    readings.push_back(-(f.span.generators * c) + noise);
+  }
+  return readings;
+}
+
+TEST(IdentifyTest, LpRouteAgreesWithCompiledRoute) {
+  for (const double tolerance : {kDefaultTolerance, 0.5}) {
+    IdentifyOptions options;
+    options.tolerance = tolerance;
+    options.samples = 128;  // the LP route solves one LP per sample
+    const Identifier compiled(PaperLibrary(), {}, PaperSensor(), options);
+    const Identifier lp(Library(), PaperHypotheses(), PaperSensor(), options);
+    Workspace compiled_workspace(compiled);
+    Workspace lp_workspace(lp);
+    int compared = 0;
+    const std::vector<Wrench> readings = RandomReadings(90, 29);
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+      SCOPED_TRACE(::testing::Message() << "tolerance " << tolerance << ", reading " << i);
+      const IdentifyResult a = Identify(compiled, compiled_workspace, readings[i], i);
+      const IdentifyResult b = Identify(lp, lp_workspace, readings[i], i);
+      ASSERT_EQ(a.ranked.size(), b.ranked.size());
+      EXPECT_EQ(to_string(a.identify_case), std::string(to_string(b.identify_case)));
+      EXPECT_EQ(Best(compiled, a), Best(lp, b));
+      for (std::size_t k = 0; k < a.ranked.size(); ++k) {
+        EXPECT_EQ(compiled.name(a.ranked[k].hypothesis), lp.name(b.ranked[k].hypothesis));
+        EXPECT_EQ(a.ranked[k].nominal_in_cone, b.ranked[k].nominal_in_cone);
+        if (a.ranked[k].d_min) {
+          EXPECT_NEAR(*a.ranked[k].d_min, *b.ranked[k].d_min, 1e-9);
+          EXPECT_EQ(*a.ranked[k].box_feasible, *b.ranked[k].box_feasible);
+        }
+        // Samples on a cone's boundary may fall either way: allow one sample in a hundred.
+        if (a.ranked[k].confidence) {
+          EXPECT_NEAR(*a.ranked[k].confidence, *b.ranked[k].confidence, 0.01);
+        }
+      }
+      ++compared;
+    }
+    EXPECT_EQ(compared, 90);
+  }
+}
+
+TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
+  IdentifyOptions options;
+  options.tolerance = 1.0;
+  options.samples = 1024;
+  options.seed = 42;
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  Workspace w1(identifier), w2(identifier);
+  const Wrench g = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
+  const IdentifyResult a = Identify(identifier, w1, g, 7);
+  const IdentifyResult b = Identify(identifier, w2, g, 7);
+  const IdentifyResult c = Identify(identifier, w2, g, 8);
+  ASSERT_EQ(a.identify_case, IdentifyCase::kSeveral);
+  bool differs = false;
+  for (std::size_t k = 0; k < a.ranked.size(); ++k) {
+    EXPECT_EQ(a.ranked[k].hypothesis, b.ranked[k].hypothesis);
+    EXPECT_EQ(a.ranked[k].confidence, b.ranked[k].confidence);
+    for (const HypothesisResult& r : c.ranked) {
+      if (r.hypothesis == a.ranked[k].hypothesis && r.confidence != a.ranked[k].confidence) differs = true;
+    }
+  }
+  EXPECT_TRUE(differs) << "another reading index should draw another Monte Carlo set";
+}
+
+TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
+  IdentifyOptions options;
+  options.tolerance = 0.5;
+  options.samples = 512;
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  const std::vector<Wrench> readings = RandomReadings(200, 31);
+  std::vector<IdentifyResult> serial;
+  {
+    Workspace workspace(identifier);
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+      serial.push_back(Identify(identifier, workspace, readings[i], i));
+    }
+  }
+  std::vector<IdentifyResult> threaded[2];
+  auto run = [&](int t) {
+    Workspace workspace(identifier);
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+      threaded[t].push_back(Identify(identifier, workspace, readings[i], i));
+    }
+  };
+  std::thread first(run, 0), second(run, 1);
+  first.join();
+  second.join();
+  for (int t = 0; t < 2; ++t) {
+    ASSERT_EQ(threaded[t].size(), serial.size());
+    for (std::size_t i = 0; i < serial.size(); ++i) {
+      ASSERT_EQ(threaded[t][i].identify_case, serial[i].identify_case) << i;
+      for (std::size_t k = 0; k < serial[i].ranked.size(); ++k) {
+        EXPECT_EQ(threaded[t][i].ranked[k].hypothesis, serial[i].ranked[k].hypothesis);
+        EXPECT_EQ(threaded[t][i].ranked[k].confidence, serial[i].ranked[k].confidence);
+        EXPECT_EQ(threaded[t][i].ranked[k].d_min, serial[i].ranked[k].d_min);
+      }
+    }
+  }
+}
+
+TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
+  IdentifyOptions options;
+  options.tolerance = 1.0;
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  Workspace workspace(identifier);
+  const Wrench unique = ReadingOfForce(Vector3(0.2, -0.3, -5), Vector3(0.5, 0, 40));
+  const Wrench several = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
+  (void)Identify(identifier, workspace, several);  // warm up
+  g_allocations = 0;
+  g_counting = true;
+  const IdentifyCase a = Identify(identifier, workspace, unique, 1).identify_case;
+  const IdentifyCase b = Identify(identifier, workspace, several, 2).identify_case;
+  g_counting = false;
+  EXPECT_EQ(a, IdentifyCase::kUnique);
+  EXPECT_EQ(b, IdentifyCase::kSeveral);
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+}  // namespace
+}  // namespace cfid

@@ -1,0 +1,270 @@
+// The compiled library file (SPEC §4): Save and Load round trip exactly; a corrupt, truncated,
+// foreign, other-version or missing file is refused with a one-line cfid::Error naming it; Save
+// is atomic and leaves no temporary files.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cfid/contact.hpp"
+#include "cfid/error.hpp"
+#include "cfid/library.hpp"
+#include "test_files.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::ListDir;
+using testing::ReadTestFile;
+using testing::TestDir;
+using testing::TestPath;
+using testing::ThrowsErrorWith;
+using testing::WriteTestFile;
+
+// Header layout (lib/library.cpp): magic 0..7, version 8..11, flags 12..15, payload size 16..23,
+// CRC-32 of the payload 24..27, reserved 28..31; the payload follows.
+constexpr std::size_t kVersionOffset = 8;
+constexpr std::size_t kChecksumOffset = 24;
+constexpr std::size_t kHeaderSize = 32;
+
+Contact MakeContact(ContactType type, const Vector3& point, const Vector3& normal, double mu,
+                    int sides) {
+  Contact c;
+  c.type = type;
+  c.point = point;
+  c.normal = normal;
+  c.mu = mu;
+  c.pyramid_sides = sides;
+  return c;
+}
+
+// Small real hypotheses covering every contact field: a full-dimensional cone, a lower-
+// dimensional one, a frictionless contact and a given tangent.
+std::vector<ContactFormation> SmallHypotheses() {
+  Contact tilted =
+      MakeContact(ContactType::kA, Vector3(-1.25, 4.12, -5), Vector3(0.6, 0, 0.8), 0.2, 4);
+  tilted.tangent = Vector3(0, 1, 0);
+  return {
+      ContactFormation(
+          "edge-face",
+          {MakeContact(ContactType::kB, Vector3(1.25, 4.12, -5), Vector3(0, 0, 1), 0.3, 8),
+           MakeContact(ContactType::kB, Vector3(1.25, -4.12, -5), Vector3(0, 0, 1), 0.3, 8)}),
+      ContactFormation("vertex-face", {MakeContact(ContactType::kB, Vector3(1.25, -4.12, -5),
+                                                   Vector3(0, 0, 1), 0.3, 8)}),
+      ContactFormation("mixed", {tilted, MakeContact(ContactType::kC, Vector3(0.5, 0.5, 1),
+                                                     Vector3(0, -1, 0), 0.0, 8)}),
+  };
+}
+
+const Library& SmallLibrary() {
+  static const Library library = CompileLibrary(SmallHypotheses());
+  return library;
+}
+
+// Saves SmallLibrary() in the test's folder and returns the file's bytes.
+std::string SavedBytes() {
+  const std::string path = TestPath("saved.cfidlib");
+  SmallLibrary().Save(path);
+  return ReadTestFile(path);
+}
+
+std::uint32_t Crc32(const std::string& bytes) {  // the zlib / IEEE 802.3 polynomial
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (const char byte : bytes) {
+    crc ^= static_cast<std::uint8_t>(byte);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void PutU32(std::string& bytes, std::size_t offset, std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) bytes[offset + i] = static_cast<char>(value >> (8 * i));
+}
+
+// Whether loading `bytes` from a file is refused with a message naming it and holding `parts`.
+::testing::AssertionResult Refused(const std::string& bytes, std::vector<std::string> parts) {
+  const std::string path = WriteTestFile("damaged.cfidlib", bytes);
+  parts.push_back(path);
+  return ThrowsErrorWith([&] { (void)Library::Load(path); }, parts);
+}
+
+void ExpectSameContact(const Contact& a, const Contact& b) {
+  EXPECT_EQ(a.type, b.type);
+  EXPECT_EQ(a.point, b.point);
+  EXPECT_EQ(a.normal, b.normal);
+  EXPECT_EQ(a.mu, b.mu);
+  EXPECT_EQ(a.pyramid_sides, b.pyramid_sides);
+  ASSERT_EQ(a.tangent.has_value(), b.tangent.has_value());
+  if (a.tangent) {
+    EXPECT_EQ(*a.tangent, *b.tangent);
+  }
+}
+
+TEST(LibraryTest, RoundTripIsExact) {
+  const std::string path = TestPath("round-trip.cfidlib");
+  SmallLibrary().Save(path);
+  const Library loaded = Library::Load(path);
+  ASSERT_EQ(loaded.size(), SmallLibrary().size());
+  for (std::size_t i = 0; i < loaded.size(); ++i) {
+    const CompiledFormation& a = SmallLibrary().formations()[i];
+    const CompiledFormation& b = loaded.formations()[i];
+    SCOPED_TRACE(a.formation.name());
+    EXPECT_EQ(b.formation.name(), a.formation.name());
+    ASSERT_EQ(b.formation.contacts().size(), a.formation.contacts().size());
+    for (std::size_t j = 0; j < a.formation.contacts().size(); ++j) {
+      ExpectSameContact(b.formation.contacts()[j], a.formation.contacts()[j]);
+    }
+    EXPECT_EQ(b.arithmetic, a.arithmetic);
+    // Bit for bit: the file stores the doubles themselves.
+    EXPECT_EQ(b.span.generators, a.span.generators);
+    EXPECT_EQ(b.face.inequalities(), a.face.inequalities());
+    EXPECT_EQ(b.face.equalities(), a.face.equalities());
+    EXPECT_EQ(b.face.dimension(), a.face.dimension());
+  }
+  // The fixture covers a full-dimensional cone and lower-dimensional ones.
+  EXPECT_EQ(SmallLibrary().formations()[0].face.dimension(), 5);
+  EXPECT_EQ(SmallLibrary().formations()[1].face.dimension(), 3);
+}
+
+TEST(LibraryTest, RoundTripKeepsFloatingArithmetic) {
+  CompileOptions options;
+  options.arithmetic = Arithmetic::kFloating;
+  const Library library = CompileLibrary(SmallHypotheses(), options);
+  const std::string path = TestPath("floating.cfidlib");
+  library.Save(path);
+  const Library loaded = Library::Load(path);
+  ASSERT_EQ(loaded.size(), library.size());
+  for (std::size_t i = 0; i < loaded.size(); ++i) {
+    EXPECT_EQ(loaded.formations()[i].arithmetic, Arithmetic::kFloating);
+    EXPECT_EQ(loaded.formations()[i].face.inequalities(),
+              library.formations()[i].face.inequalities());
+  }
+}
+
+TEST(LibraryTest, SavedBytesAreDeterministic) {
+  const std::string first = SavedBytes();
+  const std::string second = SavedBytes();
+  EXPECT_EQ(first, second);
+}
+
+TEST(LibraryTest, RejectsCorruptPayload) {
+  std::string bytes = SavedBytes();
+  ASSERT_GT(bytes.size(), kHeaderSize + 100);
+  bytes[kHeaderSize + 100] = static_cast<char>(bytes[kHeaderSize + 100] ^ 0x10);
+  EXPECT_TRUE(Refused(bytes, {"corrupt", "checksum"}));
+}
+
+TEST(LibraryTest, RejectsCorruptChecksum) {
+  std::string bytes = SavedBytes();
+  bytes[kChecksumOffset] = static_cast<char>(bytes[kChecksumOffset] ^ 0x01);
+  EXPECT_TRUE(Refused(bytes, {"corrupt", "checksum"}));
+}
+
+TEST(LibraryTest, RejectsInconsistentPayloadWithValidChecksum) {
+  // A damaged file can still carry a matching checksum: its content is validated too. The first
+  // contact's type code sits after the count (4), the name (4 + 9), the arithmetic code (1) and
+  // the contact count (4).
+  std::string bytes = SavedBytes();
+  const std::size_t type_offset = kHeaderSize + 4 + 4 + std::string("edge-face").size() + 1 + 4;
+  ASSERT_EQ(bytes[type_offset], static_cast<char>(ContactType::kB));
+  bytes[type_offset] = 9;
+  PutU32(bytes, kChecksumOffset, Crc32(bytes.substr(kHeaderSize)));
+  EXPECT_TRUE(Refused(bytes, {"corrupt", "contact type"}));
+
+  // A count far beyond the file: refused before any allocation.
+  std::string counted = SavedBytes();
+  PutU32(counted, kHeaderSize, 0xFFFFFFF0u);
+  PutU32(counted, kChecksumOffset, Crc32(counted.substr(kHeaderSize)));
+  EXPECT_TRUE(Refused(counted, {"corrupt", "count"}));
+}
+
+TEST(LibraryTest, RejectsTruncatedFile) {
+  const std::string bytes = SavedBytes();
+  EXPECT_TRUE(Refused(bytes.substr(0, bytes.size() - 1), {"truncated"}));
+  EXPECT_TRUE(Refused(bytes.substr(0, kHeaderSize + 10), {"truncated"}));
+  EXPECT_TRUE(Refused(bytes.substr(0, kHeaderSize), {"truncated"}));
+  EXPECT_TRUE(Refused(bytes.substr(0, 20), {"truncated", "header"}));
+}
+
+TEST(LibraryTest, EveryTruncationIsRefused) {
+  const std::string bytes = SavedBytes();
+  for (std::size_t size = 0; size < bytes.size(); size += 7) {
+    SCOPED_TRACE(size);
+    EXPECT_TRUE(Refused(bytes.substr(0, size), {}));
+  }
+}
+
+TEST(LibraryTest, RejectsForeignFile) {
+  EXPECT_TRUE(Refused(R"({ "format": "cfid-hypotheses/1", "hypotheses": [] })"
+                      "\n",
+                      {"not a cfid library", "magic"}));
+  EXPECT_TRUE(Refused("CFID", {"not a cfid library", "magic"}));
+}
+
+TEST(LibraryTest, RejectsOtherFormatVersion) {
+  std::string bytes = SavedBytes();
+  PutU32(bytes, kVersionOffset, 2);
+  EXPECT_TRUE(Refused(bytes, {"version 2", "not supported", "version 1"}));
+}
+
+TEST(LibraryTest, RejectsMissingFile) {
+  const std::string path = TestPath("no-such-library.cfidlib");
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Library::Load(path); }, {path, "cannot open"}));
+}
+
+TEST(LibraryTest, RejectsDirectory) {
+  const std::string path = TestDir();
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Library::Load(path); }, {path, "cannot read"}));
+}
+
+TEST(LibraryTest, RejectsTrailingBytes) {
+  EXPECT_TRUE(Refused(SavedBytes() + std::string(1, '\0'), {"corrupt", "trailing bytes"}));
+}
+
+TEST(LibraryTest, RejectsEmptyFile) { EXPECT_TRUE(Refused("", {"empty"})); }
+
+TEST(LibraryTest, FailedSaveThrowsAndLeavesNothing) {
+  const std::string dir = TestPath("no-such-dir");
+  const std::string path = dir + "/library.cfidlib";
+  EXPECT_TRUE(ThrowsErrorWith([&] { SmallLibrary().Save(path); }, {path, "cannot"}));
+  EXPECT_EQ(ListDir(TestDir()), std::vector<std::string>{});
+}
+
+TEST(LibraryTest, SaveOverADirectoryFailsAndLeavesNoTemporaryFile) {
+  const std::string path = TestPath("a-directory");
+  std::filesystem::create_directory(path);
+  EXPECT_TRUE(ThrowsErrorWith([&] { SmallLibrary().Save(path); }, {path, "cannot write"}));
+  EXPECT_EQ(ListDir(TestDir()), std::vector<std::string>{"a-directory"});
+  EXPECT_EQ(ListDir(path), std::vector<std::string>{});
+}
+
+TEST(LibraryTest, SaveReplacesAnExistingFileWhole) {
+  const std::string expected = SavedBytes();  // saved.cfidlib
+  const std::string path = WriteTestFile("existing.cfidlib", std::string(3 * expected.size(), 'x'));
+  SmallLibrary().Save(path);
+  EXPECT_EQ(ReadTestFile(path), expected);  // no tail of the longer old file remains
+  EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
+  EXPECT_EQ(ListDir(TestDir()), (std::vector<std::string>{"existing.cfidlib", "saved.cfidlib"}));
+}
+
+TEST(LibraryTest, RejectsDuplicateNames) {
+  const std::vector<ContactFormation> twice = {SmallHypotheses()[1], SmallHypotheses()[1]};
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(twice); }, {"duplicate", "vertex-face"}));
+}
+
+TEST(LibraryTest, CompileRejectsGeneratorsThatOverflow) {
+  // A valid contact whose moment r x d overflows a double: refused, never stored as infinity
+  // (nor, for a huge mu, an abort in the exact conversion).
+  const std::vector<ContactFormation> far = {
+      ContactFormation("far", {MakeContact(ContactType::kB, Vector3(1.7e308, -1.7e308, 1.7e308),
+                                           Vector3(0, 0, -1), 0.3, 8)})};
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(far); }, {"'far'", "overflow"}));
+  const std::vector<ContactFormation> slippery = {ContactFormation(
+      "slippery", {MakeContact(ContactType::kB, Vector3::Zero(), Vector3(0, 0, 1), 1e300, 8)})};
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(slippery); }, {"'slippery'", "overflow"}));
+}
+
+}  // namespace
+}  // namespace cfid

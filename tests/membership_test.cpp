@@ -1,0 +1,145 @@
+// Batched face-form membership: the blocked kernel against a direct count, and the meaning of the
+// tolerance.
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "cfid/double_description.hpp"
+#include "cfid/error.hpp"
+#include "cfid/membership.hpp"
+#include "cfid/monte_carlo.hpp"
+#include "random_formations.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::RandomFormation;
+
+const Wrench kHalfWidths = (Wrench() << 0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356).finished();
+
+SensorModel SensorInC(const Wrench& half_widths) {
+  const ErrorBox box = ErrorBox::FromCBounds(half_widths);
+  return SensorModel{SensorFrame(), box, std::nullopt, std::nullopt,
+                     half_widths.cwiseAbs2().cwiseInverse().asDiagonal()};
+}
+
+Weight DefaultWeight() { return kHalfWidths.cwiseAbs2().cwiseInverse().asDiagonal(); }
+
+// Samples g with -g in K within tolerance, counted with Eigen on the definition, without the
+// kernel: the hull distance, then the face form on the projection.
+Eigen::Index DirectCount(const FaceForm& face, const WeightedHull& hull, const MonteCarloSet& F,
+                         double tolerance) {
+  Eigen::Index count = 0;
+  for (Eigen::Index k = 0; k < F.size(); ++k) {
+    const Wrench w = -F.sample(k);
+    count += hull.Distance(w) <= tolerance && face.Violation(hull.Project(w)) <= 1e-12;
+  }
+  return count;
+}
+
+TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
+  std::mt19937_64 rng(23);
+  const SensorModel sensor = SensorInC(kHalfWidths);
+  MonteCarloSet F(5000);
+  Eigen::VectorXd scratch(BatchedFaceForm::kScratchSize);
+  for (int contacts : {1, 2, 4}) {
+    const ContactFormation formation = RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng);
+    const FaceForm face = ComputeFaceForm(formation);
+    const SpanForm span = MakeSpanForm(formation);
+    // A reading on the cone's boundary region: minus a sparse combination of generators.
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(span.generators.cols());
+    c[0] = 5;
+    c[c.size() - 1] = 3;
+    const Wrench g_hat = -(span.generators * c);
+    const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+    for (const double tolerance : {0.0, 0.5, 2.0}) {
+      const BatchedFaceForm batched(face, hull, tolerance);
+      for (const Eigen::Index n : {1, 255, 256, 257, 1000, 4096}) {
+        SCOPED_TRACE(::testing::Message() << contacts << " contacts, tolerance " << tolerance
+                                          << ", N " << n);
+        F.Draw(sensor, g_hat, n, 99 + n);
+        Eigen::Index single = 0;
+        for (Eigen::Index k = 0; k < n; ++k) single += batched.Contains(F.sample(k));
+        const Eigen::Index blocked = batched.CountContained(F, scratch);
+        EXPECT_EQ(blocked, single);
+        // The definition computed another way may differ on samples within rounding of a facet.
+        EXPECT_NEAR(blocked, DirectCount(face, hull, F, tolerance), 1);
+      }
+    }
+  }
+}
+
+// The cone {fx >= 0, fy >= 0, fz = mx = my = mz = 0} of contact wrenches: its face form and
+// its hull.
+FaceForm Quadrant() {
+  RowMatrix A(2, 6);
+  A << -1, 0, 0, 0, 0, 0,  //
+      0, -1, 0, 0, 0, 0;
+  RowMatrix E(4, 6);
+  E << 0, 0, 1, 0, 0, 0,  //
+      0, 0, 0, 1, 0, 0,   //
+      0, 0, 0, 0, 1, 0,   //
+      0, 0, 0, 0, 0, 1;
+  return FaceForm(A, E);
+}
+
+WeightedHull QuadrantHull() {
+  GeneratorMatrix H = GeneratorMatrix::Zero(6, 2);
+  H(0, 0) = H(1, 1) = 1;
+  return WeightedHull(H, DefaultWeight(), 2);
+}
+
+TEST(WeightedHullTest, DistanceIsInErrorBoxesAndProjectionStaysInTheHull) {
+  const WeightedHull hull = QuadrantHull();
+  EXPECT_EQ(hull.dimension(), 2);
+  Wrench w = (Wrench() << 3, -2, 0, 0, 0, 0).finished();
+  EXPECT_NEAR(hull.Distance(w), 0.0, 1e-12);
+  w[2] = 3 * kHalfWidths[2];
+  w[4] = 4 * kHalfWidths[4];
+  EXPECT_NEAR(hull.Distance(w), 5.0, 1e-12);  // sqrt(3² + 4²) boxes
+  const Wrench p = hull.Project(w);
+  EXPECT_NEAR(hull.Distance(p), 0.0, 1e-12);
+  EXPECT_NEAR(p[0], 3, 1e-12);
+  EXPECT_NEAR(p[1], -2, 1e-12);
+  // Numerical rank of repeated, scaled generators.
+  GeneratorMatrix H(6, 3);
+  H << 1, 2, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0;
+  EXPECT_EQ(WeightedHull(H, DefaultWeight()).dimension(), 2);
+}
+
+TEST(BatchedFaceFormTest, ToleranceIsTheWeightedDistanceToTheHull) {
+  constexpr double kTau = 0.5;
+  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), kTau);
+  // Readings g = -w, w = (1, 1, ...) off the hull along one missing axis by a fraction of τ.
+  for (int axis = 2; axis < 6; ++axis) {
+    SCOPED_TRACE(axis);
+    Wrench w = (Wrench() << 1, 1, 0, 0, 0, 0).finished();
+    w[axis] = 0.99 * kTau * kHalfWidths[axis];
+    EXPECT_TRUE(batched.Contains(-w));
+    w[axis] = 1.01 * kTau * kHalfWidths[axis];
+    EXPECT_FALSE(batched.Contains(-w));
+  }
+  // Off along two axes by 0.6 τ each: 0.85 τ in all, inside.
+  EXPECT_TRUE(batched.Contains(-(Wrench() << 1, 1, 0.6 * kTau * kHalfWidths[2],
+                                 0.6 * kTau * kHalfWidths[3], 0, 0).finished()));
+  // The inequalities stay exact, whatever the tolerance.
+  EXPECT_TRUE(batched.Contains(-(Wrench() << 0, 1, 0, 0, 0, 0).finished()));  // on a facet
+  EXPECT_FALSE(batched.Contains(-(Wrench() << -1e-9, 1, 0, 0, 0, 0).finished()));
+}
+
+TEST(BatchedFaceFormTest, ZeroToleranceIsExactMembership) {
+  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), 0.0);
+  EXPECT_TRUE(batched.Contains((Wrench() << -1, -2, 0, 0, 0, 0).finished()));
+  EXPECT_TRUE(batched.Contains((Wrench() << 0, -2, 0, 0, 0, 0).finished()));  // on a facet
+  EXPECT_FALSE(batched.Contains((Wrench() << -1, -2, 1e-12, 0, 0, 0).finished()));
+  EXPECT_FALSE(batched.Contains((Wrench() << 1e-12, -2, 0, 0, 0, 0).finished()));
+}
+
+TEST(BatchedFaceFormTest, RejectsANegativeTolerance) {
+  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), -0.1), Error);
+  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), std::nan("")), Error);
+}
+
+}  // namespace
+}  // namespace cfid
