@@ -10,6 +10,10 @@ endif()
 
 option(CFID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CFID_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The batched face-form kernel is written for the compiler to vectorise; -march=native lets it
+# use the machine's widest vectors (AVX2, AVX-512). Turn off for a binary that must run on older
+# CPUs than the one that built it.
+option(CFID_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -20,6 +24,14 @@ find_package(Threads REQUIRED)
 find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, never libcdd
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CFID_NATIVE)
+  add_compile_options(-march=native)
+  # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics when
+  # they are inlined into Eigen's matrix-vector product (GCC bug 105593); -Wuninitialized stays.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(app)

@@ -1,6 +1,10 @@
-# Offline-compile benchmark (SPEC §5). Built with the project, never run by ctest: speed is
-# measured here, not asserted in unit tests.
+# Benchmarks (SPEC §5). Built with the project, never run by ctest: speed is measured here, not
+# asserted in unit tests.
 find_package(benchmark REQUIRED)
 
 add_executable(cfid_compile_bench compile_bench.cpp)
 target_link_libraries(cfid_compile_bench PRIVATE cfid::cfid benchmark::benchmark)
+
+add_executable(cfid_identify_bench identify_bench.cpp)
+target_link_libraries(cfid_identify_bench PRIVATE cfid::cfid benchmark::benchmark)
+target_compile_definitions(cfid_identify_bench PRIVATE CFID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

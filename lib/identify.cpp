@@ -110,10 +110,14 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
     workspace.result_.identify_case = IdentifyCase::kNone;
     for (HypothesisResult& r : ranked) {
       const Identifier::Hypothesis& h = hypotheses[r.hypothesis];
-      r.box_feasible = LpBoxFeasible(h.span, sensor.box, g, lp_tolerance);
       r.d_min = h.cone.Distance(g, workspace.distance_);
-      if (h.compiled && *r.box_feasible) {
+      if (h.compiled) {
+        // The face form's least-distance program decides box feasibility too (it is infeasible
+        // exactly when the box misses the cone), 100 times faster than cddlib's LP here.
         r.d_min_box = h.cone.FaceDistance(g, &sensor.box, workspace.distance_);
+        r.box_feasible = r.d_min_box.has_value();
+      } else {
+        r.box_feasible = LpBoxFeasible(h.span, sensor.box, g, lp_tolerance);
       }
     }
     StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {

@@ -104,7 +104,8 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F,
       for (Eigen::Index b = 0; b < n; ++b) {
         const Eigen::Index k = start + b;
         const double v = c0 * x0[k] + c1 * x1[k] + c2 * x2[k] + c3 * x3[k] + c4 * x4[k] + c5 * x5[k];
-        worst[b] = std::max(worst[b], v);
+        const double w = worst[b];
+        worst[b] = v > w ? v : w;  // not std::max: a select on values is what GCC vectorises
       }
       if (row % kRowsPerExitCheck == 0) alive = *std::min_element(worst, worst + n) <= 0;
     }

@@ -55,7 +55,8 @@ struct HypothesisResult {
   std::size_t hypothesis = 0;
   /// Whether the nominal reading's `-ĝ_C` is in the cone, within the tolerance.
   bool nominal_in_cone = false;
-  /// Case none: whether the error box meets the cone (LP, eqs. 29–32).
+  /// Case none: whether the error box meets the cone (eqs. 29–32): from the face form's
+  /// least-distance program when compiled, by LP otherwise.
   std::optional<bool> box_feasible;
   /// Case none: the weighted distance from ĝ_C to the cone of consistent readings (eq. 35
   /// with constraints 36, 37 and 39), in error-box units with the default Q.
