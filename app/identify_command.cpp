@@ -32,14 +32,14 @@ struct IdentifyArgs {
 };
 
 template <typename T>
-nlohmann::json OrNull(const std::optional<T>& value) {
-  return value.has_value() ? nlohmann::json(*value) : nlohmann::json(nullptr);
+nlohmann::ordered_json OrNull(const std::optional<T>& value) {
+  return value.has_value() ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
 }
 
 // One JSON Lines record (SPEC §4); d_min_box is cfid's addition.
 std::string ResultLine(const Identifier& identifier, const IdentifyResult& result,
                        std::size_t index) {
-  nlohmann::json hypotheses = nlohmann::json::array();
+  nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
   for (const HypothesisResult& h : result.ranked) {
     hypotheses.push_back({{"name", identifier.name(h.hypothesis)},
                           {"nominal_in_cone", h.nominal_in_cone},
@@ -48,7 +48,7 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
                           {"d_min_box", OrNull(h.d_min_box)},
                           {"confidence", OrNull(h.confidence)}});
   }
-  const nlohmann::json line = {{"index", index},
+  const nlohmann::ordered_json line = {{"index", index},
                                {"case", to_string(result.identify_case)},
                                {"best", identifier.name(result.ranked.front().hypothesis)},
                                {"hypotheses", std::move(hypotheses)}};
@@ -67,6 +67,14 @@ void RunIdentify(const IdentifyArgs& args) {
                                            ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
                                            : LoadReadingsCsv(args.input);
   const Identifier identifier(library, uncompiled, sensor, args.options);
+  for (std::size_t i = 0; i < readings.size(); ++i) {  // all refused before any is answered
+    try {
+      identifier.CheckReading(readings[i]);
+    } catch (const Error& e) {
+      const std::string where = args.input.empty() ? "--wrench" : args.input + ": reading " + std::to_string(i);
+      throw Error(where + ": " + e.what());
+    }
+  }
   Workspace workspace(identifier);
   std::string out;
   for (std::size_t i = 0; i < readings.size(); ++i) {

@@ -19,18 +19,18 @@ struct InspectArgs {
 };
 
 template <typename Rows>
-nlohmann::json RowsJson(const Rows& rows) {
-  nlohmann::json out = nlohmann::json::array();
+nlohmann::ordered_json RowsJson(const Rows& rows) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
   for (Eigen::Index i = 0; i < rows.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
+    nlohmann::ordered_json row = nlohmann::ordered_json::array();
     for (Eigen::Index j = 0; j < rows.cols(); ++j) row.push_back(rows(i, j));
     out.push_back(std::move(row));
   }
   return out;
 }
 
-nlohmann::json ContactJson(const Contact& c) {
-  nlohmann::json out = {{"type", to_string(c.type)},
+nlohmann::ordered_json ContactJson(const Contact& c) {
+  nlohmann::ordered_json out = {{"type", to_string(c.type)},
                         {"point", {c.point.x(), c.point.y(), c.point.z()}},
                         {"normal", {c.normal.x(), c.normal.y(), c.normal.z()}},
                         {"mu", c.mu},
@@ -40,9 +40,9 @@ nlohmann::json ContactJson(const Contact& c) {
 }
 
 void PrintJson(const Library& library) {
-  nlohmann::json hypotheses = nlohmann::json::array();
+  nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
   for (const CompiledFormation& f : library.formations()) {
-    nlohmann::json contacts = nlohmann::json::array();
+    nlohmann::ordered_json contacts = nlohmann::ordered_json::array();
     for (const Contact& c : f.formation.contacts()) contacts.push_back(ContactJson(c));
     hypotheses.push_back({{"name", f.formation.name()},
                           {"dimension", f.face.dimension()},
@@ -52,7 +52,7 @@ void PrintJson(const Library& library) {
                           {"inequalities", RowsJson(f.face.inequalities())},
                           {"equalities", RowsJson(f.face.equalities())}});
   }
-  nlohmann::json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone"},
+  nlohmann::ordered_json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone"},
                         {"hypotheses", std::move(hypotheses)}};
   std::cout << out.dump(2) << "\n";
 }

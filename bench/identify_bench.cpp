@@ -49,7 +49,7 @@ cfid::MonteCarloSet FaceFaceSamples(Eigen::Index n) {
 void BM_FaceFormPerSample(benchmark::State& state) {
   const cfid::MonteCarloSet F = FaceFaceSamples(4096);
   const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
-  const cfid::BatchedFaceForm face(FaceFace().face, hull, 0.0);
+  const cfid::BatchedFaceForm face(FaceFace().face, hull, kHalfWidths, 0.0);
   Eigen::VectorXd scratch(cfid::BatchedFaceForm::kScratchSize);
   for (auto _ : state) benchmark::DoNotOptimize(face.CountContained(F, scratch));
   state.SetItemsProcessed(state.iterations() * F.size());

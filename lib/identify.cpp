@@ -1,6 +1,7 @@
 #include "cfid/identify.hpp"
 
 #include <set>
+#include <sstream>
 
 #include "cfid/error.hpp"
 #include "cfid/lp.hpp"
@@ -39,8 +40,11 @@ const char* to_string(IdentifyCase c) {
 Identifier::Identifier(const Library& library, const std::vector<ContactFormation>& uncompiled,
                        const SensorModel& sensor, const IdentifyOptions& options)
     : sensor_(sensor), options_(options) {
-  CFID_THROW_UNLESS(std::isfinite(options.tolerance) && options.tolerance >= 0,
-                    "tolerance must be finite and >= 0 (got " + std::to_string(options.tolerance) + ")");
+  if (!(std::isfinite(options.tolerance) && options.tolerance >= 0)) {
+    std::ostringstream out;
+    out << "tolerance must be finite and >= 0 (got " << options.tolerance << ")";
+    throw Error(out.str());
+  }
   CFID_THROW_UNLESS(options.samples >= 1 && options.samples <= kMaxSamples,
                     "samples must be in [1, " + std::to_string(kMaxSamples) + "] (got " +
                         std::to_string(options.samples) + ")");
@@ -54,7 +58,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     WeightedCone cone(span, face, sensor.Q);
     WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
     BatchedFaceForm batched =
-        face != nullptr ? BatchedFaceForm(*face, hull, options.tolerance) : BatchedFaceForm();
+        face != nullptr ? BatchedFaceForm(*face, hull, sensor.box.half_widths(), options.tolerance) : BatchedFaceForm();
     hypotheses_.push_back(Hypothesis{formation.name(), compiled != nullptr, std::move(span),
                                      std::move(cone), std::move(hull), std::move(batched)});
   };
@@ -74,9 +78,26 @@ Workspace::Workspace(const Identifier& identifier)
   result_.ranked.resize(identifier.size());
 }
 
+void Identifier::CheckReading(const Wrench& g_hat_S) const {
+  static constexpr const char* kNames[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
+  for (int i = 0; i < 6; ++i) {
+    CFID_THROW_UNLESS(std::isfinite(g_hat_S[i]),
+                      std::string("reading component ") + kNames[i] + " is not finite");
+  }
+  const Wrench g = sensor_.frame.ToC(g_hat_S);
+  for (int i = 0; i < 6; ++i) {
+    if (!(std::abs(g[i]) <= kMaxReadingBoxes * sensor_.box.half_widths()[i])) {
+      std::ostringstream out;
+      out << "reading component " << kNames[i] << " is out of range (" << g[i] << " in C, more than "
+          << kMaxReadingBoxes << " error-box half widths of " << sensor_.box.half_widths()[i] << ")";
+      throw Error(out.str());
+    }
+  }
+}
+
 const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
                                const Wrench& g_hat_S, std::uint64_t index) {
-  CFID_THROW_UNLESS(g_hat_S.allFinite(), "the reading must be finite");
+  identifier.CheckReading(g_hat_S);
   const SensorModel& sensor = identifier.sensor_;
   const Wrench g = sensor.frame.ToC(g_hat_S);
   const double lp_tolerance =

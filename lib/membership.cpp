@@ -11,6 +11,9 @@
 namespace cfid {
 namespace {
 
+// Slack of every inequality row, in error boxes: a reading exactly on a facet stays in the cone
+// despite rounding (so that a formation's sub-formation on its boundary is never in it alone).
+constexpr double kFacetSlackBoxes = 1e-9;
 // How many inequality rows are applied between two checks for an empty block.
 constexpr Eigen::Index kRowsPerExitCheck = 4;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
@@ -42,7 +45,7 @@ WeightedHull::WeightedHull(const GeneratorMatrix& generators, const Weight& Q, i
 }
 
 BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
-                                 double tolerance)
+                                 const Wrench& half_widths, double tolerance)
     : squared_tolerance_(tolerance * tolerance) {
   CFID_THROW_UNLESS(std::isfinite(tolerance) && tolerance >= 0,
                     "the membership tolerance must be finite and >= 0");
@@ -54,6 +57,7 @@ BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
   const RowMatrix rows = -(face.inequalities() * hull.projector());
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {
     for (int j = 0; j < 6; ++j) inequalities_.push_back(rows(r, j));
+    slacks_.push_back(kFacetSlackBoxes * rows.row(r).cwiseAbs().dot(half_widths.transpose()));
   }
 }
 
@@ -65,7 +69,7 @@ bool BatchedFaceForm::Contains(const Wrench& g) const {
   }
   if (squared_distance > squared_tolerance_) return false;
   for (std::size_t r = 0; r < inequalities_.size(); r += 6) {
-    if (Dot6(&inequalities_[r], g) > 0) return false;
+    if (Dot6(&inequalities_[r], g) - slacks_[r / 6] > 0) return false;
   }
   return true;
 }
@@ -101,9 +105,11 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F,
     for (std::size_t r = 0, row = 1; alive && r < inequality_end; r += 6, ++row) {
       const double* c = &inequalities_[r];
       const double c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3], c4 = c[4], c5 = c[5];
+      const double slack = slacks_[row - 1];
       for (Eigen::Index b = 0; b < n; ++b) {
         const Eigen::Index k = start + b;
-        const double v = c0 * x0[k] + c1 * x1[k] + c2 * x2[k] + c3 * x3[k] + c4 * x4[k] + c5 * x5[k];
+        const double v =
+            c0 * x0[k] + c1 * x1[k] + c2 * x2[k] + c3 * x3[k] + c4 * x4[k] + c5 * x5[k] - slack;
         const double w = worst[b];
         worst[b] = v > w ? v : w;  // not std::max: a select on values is what GCC vectorises
       }

@@ -57,7 +57,14 @@ std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
   std::ifstream file(path);
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
   std::string line;
-  if (!std::getline(file, line)) throw Error(path + ": empty file (expected a header fx,fy,fz,mx,my,mz)");
+  errno = 0;
+  if (!std::getline(file, line)) {
+    // A read error (for example `path` is a directory) is not an empty file.
+    if (file.bad()) {
+      throw Error(path + ": cannot read (" + std::strerror(errno != 0 ? errno : EIO) + ")");
+    }
+    throw Error(path + ": empty file (expected a header fx,fy,fz,mx,my,mz)");
+  }
   // A UTF-8 byte order mark, as spreadsheet exports write, is not part of the first column name.
   if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
   const std::vector<std::string> header = SplitFields(line);

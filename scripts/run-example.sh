@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets everything up from a clean clone and runs cfid on the bundled example, the paper's
 # rectangular peg on a plate (examples/paper/): compiles its nine contact formations to exact face
-# forms and prints what was compiled.
+# forms, then identifies the two readings of the paper's Table 1 (one JSON line each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh >/dev/null
@@ -11,3 +11,7 @@ mkdir -p "$out"
 set -x
 build/cfid compile "$example/hypotheses.json" -o "$out/paper.cfidlib"
 build/cfid inspect "$out/paper.cfidlib" | grep -v '^    '
+build/cfid identify "$out/paper.cfidlib" --sensor "$example/sensor-face-face.json" \
+  --input "$example/reading-face-face.csv"
+build/cfid identify "$out/paper.cfidlib" --sensor "$example/sensor-vertex-face.json" \
+  --input "$example/reading-vertex-face.csv"

@@ -219,6 +219,26 @@ TEST(IdentifyTest, LpRouteAgreesWithCompiledRoute) {
   }
 }
 
+TEST(IdentifyTest, ForceExactlyAtACornerIsInEveryFormationThatHasTheCornerOnBothRoutes) {
+  // On the boundary of face-face and of both edge-face cones, and in the vertex-face one: the
+  // nested formations must all contain it, whatever the rounding (SPEC §3, nesting).
+  const Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10));
+  const Identifier compiled(PaperLibrary(), {}, PaperSensor());
+  const Identifier lp(Library(), PaperHypotheses(), PaperSensor());
+  for (const Identifier* identifier : {&compiled, &lp}) {
+    Workspace workspace(*identifier);
+    const IdentifyResult& result = Identify(*identifier, workspace, g);
+    std::vector<std::string> in;
+    for (const HypothesisResult& r : result.ranked) {
+      if (r.nominal_in_cone) in.push_back(identifier->name(r.hypothesis));
+    }
+    std::sort(in.begin(), in.end());
+    EXPECT_EQ(in, (std::vector<std::string>{"edge-face-x+", "edge-face-y-", "face-face",
+                                            "vertex-face-x+y-"}))
+        << (identifier == &lp ? "LP route" : "compiled route");
+  }
+}
+
 TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
   IdentifyOptions options;
   options.tolerance = 1.0;

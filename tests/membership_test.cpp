@@ -33,7 +33,7 @@ Eigen::Index DirectCount(const FaceForm& face, const WeightedHull& hull, const M
   Eigen::Index count = 0;
   for (Eigen::Index k = 0; k < F.size(); ++k) {
     const Wrench w = -F.sample(k);
-    count += hull.Distance(w) <= tolerance && face.Violation(hull.Project(w)) <= 1e-12;
+    count += hull.Distance(w) <= tolerance && face.Violation(hull.Project(w)) <= 1e-11;
   }
   return count;
 }
@@ -54,7 +54,7 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
     const Wrench g_hat = -(span.generators * c);
     const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
     for (const double tolerance : {0.0, 0.5, 2.0}) {
-      const BatchedFaceForm batched(face, hull, tolerance);
+      const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
       for (const Eigen::Index n : {1, 255, 256, 257, 1000, 4096}) {
         SCOPED_TRACE(::testing::Message() << contacts << " contacts, tolerance " << tolerance
                                           << ", N " << n);
@@ -110,7 +110,7 @@ TEST(WeightedHullTest, DistanceIsInErrorBoxesAndProjectionStaysInTheHull) {
 
 TEST(BatchedFaceFormTest, ToleranceIsTheWeightedDistanceToTheHull) {
   constexpr double kTau = 0.5;
-  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), kTau);
+  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), kHalfWidths, kTau);
   // Readings g = -w, w = (1, 1, ...) off the hull along one missing axis by a fraction of τ.
   for (int axis = 2; axis < 6; ++axis) {
     SCOPED_TRACE(axis);
@@ -125,20 +125,22 @@ TEST(BatchedFaceFormTest, ToleranceIsTheWeightedDistanceToTheHull) {
                                  0.6 * kTau * kHalfWidths[3], 0, 0).finished()));
   // The inequalities stay exact, whatever the tolerance.
   EXPECT_TRUE(batched.Contains(-(Wrench() << 0, 1, 0, 0, 0, 0).finished()));  // on a facet
-  EXPECT_FALSE(batched.Contains(-(Wrench() << -1e-9, 1, 0, 0, 0, 0).finished()));
+  EXPECT_FALSE(batched.Contains(-(Wrench() << -1e-6, 1, 0, 0, 0, 0).finished()));
 }
 
 TEST(BatchedFaceFormTest, ZeroToleranceIsExactMembership) {
-  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), 0.0);
+  const BatchedFaceForm batched(Quadrant(), QuadrantHull(), kHalfWidths, 0.0);
   EXPECT_TRUE(batched.Contains((Wrench() << -1, -2, 0, 0, 0, 0).finished()));
   EXPECT_TRUE(batched.Contains((Wrench() << 0, -2, 0, 0, 0, 0).finished()));  // on a facet
   EXPECT_FALSE(batched.Contains((Wrench() << -1, -2, 1e-12, 0, 0, 0).finished()));
-  EXPECT_FALSE(batched.Contains((Wrench() << 1e-12, -2, 0, 0, 0, 0).finished()));
+  EXPECT_FALSE(batched.Contains((Wrench() << 1e-6, -2, 0, 0, 0, 0).finished()));
+  // ... up to a slack of 1e-9 error boxes against rounding on a facet.
+  EXPECT_TRUE(batched.Contains((Wrench() << 1e-12, -2, 0, 0, 0, 0).finished()));
 }
 
 TEST(BatchedFaceFormTest, RejectsANegativeTolerance) {
-  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), -0.1), Error);
-  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), std::nan("")), Error);
+  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), kHalfWidths, -0.1), Error);
+  EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), kHalfWidths, std::nan("")), Error);
 }
 
 }  // namespace

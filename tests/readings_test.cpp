@@ -162,9 +162,10 @@ TEST(ReadingsTest, MissingFileIsRefused) {
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)LoadReadingsCsv(path); }, {path, "cannot open"}));
 }
 
+// A read error is reported as one, not as an empty file.
 TEST(ReadingsTest, DirectoryIsRefused) {
   const std::string path = testing::TestDir();
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)LoadReadingsCsv(path); }, {path}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)LoadReadingsCsv(path); }, {path, "cannot read"}));
 }
 
 TEST(ReadingsTest, HeaderOnlyGivesNoReadings) {

@@ -33,6 +33,9 @@ enum class IdentifyCase {
 /// "unique", "none" or "several".
 [[nodiscard]] const char* to_string(IdentifyCase c);
 
+/// The largest reading accepted, in error-box half widths per component in C.
+inline constexpr double kMaxReadingBoxes = 1e12;
+
 /// The default membership tolerance, in error-box units (see membership.hpp).
 inline constexpr double kDefaultTolerance = 1e-6;
 
@@ -92,6 +95,12 @@ class Identifier {
   [[nodiscard]] const std::string& name(std::size_t i) const { return hypotheses_[i].name; }
   [[nodiscard]] bool compiled(std::size_t i) const { return hypotheses_[i].compiled; }
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
+
+  /// Checks that Identify accepts a sensor-frame reading: every component finite, and in C
+  /// within kMaxReadingBoxes error-box half widths of zero (beyond that no sensor reads, and the
+  /// LPs and distances lose all precision).
+  /// @throws cfid::Error saying which component is wrong.
+  void CheckReading(const Wrench& g_hat_S) const;
   [[nodiscard]] const IdentifyOptions& options() const { return options_; }
 
  private:
@@ -132,7 +141,7 @@ class Workspace {
 /// @param g_hat_S the reading in the sensor frame
 /// @param index the reading's index in its stream (selects its Monte Carlo seed)
 /// @return the result, stored in `workspace` (valid until its next use)
-/// @throws cfid::Error if the reading is not finite.
+/// @throws cfid::Error if Identifier::CheckReading refuses the reading.
 const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
                                const Wrench& g_hat_S, std::uint64_t index = 0);
 

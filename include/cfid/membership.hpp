@@ -64,9 +64,12 @@ class BatchedFaceForm {
 
   BatchedFaceForm() = default;
   /// @param hull the cone's WeightedHull (of the same dimension as `face`)
+  /// @param half_widths δg_C; each inequality gets a slack of 1e-9 error boxes, so that a reading
+  ///   exactly on a facet is not lost to rounding
   /// @param tolerance τ, in error-box units with the default Q, >= 0
   /// @throws cfid::Error if the tolerance is negative or not finite.
-  BatchedFaceForm(const FaceForm& face, const WeightedHull& hull, double tolerance);
+  BatchedFaceForm(const FaceForm& face, const WeightedHull& hull, const Wrench& half_widths,
+                  double tolerance);
 
   /// Whether `-g` is in K within the tolerance.
   [[nodiscard]] bool Contains(const Wrench& g) const;
@@ -84,6 +87,7 @@ class BatchedFaceForm {
   // (that is, -A P, so the test reads row . g <= 0).
   std::vector<double> complement_;
   std::vector<double> inequalities_;
+  std::vector<double> slacks_;  // one per inequality row
   double squared_tolerance_ = 0;
 };
 
