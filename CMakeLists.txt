@@ -35,6 +35,7 @@ endif()
 
 add_subdirectory(lib)
 add_subdirectory(app)
+add_subdirectory(examples)
 
 if(CFID_BUILD_TESTS)
   enable_testing()

@@ -34,3 +34,8 @@ cfid_add_test(readings_test)
 cfid_add_test(identify_cli_test)
 target_link_libraries(identify_cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(identify_cli_test cfid_app)
+
+# The C++ example runs on the bundled example and gives the answer examples/paper/README.md states.
+add_test(NAME ExampleIdentifyPaper
+         COMMAND identify_paper ${PROJECT_SOURCE_DIR}/examples/paper)
+set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^none face-face")

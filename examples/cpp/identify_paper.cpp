@@ -1,0 +1,41 @@
+// The smallest complete use of cfid from C++: compile the paper's hypotheses, then identify its
+// vertex-face reading. Usage: identify_paper EXAMPLES_PAPER_DIR
+
+#include <iostream>
+#include <string>
+
+#include <cfid/error.hpp>
+#include <cfid/hypotheses.hpp>
+#include <cfid/identify.hpp>
+#include <cfid/library.hpp>
+#include <cfid/sensor.hpp>
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: identify_paper EXAMPLES_PAPER_DIR\n";
+    return 2;
+  }
+  const std::string dir = argv[1];
+  try {
+    // Offline, once: exact face forms.
+    const cfid::Library library = cfid::CompileLibrary(cfid::LoadHypotheses(dir + "/hypotheses.json"));
+
+    // Online: the Identifier is fixed and shared; each thread has its own Workspace.
+    const cfid::Identifier identifier(library, {}, cfid::LoadSensorModel(dir + "/sensor-vertex-face.json"));
+    cfid::Workspace workspace(identifier);
+    const cfid::Wrench g_S =
+        (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished();
+    const cfid::IdentifyResult& result = cfid::Identify(identifier, workspace, g_S);
+
+    std::cout << cfid::to_string(result.identify_case) << " "
+              << identifier.name(result.ranked.front().hypothesis) << "\n";
+    for (const cfid::HypothesisResult& h : result.ranked) {
+      std::cout << "  " << identifier.name(h.hypothesis) << " box_feasible=" << *h.box_feasible
+                << " d_min=" << *h.d_min << "\n";
+    }
+  } catch (const cfid::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
