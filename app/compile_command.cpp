@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -71,12 +70,14 @@ void AddCompileCommand(CLI::App& app) {
   cmd->add_option("hypotheses", args->hypotheses, "Hypotheses file (cfid-hypotheses/1 JSON)")
       ->required();
   cmd->add_option("-o,--output", args->output, "Library file to write (atomically)")->required();
-  const std::map<std::string, Arithmetic> arithmetics{{"exact", Arithmetic::kExact},
-                                                       {"floating", Arithmetic::kFloating}};
-  cmd->add_option("--arithmetic", args->arithmetic,
+  auto arithmetic = std::make_shared<std::string>("exact");
+  cmd->add_option("--arithmetic", *arithmetic,
                   "exact (GMP rationals, default) or floating (double, checked)")
-      ->transform(CLI::CheckedTransformer(arithmetics, CLI::ignore_case));
-  cmd->callback([args] { RunCompile(*args); });
+      ->check(CLI::IsMember({"exact", "floating"}));
+  cmd->callback([args, arithmetic] {
+    args->arithmetic = *arithmetic == "exact" ? Arithmetic::kExact : Arithmetic::kFloating;
+    RunCompile(*args);
+  });
 }
 
 }  // namespace cfid::app

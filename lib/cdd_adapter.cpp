@@ -81,7 +81,11 @@ void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& ine
   }
   ddf_ErrorType error = ddf_NoError;
   DdfPolyhedraHandle polyhedron(ddf_DDMatrix2Poly(input.get(), &error));
-  CFID_DEMAND(error == ddf_NoError && polyhedron != nullptr);
+  // In double precision cddlib can fail on extreme input (it reports numerical inconsistency):
+  // a limit of the floating path, not a bug.
+  CFID_THROW_UNLESS(error == ddf_NoError && polyhedron != nullptr,
+                    "cddlib's floating-point conversion failed (error " + std::to_string(error) +
+                        "); use exact arithmetic");
   DdfMatrixHandle output(ddf_CopyInequalities(polyhedron.get()));
   CFID_DEMAND(output != nullptr && output->colsize == kWrenchDim + 1);
 
@@ -126,7 +130,10 @@ double FloatingLpMaximum(const Eigen::MatrixXd& constraints, const Eigen::Vector
   DdfLpHandle lp(ddf_Matrix2LP(problem.get(), &error));
   CFID_DEMAND(error == ddf_NoError && lp != nullptr);
   ddf_LPSolve(lp.get(), ddf_DualSimplex, &error);
-  CFID_DEMAND(error == ddf_NoError && lp->LPS == ddf_Optimal);
+  // The problems posed here are feasible and bounded; only a numerical breakdown of the double
+  // precision simplex on extreme data ends otherwise.
+  CFID_THROW_UNLESS(error == ddf_NoError && lp->LPS == ddf_Optimal,
+                    "cddlib's LP failed numerically (status " + std::to_string(lp->LPS) + ")");
   return ddf_get_d(lp->optvalue);
 }
 

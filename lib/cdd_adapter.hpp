@@ -29,6 +29,7 @@ struct RationalFaceRows {
 /// Span form to face form by cddlib's double description method in double precision (cddlib's
 /// zero is an absolute 1e-7, so the columns of `generators` should have unit norm).
 /// Rows are returned as cddlib computed them, not normalised.
+/// @throws cfid::Error if cddlib's floating-point conversion fails numerically.
 /// @param[out] inequalities rows `a` with `a . w <= 0`
 /// @param[out] equalities rows `e` with `e . w = 0`
 void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& inequalities,
@@ -36,7 +37,8 @@ void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& ine
 
 /// `max { objective . [1; x] : constraints [1; x] >= 0 }` by cddlib's dual simplex in double
 /// precision (cddlib's row form `b - A x >= 0` is a row `[b, -A]` here). The caller guarantees a
-/// bounded feasible problem; anything else is an internal error.
+/// bounded feasible problem.
+/// @throws cfid::Error if the simplex breaks down numerically all the same.
 /// @pre `constraints.cols() == objective.size()`.
 [[nodiscard]] double FloatingLpMaximum(const Eigen::MatrixXd& constraints,
                                        const Eigen::VectorXd& objective);

@@ -1,5 +1,8 @@
 #include "cfid/double_description.hpp"
 
+#include <algorithm>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -8,6 +11,7 @@
 #include <Eigen/SVD>
 
 #include "cdd_adapter.hpp"
+#include "exact_face_form.hpp"
 #include "cfid/error.hpp"
 
 namespace cfid {
@@ -60,22 +64,40 @@ std::vector<RationalVector6> ExactGenerators(const ContactFormation& formation) 
   return generators;
 }
 
-// The rank of a set of rational 6-vectors, by Gaussian elimination in exact arithmetic.
-int ExactRank(std::vector<RationalVector6> vectors) {
-  int rank = 0;
-  for (int column = 0; column < 6 && rank < static_cast<int>(vectors.size()); ++column) {
+// A basis of { y : v . y = 0 for every v in `vectors` }, by reduction to row echelon form in
+// exact arithmetic: one basis vector per free column.
+std::vector<RationalVector6> NullSpace(std::vector<RationalVector6> vectors) {
+  std::vector<int> pivot_columns;
+  std::size_t rank = 0;
+  for (int column = 0; column < 6 && rank < vectors.size(); ++column) {
     std::size_t pivot = rank;
     while (pivot < vectors.size() && sgn(vectors[pivot][column]) == 0) ++pivot;
     if (pivot == vectors.size()) continue;
     std::swap(vectors[rank], vectors[pivot]);
-    for (std::size_t i = rank + 1; i < vectors.size(); ++i) {
-      if (sgn(vectors[i][column]) == 0) continue;
-      const mpq_class factor = vectors[i][column] / vectors[rank][column];
+    const mpq_class lead = vectors[rank][column];
+    for (int j = column; j < 6; ++j) vectors[rank][j] /= lead;
+    for (std::size_t i = 0; i < vectors.size(); ++i) {
+      if (i == rank || sgn(vectors[i][column]) == 0) continue;
+      const mpq_class factor = vectors[i][column];
       for (int j = column; j < 6; ++j) vectors[i][j] -= factor * vectors[rank][j];
     }
+    pivot_columns.push_back(column);
     ++rank;
   }
-  return rank;
+  std::vector<RationalVector6> basis;
+  for (int free = 0; free < 6; ++free) {
+    if (std::find(pivot_columns.begin(), pivot_columns.end(), free) != pivot_columns.end()) continue;
+    RationalVector6 y;
+    for (mpq_class& x : y) x = 0;
+    y[free] = 1;
+    for (std::size_t i = 0; i < pivot_columns.size(); ++i) y[pivot_columns[i]] = -vectors[i][free];
+    basis.push_back(std::move(y));
+  }
+  return basis;
+}
+
+int ExactRank(std::vector<RationalVector6> vectors) {
+  return 6 - static_cast<int>(NullSpace(std::move(vectors)).size());
 }
 
 [[noreturn]] void FailExactCheck(const std::string& formation, const std::string& what) {
@@ -190,13 +212,158 @@ void VerifyFloating(const std::string& name, const GeneratorMatrix& unit_generat
   }
 }
 
-FaceForm ExactFaceForm(const ContactFormation& formation) {
-  const std::vector<RationalVector6> generators = ExactGenerators(formation);
-  RationalFaceRows face = internal::ExactDoubleDescription(generators);
-  VerifyExact(formation.name(), generators, face);
-  Orthogonalise(face);
-  return FaceForm(ToUnitRows(face.inequalities), ToUnitRows(face.equalities));
+// The ridges (as sorted generator indices) of a facet tight on the generators `tight`, when the
+// facet is a direct sum of faces of the contacts' pyramids; nullopt otherwise. A face of one
+// m-sided pyramid is {0}, one edge, two adjacent edges or the whole pyramid (of dimension 0 to
+// 3); the facets of a direct sum replace one summand by one of its own facets.
+// `first[j]` is the index of contact j's first generator, `first.back()` their number.
+std::optional<std::vector<std::vector<int>>> FacetRidges(const std::vector<int>& tight,
+                                                         const std::vector<int>& first,
+                                                         int rank) {
+  std::vector<std::vector<int>> ridges;
+  int dimension = 0;
+  for (std::size_t j = 0; j + 1 < first.size(); ++j) {
+    const int begin = first[j];
+    const int m = first[j + 1] - begin;
+    std::vector<int> mine;  // contact j's edges in the facet, local indices
+    for (const int t : tight) {
+      if (t >= begin && t < begin + m) mine.push_back(t - begin);
+    }
+    std::vector<std::vector<int>> facets_of_mine;
+    if (mine.empty()) {
+      continue;
+    } else if (mine.size() == 1) {
+      dimension += 1;
+      facets_of_mine = {{}};
+    } else if (mine.size() == 2 && m >= 3 &&
+               (mine[1] == mine[0] + 1 || (mine[0] == 0 && mine[1] == m - 1))) {
+      dimension += 2;
+      facets_of_mine = {{mine[0]}, {mine[1]}};
+    } else if (static_cast<int>(mine.size()) == m && m >= 3) {
+      dimension += 3;
+      for (int k = 0; k < m; ++k) facets_of_mine.push_back({k, (k + 1) % m});
+    } else {
+      return std::nullopt;
+    }
+    for (const std::vector<int>& facet : facets_of_mine) {
+      std::vector<int> ridge;
+      for (const int t : tight) {
+        if (t < begin || t >= begin + m) ridge.push_back(t);
+      }
+      for (const int k : facet) ridge.push_back(begin + k);
+      std::sort(ridge.begin(), ridge.end());
+      ridges.push_back(std::move(ridge));
+    }
+  }
+  if (dimension != rank - 1) return std::nullopt;  // not a direct sum
+  return ridges;
 }
+
+// The ridges of a facet tight on `tight`, in general: the facets of the facet's own cone, by an
+// exact double description of its few generators; nullopt if that cone is not pointed (its
+// facet hyperplanes and hull then meet in more than the origin).
+std::optional<std::vector<std::vector<int>>> RidgesByDoubleDescription(
+    const std::vector<int>& tight, const std::vector<RationalVector6>& generators) {
+  std::vector<RationalVector6> facet_generators;
+  for (const int t : tight) facet_generators.push_back(generators[t]);
+  const RationalFaceRows facet = internal::ExactDoubleDescription(facet_generators);
+  std::vector<RationalVector6> all_rows = facet.inequalities;
+  all_rows.insert(all_rows.end(), facet.equalities.begin(), facet.equalities.end());
+  if (ExactRank(std::move(all_rows)) != 6) return std::nullopt;
+  std::vector<std::vector<int>> ridges;
+  for (const RationalVector6& a : facet.inequalities) {
+    std::vector<int> ridge;
+    for (std::size_t i = 0; i < tight.size(); ++i) {
+      if (sgn(Dot(a, facet_generators[i])) == 0) ridge.push_back(tight[i]);
+    }
+    ridges.push_back(std::move(ridge));
+  }
+  return ridges;
+}
+
+// The exact face form from a floating-point conversion and an exact certificate (SPEC §5: exact
+// answers near floating speed), or nullopt when the certificate does not apply or fails; then
+// the exact double description runs instead.
+//
+// The floating facets only guide. For each, take the generators tight on it (to 1e-7 on unit
+// vectors); its exact normal is the rational null space of those generators and of the exact
+// equalities, which must be one-dimensional; every generator must satisfy it exactly, and be
+// tight exactly when it was tight in floating point. That makes each row a genuine facet.
+// Completeness: each ridge (a face of dimension r - 2, r = rank H >= 3) of a pointed cone lies in
+// exactly two facets, and the facet-ridge graph of a pointed cone of dimension >= 3 is connected.
+// So if every ridge of every certified facet lies in exactly two certified facets, none is
+// missing and none is repeated. The cone is pointed when its facets are (a line would lie in
+// every facet), and each facet is checked to be pointed.
+std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
+    const ContactFormation& formation, const std::vector<RationalVector6>& generators) {
+  RationalFaceRows face;
+  face.equalities = NullSpace(generators);
+  const int rank = 6 - static_cast<int>(face.equalities.size());
+  if (rank < 3) return std::nullopt;
+  std::vector<int> first = {0};
+  for (const Contact& c : formation.contacts()) {
+    first.push_back(first.back() + (c.mu == 0 ? 1 : c.pyramid_sides));
+  }
+
+  GeneratorMatrix unit(6, static_cast<Eigen::Index>(generators.size()));
+  for (std::size_t k = 0; k < generators.size(); ++k) {
+    for (int i = 0; i < 6; ++i) unit(i, k) = generators[k][i].get_d();
+  }
+  unit.colwise().normalize();
+  RowMatrix A;
+  RowMatrix E;
+  try {
+    internal::FloatingDoubleDescription(unit, A, E);
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+  if (E.rows() != 6 - rank) return std::nullopt;
+  A.rowwise().normalize();
+
+  std::map<std::vector<int>, int> ridge_count;
+  for (Eigen::Index f = 0; f < A.rows(); ++f) {
+    std::vector<int> tight;
+    for (Eigen::Index k = 0; k < unit.cols(); ++k) {
+      if (std::abs(A.row(f).dot(unit.col(k))) <= kFloatingTolerance) {
+        tight.push_back(static_cast<int>(k));
+      }
+    }
+    // A facet's ridges: by the pyramids' face structure when it is a direct sum of their faces,
+    // else from a small exact conversion of the facet's own generators.
+    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first, rank);
+    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators);
+    if (!ridges.has_value()) return std::nullopt;
+    std::vector<RationalVector6> constraints = face.equalities;
+    for (const int k : tight) constraints.push_back(generators[k]);
+    std::vector<RationalVector6> normal = NullSpace(std::move(constraints));
+    if (normal.size() != 1) return std::nullopt;
+    RationalVector6& a = normal.front();
+    // Orient the normal outward (a . h <= 0), then check every generator exactly.
+    const auto outside = std::find_if(generators.begin(), generators.end(),
+                                      [&](const RationalVector6& h) { return sgn(Dot(a, h)) != 0; });
+    if (outside == generators.end()) return std::nullopt;
+    if (sgn(Dot(a, *outside)) > 0) {
+      for (mpq_class& x : a) x = -x;
+    }
+    for (std::size_t k = 0; k < generators.size(); ++k) {
+      const int sign = sgn(Dot(a, generators[k]));
+      const bool is_tight = std::binary_search(tight.begin(), tight.end(), static_cast<int>(k));
+      if (sign > 0 || is_tight != (sign == 0)) return std::nullopt;
+    }
+    for (const std::vector<int>& ridge : *ridges) ++ridge_count[ridge];
+    face.inequalities.push_back(std::move(a));
+  }
+  for (const auto& [ridge, count] : ridge_count) {
+    if (count != 2) return std::nullopt;
+  }
+  return face;
+}
+
+// From this many generators on, the certified floating conversion is tried first: measured here
+// (bench/compile_bench.cpp) it is 4-7x faster than the exact double description for 32 and 64
+// generators in general position, and up to 1.5x slower for fewer or for symmetric geometry,
+// where the rationals stay short and cddlib's exact conversion is already fast.
+constexpr std::size_t kCertifyFromGenerators = 32;
 
 FaceForm FloatingFaceForm(const ContactFormation& formation) {
   // cddlib's floating zero is absolute, so the generators are scaled to unit norm first.
@@ -220,12 +387,37 @@ FaceForm FloatingFaceForm(const ContactFormation& formation) {
 
 }  // namespace
 
+namespace internal {
+
+std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMethod method) {
+  const std::vector<RationalVector6> generators = ExactGenerators(formation);
+  std::optional<RationalFaceRows> certified;
+  if (method == ExactMethod::kCertifiedFloating ||
+      (method == ExactMethod::kAuto && generators.size() >= kCertifyFromGenerators)) {
+    certified = CertifiedFloatingFaceRows(formation, generators);
+    if (!certified.has_value() && method == ExactMethod::kCertifiedFloating) return std::nullopt;
+  }
+  RationalFaceRows face;
+  if (certified.has_value()) {
+    face = std::move(*certified);  // the certificate is the exact check
+  } else {
+    face = ExactDoubleDescription(generators);
+    VerifyExact(formation.name(), generators, face);
+  }
+  Orthogonalise(face);
+  return FaceForm(ToUnitRows(face.inequalities), ToUnitRows(face.equalities));
+}
+
+}  // namespace internal
+
 const char* to_string(Arithmetic arithmetic) {
   return arithmetic == Arithmetic::kExact ? "exact" : "floating";
 }
 
 FaceForm ComputeFaceForm(const ContactFormation& formation, Arithmetic arithmetic) {
-  return arithmetic == Arithmetic::kExact ? ExactFaceForm(formation) : FloatingFaceForm(formation);
+  return arithmetic == Arithmetic::kExact
+             ? *internal::ExactFaceForm(formation, internal::ExactMethod::kAuto)
+             : FloatingFaceForm(formation);
 }
 
 }  // namespace cfid

@@ -5,7 +5,8 @@ include(GoogleTest)
 function(cfid_add_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE cfid::cfid GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  # lib/ too: tests mirror lib/ and may check its private pieces against each other.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/lib)
   target_compile_definitions(${name} PRIVATE
     CFID_BINARY="$<TARGET_FILE:cfid_app>"
     CFID_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

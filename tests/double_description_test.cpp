@@ -11,6 +11,7 @@
 #include "cfid/error.hpp"
 #include "cfid/lp.hpp"
 #include "eigen_compare.hpp"
+#include "exact_face_form.hpp"
 #include "random_formations.hpp"
 
 namespace cfid {
@@ -180,6 +181,51 @@ TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
       }
     }
   }
+}
+
+// The same set of unit rows, in any order.
+::testing::AssertionResult SameRows(const RowMatrix& a, const RowMatrix& b, double tolerance) {
+  if (a.rows() != b.rows()) {
+    return ::testing::AssertionFailure() << a.rows() << " rows against " << b.rows();
+  }
+  for (Eigen::Index i = 0; i < a.rows(); ++i) {
+    const double nearest = (b.rowwise() - a.row(i)).rowwise().norm().minCoeff();
+    if (nearest > tolerance) return ::testing::AssertionFailure() << "row " << i << " unmatched";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// The certified floating conversion (exact facets rebuilt from floating ones, completeness shown
+// by ridges) gives exactly the double description's face form, or declines.
+TEST(DoubleDescriptionTest, CertifiedFloatingMatchesExactDoubleDescription) {
+  using internal::ExactFaceForm;
+  using internal::ExactMethod;
+  std::mt19937_64 rng(41);
+  int certified = 0;
+  std::vector<ContactFormation> formations;
+  for (int contacts = 1; contacts <= 5; ++contacts) {
+    formations.push_back(RandomFormation({contacts, contacts <= 2 ? 8 : 5, 0.3, M_PI / 3}, rng));
+  }
+  formations.push_back(RandomFormation({3, 4, 0.3, M_PI}, rng));  // may contain a line
+  std::vector<Contact> corners;  // the paper's face-face: symmetric, non-generic facets
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    corners.push_back(PointContact(Vector3(x, y, -5), Vector3::UnitZ(), 0.3));
+  }
+  formations.emplace_back("face-face", corners);
+  for (const ContactFormation& formation : formations) {
+    SCOPED_TRACE(::testing::Message() << formation.name() << " with " << formation.contacts().size()
+                                      << " contacts");
+    const std::optional<FaceForm> by_dd = ExactFaceForm(formation, ExactMethod::kDoubleDescription);
+    const std::optional<FaceForm> by_certificate =
+        ExactFaceForm(formation, ExactMethod::kCertifiedFloating);
+    ASSERT_TRUE(by_dd.has_value());
+    if (!by_certificate.has_value()) continue;
+    ++certified;
+    EXPECT_TRUE(SameRows(by_dd->inequalities(), by_certificate->inequalities(), 1e-12));
+    EXPECT_TRUE(CompareMatrices(RowSpaceProjector(by_dd->equalities()),
+                                RowSpaceProjector(by_certificate->equalities()), 1e-12));
+  }
+  EXPECT_GE(certified, 4);
 }
 
 // Face-form membership against LP membership (w = H c, c >= 0, solved by cddlib's LP without
