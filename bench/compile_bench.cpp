@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 #include <exception>
+#include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <utility>
@@ -18,6 +20,7 @@
 #include "cfid/cone.hpp"
 #include "cfid/contact.hpp"
 #include "cfid/double_description.hpp"
+#include "exact_face_form.hpp"  // lib/: the two exact methods, timed apart
 
 namespace {
 
@@ -87,14 +90,40 @@ cfid::ContactFormation PaperFaceFace() {
   return cfid::ContactFormation("face-face", std::move(contacts));
 }
 
-/// Times ComputeFaceForm(formation, arithmetic); counters: facets (rows of A), equalities (rows
-/// of E), generators (columns of H) and dimension.
+/// One way to compute a face form, by name.
+struct Method {
+  const char* name;
+  std::function<std::optional<cfid::FaceForm>(const cfid::ContactFormation&)> run;
+};
+
+/// The public paths (`exact`, which picks one of the two exact methods, and `floating`) and the
+/// two exact methods on their own, so that the certificate's gain is measured in the same run.
+const std::vector<Method>& Methods() {
+  using cfid::internal::ExactFaceForm;
+  using cfid::internal::ExactMethod;
+  static const std::vector<Method> methods = {
+      {"exact", [](const cfid::ContactFormation& f) {
+         return std::optional<cfid::FaceForm>(cfid::ComputeFaceForm(f, cfid::Arithmetic::kExact));
+       }},
+      {"exact_double_description",
+       [](const cfid::ContactFormation& f) { return ExactFaceForm(f, ExactMethod::kDoubleDescription); }},
+      {"exact_certified_floating",
+       [](const cfid::ContactFormation& f) { return ExactFaceForm(f, ExactMethod::kCertifiedFloating); }},
+      {"floating", [](const cfid::ContactFormation& f) {
+         return std::optional<cfid::FaceForm>(cfid::ComputeFaceForm(f, cfid::Arithmetic::kFloating));
+       }},
+  };
+  return methods;
+}
+
+/// Times one method on one formation; counters: facets (rows of A), equalities (rows of E),
+/// generators (columns of H) and dimension.
 void BM_ComputeFaceForm(benchmark::State& state, const cfid::ContactFormation& formation,
-                        cfid::Arithmetic arithmetic) {
-  cfid::FaceForm face;
+                        const Method& method) {
+  std::optional<cfid::FaceForm> face;
   try {
     for (auto _ : state) {
-      face = cfid::ComputeFaceForm(formation, arithmetic);
+      face = method.run(formation);
       benchmark::DoNotOptimize(face);
       benchmark::ClobberMemory();
     }
@@ -102,43 +131,37 @@ void BM_ComputeFaceForm(benchmark::State& state, const cfid::ContactFormation& f
     state.SkipWithError(e.what());
     return;
   }
-  state.counters["facets"] = static_cast<double>(face.inequalities().rows());
-  state.counters["equalities"] = static_cast<double>(face.equalities().rows());
+  if (!face.has_value()) {
+    state.SkipWithError("the certificate declined this cone (the exact path falls back)");
+    return;
+  }
+  state.counters["facets"] = static_cast<double>(face->inequalities().rows());
+  state.counters["equalities"] = static_cast<double>(face->equalities().rows());
   state.counters["generators"] = static_cast<double>(formation.generator_count());
-  state.counters["dimension"] = static_cast<double>(face.dimension());
+  state.counters["dimension"] = static_cast<double>(face->dimension());
 }
 
-const cfid::Arithmetic kArithmetics[] = {cfid::Arithmetic::kExact, cfid::Arithmetic::kFloating};
-
-void Register(const std::string& name, const cfid::ContactFormation& formation,
-              cfid::Arithmetic arithmetic, int contacts_arg) {
+void Register(const std::string& suffix, const cfid::ContactFormation& formation,
+              const Method& method, int contacts_arg) {
   auto* b = benchmark::RegisterBenchmark(
-      name.c_str(),
-      [formation, arithmetic](benchmark::State& state) {
-        BM_ComputeFaceForm(state, formation, arithmetic);
-      });
+      (std::string("BM_ComputeFaceForm/") + method.name + suffix).c_str(),
+      [formation, &method](benchmark::State& state) { BM_ComputeFaceForm(state, formation, method); });
   if (contacts_arg > 0) b->ArgName("contacts")->Arg(contacts_arg);
   b->Unit(benchmark::kMillisecond);
   // No MinTime or Iterations here (either would add "/min_time:..." to the name): the library's
-  // default minimum of 0.5 s per repetition gives the exact 8-contact conversion (1-2 s) one
-  // iteration and the fast cases hundreds or thousands, so one run takes about 12 s and
-  // --benchmark_repetitions=5 about a minute. Pass --benchmark_min_time=<s> to change it.
+  // default minimum of 0.5 s per repetition gives the slowest exact conversion (1-2 s) one
+  // iteration and the fast cases hundreds or thousands. Pass --benchmark_min_time=<s> to change.
 }
 
 void RegisterAll() {
-  // Exact and floating of the same formation are registered next to each other, so the console
-  // table shows them on adjacent lines.
+  // Every method of the same formation is registered next to the others, so the console table
+  // shows them on adjacent lines.
   for (int n = 1; n <= kMaxRandomContacts; n *= 2) {
     const cfid::ContactFormation formation = RandomFormation(n);
-    for (const cfid::Arithmetic a : kArithmetics) {
-      Register(std::string("BM_ComputeFaceForm/") + cfid::to_string(a), formation, a, n);
-    }
+    for (const Method& m : Methods()) Register("", formation, m, n);
   }
   const cfid::ContactFormation face_face = PaperFaceFace();
-  for (const cfid::Arithmetic a : kArithmetics) {
-    Register(std::string("BM_ComputeFaceForm/") + cfid::to_string(a) + "/paper_face_face",
-             face_face, a, 0);
-  }
+  for (const Method& m : Methods()) Register("/paper_face_face", face_face, m, 0);
 }
 
 }  // namespace

@@ -359,11 +359,6 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
   return face;
 }
 
-// From this many generators on, the certified floating conversion is tried first: measured here
-// (bench/compile_bench.cpp) it is 4-7x faster than the exact double description for 32 and 64
-// generators in general position, and up to 1.5x slower for fewer or for symmetric geometry,
-// where the rationals stay short and cddlib's exact conversion is already fast.
-constexpr std::size_t kCertifyFromGenerators = 32;
 
 FaceForm FloatingFaceForm(const ContactFormation& formation) {
   // cddlib's floating zero is absolute, so the generators are scaled to unit norm first.
@@ -392,8 +387,7 @@ namespace internal {
 std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMethod method) {
   const std::vector<RationalVector6> generators = ExactGenerators(formation);
   std::optional<RationalFaceRows> certified;
-  if (method == ExactMethod::kCertifiedFloating ||
-      (method == ExactMethod::kAuto && generators.size() >= kCertifyFromGenerators)) {
+  if (method != ExactMethod::kDoubleDescription) {
     certified = CertifiedFloatingFaceRows(formation, generators);
     if (!certified.has_value() && method == ExactMethod::kCertifiedFloating) return std::nullopt;
   }

@@ -15,8 +15,10 @@ enum class ExactMethod {
   /// cddlib in double precision, each facet then rebuilt and certified in exact arithmetic, the
   /// facet set proved complete by its ridges (see double_description.cpp).
   kCertifiedFloating,
-  /// kCertifiedFloating for larger cones, falling back to kDoubleDescription when the
-  /// certificate fails; kDoubleDescription for small ones.
+  /// kCertifiedFloating, falling back to kDoubleDescription when the certificate fails.
+  /// Measured (bench/compile_bench.cpp) it is 4-7x faster than kDoubleDescription for random
+  /// cones of 32 and 64 generators and about as fast for small ones; the paper's symmetric
+  /// face-face cone, whose short rationals cddlib converts fast, costs 1.4x more.
   kAuto,
 };
 
