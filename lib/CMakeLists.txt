@@ -6,6 +6,7 @@ add_library(cfid
   double_description.cpp
   error.cpp
   error_box.cpp
+  file_io.cpp
   hypotheses.cpp
   identify.cpp
   json_reader.cpp

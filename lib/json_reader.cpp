@@ -5,12 +5,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <vector>
 
 #include "cfid/error.hpp"
+#include "file_io.hpp"
 
 namespace cfid::internal {
 namespace {
@@ -133,15 +132,7 @@ class DomBuilder : public nlohmann::json::json_sax_t {
 }  // namespace
 
 nlohmann::json JsonField::ParseFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::string text;
-  try {  // libstdc++ throws from the iterator, e.g. when `path` is a directory
-    text.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-  } catch (const std::ios_base::failure&) {
-    throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
-  }
-  if (file.bad()) throw Error(path + ": cannot read");
+  const std::string text = ReadWholeFile(path, "");
   nlohmann::json json;
   DomBuilder builder(json, path);
   nlohmann::json::sax_parse(text, &builder);

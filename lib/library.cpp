@@ -5,16 +5,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <set>
 #include <sstream>
 
-#include <fcntl.h>
-#include <unistd.h>
 #include <zlib.h>
 
 #include "cfid/error.hpp"
+#include "file_io.hpp"
 
 namespace cfid {
 namespace {
@@ -189,41 +186,6 @@ CompiledFormation ReadFormation(ByteReader& in) {
   }
 }
 
-std::string ReadWholeFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw Error(path + ": cannot open library file (" + std::strerror(errno) + ")");
-  std::string bytes;
-  try {  // libstdc++ throws from the iterator, e.g. when `path` is a directory
-    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
-  } catch (const std::ios_base::failure&) {
-    throw Error(path + ": cannot read library file (" + std::strerror(errno) + ")");
-  }
-  if (file.bad()) throw Error(path + ": cannot read library file");
-  return bytes;
-}
-
-// Writes `bytes` to a temporary file beside `path`, flushes it to disk, and renames it over
-// `path`, so that readers see either the old file or the whole new one.
-void WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  std::string temp = path + ".tmp-XXXXXX";
-  const int fd = mkstemp(temp.data());
-  if (fd < 0) throw Error(path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
-  std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    written += static_cast<std::size_t>(n);
-  }
-  const bool ok = written == bytes.size() && ::fsync(fd) == 0;
-  const int saved_errno = errno;
-  ::close(fd);
-  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int error = ok ? errno : saved_errno;
-    std::remove(temp.c_str());
-    throw Error(path + ": cannot write library file (" + std::strerror(error) + ")");
-  }
-}
 
 void RequireNewName(std::set<std::string>& seen, const std::string& name) {
   CFID_THROW_UNLESS(seen.insert(name).second, "duplicate hypothesis name " + Printable(name));
@@ -249,11 +211,11 @@ void Library::Save(const std::string& path) const {
   file.U32(Crc32(payload.bytes()));
   file.U32(0);  // reserved, keeps the payload 8-byte aligned
   file.bytes() += payload.bytes();
-  WriteFileAtomically(path, file.bytes());
+  internal::WriteFileAtomically(path, file.bytes(), "library file");
 }
 
 Library Library::Load(const std::string& path) {
-  const std::string bytes = ReadWholeFile(path);
+  const std::string bytes = internal::ReadWholeFile(path, "library file");
   if (bytes.empty()) throw Error(path + ": empty file, not a cfid library file");
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw Error(path + ": not a cfid library file (wrong magic bytes)");

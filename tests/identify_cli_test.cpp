@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "run_cfid.hpp"
 #include "test_files.hpp"
 
 namespace cfid {
@@ -63,55 +64,9 @@ constexpr const char* kApexSensor = R"({
 }
 )";
 
-struct Outcome {
-  bool exited = false;  // false: killed by a signal (a crash)
-  int status = -1;      // the exit status, or the signal number
-  std::string out;
-  std::string err;
-};
-
-// Runs the cfid binary with `args`, stdin from /dev/null, stdout and stderr to files in the
-// test's folder, and waits for it.
-Outcome RunCfid(const std::vector<std::string>& args) {
-  const std::string out_path = TestPath("stdout.txt");
-  const std::string err_path = TestPath("stderr.txt");
-  std::vector<std::string> argv_strings = {CFID_BINARY};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int in = open("/dev/null", O_RDONLY);
-    const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (in < 0 || out < 0 || err < 0 || dup2(in, STDIN_FILENO) < 0 ||
-        dup2(out, STDOUT_FILENO) < 0 || dup2(err, STDERR_FILENO) < 0) {
-      _exit(127);
-    }
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  Outcome outcome;
-  int wstatus = 0;
-  if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) {
-    ADD_FAILURE() << "cannot run " << CFID_BINARY;
-    return outcome;
-  }
-  outcome.exited = WIFEXITED(wstatus);
-  outcome.status = outcome.exited ? WEXITSTATUS(wstatus) : WTERMSIG(wstatus);
-  outcome.out = ReadTestFile(out_path);
-  outcome.err = ReadTestFile(err_path);
-  return outcome;
-}
-
-std::string Describe(const std::vector<std::string>& args, const Outcome& o) {
-  std::string command = "cfid";
-  for (const std::string& a : args) command += " " + a;
-  return command + (o.exited ? " exited with " : " was killed by signal ") +
-         std::to_string(o.status) + "; stderr: " + o.err;
-}
+using testing::Describe;
+using testing::Outcome;
+using testing::RunCfid;
 
 std::vector<std::string> Concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());

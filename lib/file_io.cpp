@@ -1,0 +1,55 @@
+#include "file_io.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include "cfid/error.hpp"
+
+namespace cfid::internal {
+namespace {
+
+std::string Named(const std::string& what) { return what.empty() ? "" : " " + what; }
+
+}  // namespace
+
+std::string ReadWholeFile(const std::string& path, const std::string& what) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw Error(path + ": cannot open" + Named(what) + " (" + std::strerror(errno) + ")");
+  std::string bytes;
+  try {  // libstdc++ throws from the iterator, e.g. when `path` is a directory
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure&) {
+    throw Error(path + ": cannot read" + Named(what) + " (" + std::strerror(errno) + ")");
+  }
+  if (file.bad()) throw Error(path + ": cannot read" + Named(what));
+  return bytes;
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what) {
+  std::string temp = path + ".tmp-XXXXXX";
+  const int fd = mkstemp(temp.data());
+  if (fd < 0) throw Error(path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    written += static_cast<std::size_t>(n);
+  }
+  const bool ok = written == bytes.size() && ::fsync(fd) == 0;
+  const int saved_errno = errno;
+  ::close(fd);
+  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int error = ok ? errno : saved_errno;
+    std::remove(temp.c_str());
+    throw Error(path + ": cannot write" + Named(what) + " (" + std::strerror(error) + ")");
+  }
+}
+
+}  // namespace cfid::internal
