@@ -17,6 +17,7 @@ namespace {
 
 using testing::TestPath;
 using testing::ThrowsErrorWith;
+using testing::ReplacedOnce;
 using testing::WriteTestFile;
 
 // A valid file: the second hypothesis's second contact sets every optional field, the others
@@ -40,13 +41,7 @@ constexpr const char* kLastContact = "hypotheses[1].contacts[1]";
 
 // kValid with the one occurrence of `from` replaced by `to`.
 std::string Edited(const std::string& from, const std::string& to) {
-  std::string text = kValid;
-  const std::size_t at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "\"" << from << "\" is not in the valid file exactly once";
-    return text;
-  }
-  return text.replace(at, from.size(), to);
+  return ReplacedOnce(kValid, from, to);
 }
 
 // Writes `text` as the test's hypotheses file and returns its path.

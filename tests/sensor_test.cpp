@@ -20,6 +20,7 @@ namespace {
 using testing::CompareMatrices;
 using testing::TestPath;
 using testing::ThrowsErrorWith;
+using testing::ReplacedOnce;
 using testing::WriteTestFile;
 
 constexpr double kTolerance = 1e-12;
@@ -35,13 +36,7 @@ constexpr const char* kValid = R"({
 
 // kValid with the one occurrence of `from` replaced by `to`.
 std::string Edited(const std::string& from, const std::string& to) {
-  std::string text = kValid;
-  const std::size_t at = text.find(from);
-  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
-    ADD_FAILURE() << "\"" << from << "\" is not in the valid file exactly once";
-    return text;
-  }
-  return text.replace(at, from.size(), to);
+  return ReplacedOnce(kValid, from, to);
 }
 
 std::string File(const std::string& text) { return WriteTestFile("sensor.json", text); }

@@ -89,4 +89,15 @@ template <typename Load>
   return ::testing::AssertionFailure() << "did not throw";
 }
 
+// `text` with the one occurrence of `from` replaced by `to` (a test failure if `from` does not
+// occur exactly once).
+inline std::string ReplacedOnce(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at == std::string::npos || text.find(from, at + 1) != std::string::npos) {
+    ADD_FAILURE() << "\"" << from << "\" is not in the text exactly once";
+    return text;
+  }
+  return text.replace(at, from.size(), to);
+}
+
 }  // namespace cfid::testing
