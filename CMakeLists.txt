@@ -11,8 +11,10 @@ endif()
 option(CFID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CFID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # The batched face-form kernel is written for the compiler to vectorise; -march=native lets it
-# use the machine's widest vectors (AVX2, AVX-512). Turn off for a binary that must run on older
-# CPUs than the one that built it.
+# use the machine's widest vectors (AVX2, AVX-512). It is a PUBLIC option of the cfid target
+# (lib/CMakeLists.txt): Eigen's fixed-size types change alignment with the instruction set, so
+# every program that links cfid must be compiled with it too, which linking cfid::cfid does.
+# Turn off for a library that must run on older CPUs than the one that built it.
 option(CFID_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -25,7 +27,6 @@ find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, nev
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)
-  add_compile_options(-march=native)
   # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics when
   # they are inlined into Eigen's matrix-vector product (GCC bug 105593); -Wuninitialized stays.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -52,7 +52,7 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
                                {"case", to_string(result.identify_case)},
                                {"best", identifier.name(result.ranked.front().hypothesis)},
                                {"hypotheses", std::move(hypotheses)}};
-  return line.dump();
+  return line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 void RunIdentify(const IdentifyArgs& args) {

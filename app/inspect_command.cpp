@@ -54,7 +54,7 @@ void PrintJson(const Library& library) {
   }
   nlohmann::ordered_json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone"},
                         {"hypotheses", std::move(hypotheses)}};
-  std::cout << out.dump(2) << "\n";
+  std::cout << out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
 }
 
 template <typename Rows>

@@ -26,3 +26,6 @@ target_include_directories(cfid PUBLIC
 target_link_libraries(cfid
   PUBLIC Eigen3::Eigen
   PRIVATE Cddgmp::Cddgmp nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+if(CFID_NATIVE)
+  target_compile_options(cfid PUBLIC -march=native)
+endif()

@@ -1,6 +1,7 @@
 #include "cfid/contact.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "cfid/error.hpp"
@@ -29,25 +30,38 @@ const char* to_string(ContactType type) {
 
 std::string ContactProblem(const Contact& c) {
   std::ostringstream out;
+  out.precision(9);
   if (!c.point.allFinite()) {
     out << "point: must be 3 finite numbers";
+  } else if (c.point.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+    out << "point: too far from the origin of C (a coordinate exceeds " << kMaxCoordinate
+        << ": the moments r x d could overflow a double)";
   } else if (!c.normal.allFinite()) {
     out << "normal: must be 3 finite numbers";
   } else if (std::abs(c.normal.norm() - 1.0) > kUnitNormalTolerance) {
-    out.precision(9);
     out << "normal: not unit length (|n| = " << c.normal.norm() << ", tolerance "
         << kUnitNormalTolerance << ")";
   } else if (!(std::isfinite(c.mu) && c.mu >= 0)) {
     out << "mu: must be finite and >= 0 (got " << c.mu << ")";
+  } else if (c.mu > kMaxFriction) {
+    out << "mu: too large (at most " << kMaxFriction << ", got " << c.mu << ")";
   } else if (c.mu > 0 && !(c.pyramid_sides >= kMinPyramidSides && c.pyramid_sides <= kMaxPyramidSides)) {
-    out << "pyramid_sides: must be an integer in [" << kMinPyramidSides << ", " << kMaxPyramidSides << "] (got "
-        << c.pyramid_sides << ")";
+    out << "pyramid_sides: must be an integer in [" << kMinPyramidSides << ", " << kMaxPyramidSides
+        << "] (got " << c.pyramid_sides << ")";
+  } else if (c.mu > 0 && c.mu * (1 - std::cos(2 * M_PI / c.pyramid_sides)) < kMinPyramidDepth) {
+    // Below this the edges, rounded to the 2^-30 grid, may no longer form a convex pyramid.
+    out << "mu: too small for a " << c.pyramid_sides << "-sided pyramid (mu (1 - cos(2 pi / m)) "
+        << "must be at least " << kMinPyramidDepth << "; use 0 for a frictionless contact)";
   } else if (c.tangent.has_value()) {
     const Vector3& t = *c.tangent;
     if (!t.allFinite()) {
       out << "tangent: must be 3 finite numbers";
-    } else if ((t - t.dot(c.normal) * c.normal).norm() < kMinTangentialPart * t.norm() ||
-               t.norm() == 0) {
+    } else if (t.isZero(0)) {
+      out << "tangent: parallel to the normal (it is zero)";
+    } else if (!(t.squaredNorm() <= std::numeric_limits<double>::max() &&
+                 t.squaredNorm() >= std::numeric_limits<double>::min())) {
+      out << "tangent: too large or too small to normalise in double precision";
+    } else if ((t - t.dot(c.normal) * c.normal).norm() < kMinTangentialPart * t.norm()) {
       out << "tangent: parallel to the normal (it must have a part in the contact plane)";
     }
   }

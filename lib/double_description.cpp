@@ -317,7 +317,8 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
   } catch (const Error&) {
     return std::nullopt;
   }
-  if (E.rows() != 6 - rank) return std::nullopt;
+  // No facet would make the ridge count vacuous: only the exact conversion may say so.
+  if (E.rows() != 6 - rank || A.rows() == 0) return std::nullopt;
   A.rowwise().normalize();
 
   std::map<std::vector<int>, int> ridge_count;

@@ -62,36 +62,12 @@ Contact ReadContact(const JsonField& field, const Defaults& defaults) {
   }
   const auto sides = field.Optional("pyramid_sides");
   contact.pyramid_sides = sides ? ReadPyramidSides(*sides) : defaults.pyramid_sides;
-  if (const auto tangent = field.Optional("tangent")) {
-    contact.tangent = tangent->Vector3Value();
-    // |t| must be computable to normalise t: a tangent like [1e300, 1e300, 0] would overflow to
-    // a zero direction and silently collapse the pyramid onto its normal.
-    const double squared = contact.tangent->squaredNorm();
-    const double largest = contact.tangent->cwiseAbs().maxCoeff();
-    if (largest != 0 && !(squared <= std::numeric_limits<double>::max() &&
-                          squared >= std::numeric_limits<double>::min())) {
-      std::ostringstream out;
-      out << "too large or too small to normalise in double precision (largest component "
-          << largest << ")";
-      tangent->Fail(out.str());
-    }
-  }
+  if (const auto tangent = field.Optional("tangent")) contact.tangent = tangent->Vector3Value();
 
   const std::string problem = ContactProblem(contact);
   if (!problem.empty()) {
     const std::size_t colon = problem.find(": ");  // ContactProblem says "field: problem"
     field.FailAt(problem.substr(0, colon), problem.substr(colon + 2));
-  }
-  // A valid contact can still overflow a double once it becomes the generators [d ; r x d] of
-  // its span form (a huge mu or point); the library file could not store them.
-  const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
-  if (!edges.allFinite()) {
-    field.FailAt("mu", "too large (the friction pyramid's edges overflow a double)");
-  }
-  for (Eigen::Index k = 0; k < edges.cols(); ++k) {
-    if (!contact.point.cross(Vector3(edges.col(k))).allFinite()) {
-      field.FailAt("point", "too far from the origin of C (the moment r x d overflows a double)");
-    }
   }
   return contact;
 }

@@ -264,13 +264,6 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
   for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
   for (const ContactFormation& formation : hypotheses) {
     SpanForm span = MakeSpanForm(formation);
-    // A valid but huge friction coefficient or contact point can overflow the double
-    // generators: the exact conversion would abort in GMP on an infinite pyramid edge, and the
-    // library file could not store an infinite moment.
-    CFID_THROW_UNLESS(span.generators.allFinite(),
-                      "hypothesis " + Printable(formation.name()) +
-                          ": its generators [d ; r x d] overflow a double (a friction "
-                          "coefficient or contact point is too large)");
     compiled.push_back(CompiledFormation{formation, std::move(span),
                                          ComputeFaceForm(formation, options.arithmetic),
                                          options.arithmetic});

@@ -90,6 +90,11 @@ TEST(ContactProblemTest, AcceptsAValidContactAndNamesTheBadField) {
   EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), std::nan(""), 8)).rfind("mu:", 0), 0u);
   EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 0.3, 2)).rfind("pyramid_sides:", 0), 0u);
   EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 0.0, 2)), "");  // frictionless: unused
+  EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 1e300, 8)).rfind("mu: too large", 0), 0u);
+  // So little friction that the rounded pyramid might not be convex: use mu = 0 instead.
+  EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 1e-9, 8)).rfind("mu: too small", 0), 0u);
+  EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 1e-3, 256)).rfind("mu: too small", 0), 0u);
+  EXPECT_EQ(ContactProblem(MakeContact(Vector3::UnitZ(), 1e-3, 8)), "");
 
   Contact c = MakeContact(Vector3::UnitZ(), 0.3, 8);
   c.point.x() = std::numeric_limits<double>::infinity();

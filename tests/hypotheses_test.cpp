@@ -275,7 +275,7 @@ TEST(HypothesesTest, RejectsHugeMu) {
 TEST(HypothesesTest, RejectsPointWhoseMomentOverflows) {
   EXPECT_TRUE(Refused(OneContact(R"("type": "B", "point": [1.7e308, -1.7e308, 1.7e308],
                                     "normal": [0, 0, -1], "mu": 0.3)"),
-                      {"hypotheses[0].contacts[0].point", "too far", "overflows"}));
+                      {"hypotheses[0].contacts[0].point", "too far", "overflow"}));
 }
 
 TEST(HypothesesTest, RejectsTwoPyramidSides) {

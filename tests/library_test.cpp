@@ -254,16 +254,22 @@ TEST(LibraryTest, RejectsDuplicateNames) {
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(twice); }, {"duplicate", "vertex-face"}));
 }
 
-TEST(LibraryTest, CompileRejectsGeneratorsThatOverflow) {
-  // A valid contact whose moment r x d overflows a double: refused, never stored as infinity
-  // (nor, for a huge mu, an abort in the exact conversion).
-  const std::vector<ContactFormation> far = {
-      ContactFormation("far", {MakeContact(ContactType::kB, Vector3(1.7e308, -1.7e308, 1.7e308),
-                                           Vector3(0, 0, -1), 0.3, 8)})};
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(far); }, {"'far'", "overflow"}));
-  const std::vector<ContactFormation> slippery = {ContactFormation(
-      "slippery", {MakeContact(ContactType::kB, Vector3::Zero(), Vector3(0, 0, 1), 1e300, 8)})};
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(slippery); }, {"'slippery'", "overflow"}));
+TEST(LibraryTest, ContactsWhoseGeneratorsWouldOverflowAreRefusedBeforeCompiling) {
+  // A contact whose moment r x d or pyramid would overflow a double is not a valid contact: it is
+  // refused when the formation is built, so it never reaches the exact conversion (where GMP
+  // would abort on an infinite edge) or the library file.
+  EXPECT_TRUE(ThrowsErrorWith(
+      [] {
+        (void)ContactFormation("far", {MakeContact(ContactType::kB, Vector3(1.7e308, -1.7e308, 1.7e308),
+                                                   Vector3(0, 0, -1), 0.3, 8)});
+      },
+      {"contacts[0].point", "too far", "overflow"}));
+  EXPECT_TRUE(ThrowsErrorWith(
+      [] {
+        (void)ContactFormation("slippery", {MakeContact(ContactType::kB, Vector3::Zero(),
+                                                        Vector3(0, 0, 1), 1e300, 8)});
+      },
+      {"contacts[0].mu", "too large"}));
 }
 
 }  // namespace

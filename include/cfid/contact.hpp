@@ -44,6 +44,15 @@ struct Contact {
 inline constexpr int kMinPyramidSides = 3;
 inline constexpr int kMaxPyramidSides = 256;
 
+/// The largest friction coefficient accepted (real ones are below 2).
+inline constexpr double kMaxFriction = 1e3;
+/// The smallest inward depth `mu (1 - cos(2π/m))` of a pyramid's edge midpoints: 2^-20, a
+/// thousand times the rounding of its edges, so that the rounded pyramid stays convex with the
+/// edges in cyclic order.
+inline constexpr double kMinPyramidDepth = 0x1.0p-20;
+/// The largest coordinate of a contact point accepted: moments r x d then stay finite.
+inline constexpr double kMaxCoordinate = 1e100;
+
 /// Tolerance on `|n| = 1` (SPEC §4: a normal off by more is an error, never silently normalised).
 inline constexpr double kUnitNormalTolerance = 1e-6;
 

@@ -49,7 +49,8 @@ class WeightedCone {
   /// cone. Posed on the face form as a least-distance program (min ‖z‖ s.t. G z >= h, with
   /// z = L^T (g - ĝ)) and solved by NNLS through its dual (Lawson & Hanson ch. 23).
   /// With `box` nullptr it is the distance to the cone alone, the independent counterpart of
-  /// Distance. @pre the cone has a face form.
+  /// Distance. Accurate to about d² 1e-16 relative, so meant for distances up to ~1e4 (Identify
+  /// calls it only when the box meets the cone). @pre the cone has a face form.
   [[nodiscard]] std::optional<double> FaceDistance(const Wrench& g_hat_C, const ErrorBox* box,
                                                    DistanceWorkspace& workspace) const;
 
