@@ -57,10 +57,11 @@ std::optional<double> WeightedCone::FaceDistance(const Wrench& g_hat_C, const Er
   const NonNegativeLeastSquares& nnls = workspace.nnls.compute(G, e7);
   const auto r = nnls.residual();
   // The dual residual is at most 1 (u = 0); it vanishes (to rounding) exactly when infeasible.
-  // When feasible, r_7 = -1 / (1 + d²): this threshold separates the two for distances d up to
-  // about 3e6, and z = -r / r_7 loses accuracy like d² eps, so FaceDistance is meant for nearby
-  // cones — Identify uses it only when the box meets the cone (d <= the box's Q-diameter).
-  constexpr double kInfeasible = 1e-13;
+  // When feasible, r_7 = -1 / (1 + d²): this threshold (above the rounding of an infeasible
+  // residual) separates the two for distances d up to about 1e5, and z = -r / r_7 loses accuracy
+  // like d² eps, so FaceDistance is meant for nearby cones; Identify uses it only to decide
+  // whether the box meets the cone and then for d <= the box's Q-diameter (sqrt 6 by default).
+  constexpr double kInfeasible = 1e-10;
   if (std::abs(r[6]) <= kInfeasible) return std::nullopt;
   return (r.head<6>() / r[6]).norm();
 }

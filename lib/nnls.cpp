@@ -13,7 +13,10 @@ NonNegativeLeastSquares::NonNegativeLeastSquares(Eigen::Index max_columns)
       gradient_(max_columns),
       r_(kMaxRows),
       passive_(kMaxRows),
-      is_passive_(max_columns) {}
+      is_passive_(max_columns),
+      rejected_(max_columns),
+      scale_(max_columns),
+      normalized_(kMaxRows * max_columns) {}
 
 bool NonNegativeLeastSquares::SolvePassive(const Eigen::Ref<const Eigen::MatrixXd>& M,
                                            const Eigen::Ref<const Eigen::VectorXd>& b) {
@@ -26,11 +29,23 @@ bool NonNegativeLeastSquares::SolvePassive(const Eigen::Ref<const Eigen::MatrixX
 }
 
 NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
-    const Eigen::Ref<const Eigen::MatrixXd>& M, const Eigen::Ref<const Eigen::VectorXd>& b) {
-  CFID_THROW_UNLESS(M.rows() <= kMaxRows && M.rows() == b.size() && M.cols() <= c_.size(),
+    const Eigen::Ref<const Eigen::MatrixXd>& M_raw, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  CFID_THROW_UNLESS(M_raw.rows() <= kMaxRows && M_raw.rows() == b.size() && M_raw.cols() <= c_.size(),
                     "NonNegativeLeastSquares: problem larger than the preallocated size");
-  rows_ = M.rows();
-  columns_ = M.cols();
+  rows_ = M_raw.rows();
+  columns_ = M_raw.cols();
+  // Solve for unit columns, M = M_raw diag(1/scale); c_raw = c / scale at the end.
+  Eigen::Map<Eigen::MatrixXd> M(normalized_.data(), rows_, columns_);
+  for (Eigen::Index j = 0; j < columns_; ++j) {
+    scale_[j] = M_raw.col(j).norm();
+    if (scale_[j] > 0) {
+      M.col(j) = M_raw.col(j) / scale_[j];
+    } else {
+      M.col(j).setZero();
+    }
+  }
+  auto rejected = rejected_.head(columns_);
+  rejected.setZero();
   info_ = SolverInfo::kSuccess;
   auto c = c_.head(columns_);
   auto gradient = gradient_.head(columns_);
@@ -41,8 +56,8 @@ NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
   passive_count_ = 0;
   r = -b;
 
-  // Optimality tolerance on the gradient, relative to the problem's scale.
-  const double scale = M.cwiseAbs().maxCoeff() * std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+  // Optimality tolerance on the gradient, relative to the problem's scale (columns are unit).
+  const double scale = std::max(b.cwiseAbs().maxCoeff(), 1e-300);
   const double tolerance = 1e3 * std::numeric_limits<double>::epsilon() * scale * (rows_ + columns_);
   const int max_iterations = static_cast<int>(3 * columns_ + 30);
 
@@ -51,7 +66,7 @@ NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
     Eigen::Index entering = -1;
     double best = tolerance;
     for (Eigen::Index j = 0; j < columns_; ++j) {
-      if (!is_passive[j] && gradient[j] > best) {
+      if (!is_passive[j] && !rejected[j] && gradient[j] > best) {
         best = gradient[j];
         entering = j;
       }
@@ -67,9 +82,9 @@ NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
     // Inner loop: move towards the unconstrained solution on the passive set, dropping columns
     // whose coefficient would turn negative.
     while (true) {
-      if (!SolvePassive(M, b)) {  // the entering column is dependent: it cannot help
+      if (!SolvePassive(M, b)) {  // the entering column is dependent: it cannot help now
         is_passive[passive_[--passive_count_]] = 0;
-        gradient[entering] = 0;
+        rejected[entering] = 1;
         break;
       }
       if (z_.minCoeff() > 0) {
@@ -92,6 +107,7 @@ NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
         if (c[j] <= 0 || (z_[p] <= 0 && c[j] <= 1e-14 * std::abs(c.maxCoeff()))) {
           c[j] = 0;
           is_passive[j] = 0;
+          rejected.setZero();  // the passive set changed: every column may help again
         } else {
           passive_[kept++] = j;
         }
@@ -101,7 +117,10 @@ NonNegativeLeastSquares& NonNegativeLeastSquares::compute(
     }
     r.noalias() = M * c - b;
   }
-  r.noalias() = M * c - b;
+  for (Eigen::Index j = 0; j < columns_; ++j) {
+    if (scale_[j] > 0) c[j] /= scale_[j];
+  }
+  r.noalias() = M_raw * c - b;
   return *this;
 }
 

@@ -61,6 +61,23 @@ TEST(NonNegativeLeastSquaresTest, SatisfiesKktAndMatchesExhaustiveSearch) {
   }
 }
 
+TEST(NonNegativeLeastSquaresTest, ColumnsOfVeryDifferentScalesAreAllConsidered) {
+  // A column a million times shorter than another still enters when it helps.
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> gaussian;
+  std::uniform_real_distribution<double> exponent(-6.0, 6.0);
+  NonNegativeLeastSquares nnls(10);
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::MatrixXd M(6, 10);
+    Eigen::VectorXd b(6);
+    for (Eigen::Index i = 0; i < M.size(); ++i) M.data()[i] = gaussian(rng);
+    for (int j = 0; j < 10; ++j) M.col(j) *= std::pow(10.0, exponent(rng));
+    for (int i = 0; i < 6; ++i) b[i] = gaussian(rng);
+    ASSERT_EQ(nnls.compute(M, b).info(), SolverInfo::kSuccess);
+    EXPECT_NEAR(nnls.residual_norm(), ExhaustiveResidual(M, b), 1e-7) << "trial " << trial;
+  }
+}
+
 TEST(NonNegativeLeastSquaresTest, HandlesDependentAndRepeatedColumns) {
   // Columns of a 3-D subspace of R^6, repeated: the degenerate shape of a point contact's cone.
   std::mt19937_64 rng(5);

@@ -18,7 +18,9 @@ enum class SolverInfo {
 /// kept in a workspace and reused for every reading.
 ///
 /// The passive set holds linearly independent columns, so it never has more than M.rows()
-/// members and every least-squares subproblem is at most kMaxRows x kMaxRows.
+/// members and every least-squares subproblem is at most kMaxRows x kMaxRows. Columns are
+/// scaled to unit norm internally (the problem is invariant to positive column scaling), so the
+/// optimality tolerance means the same for every column, whatever their relative scales.
 class NonNegativeLeastSquares {
  public:
   /// The largest number of rows: 6 for the generator form, 7 for the LDP form of a box distance.
@@ -56,6 +58,9 @@ class NonNegativeLeastSquares {
   Eigen::VectorXd r_;        // M c - b (sized kMaxRows)
   Eigen::VectorXi passive_;  // indices of the passive set, first passive_count_ entries
   Eigen::VectorXi is_passive_;
+  Eigen::VectorXi rejected_;     // columns found dependent on the current passive set
+  Eigen::VectorXd scale_;        // column norms of M
+  Eigen::VectorXd normalized_;   // storage of M with unit columns (kMaxRows x max_columns)
   Eigen::Index passive_count_ = 0;
   SmallMatrix Mp_;           // passive columns
   SmallVector z_;            // least-squares solution on the passive set
