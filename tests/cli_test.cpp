@@ -32,27 +32,9 @@ const std::string kPaperHypotheses =
     std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json";
 
 using testing::Describe;
+using testing::FailsWith;
 using testing::Outcome;
 using testing::RunCfid;
-
-// Whether `cfid args` failed cleanly: exit status 2 (no signal), nothing on stdout, and stderr
-// exactly one line starting with "cfid: error:" that holds every string of `parts`.
-::testing::AssertionResult FailsWith(const std::vector<std::string>& args,
-                                     const std::vector<std::string>& parts) {
-  const Outcome o = RunCfid(args);
-  if (!o.exited || o.status != 2) return ::testing::AssertionFailure() << Describe(args, o);
-  if (o.err.rfind("cfid: error:", 0) != 0 || o.err.empty() || o.err.back() != '\n' ||
-      o.err.find('\n') != o.err.size() - 1) {
-    return ::testing::AssertionFailure() << "stderr is not one \"cfid: error:\" line: " << o.err;
-  }
-  if (!o.out.empty()) return ::testing::AssertionFailure() << "stdout not empty: " << o.out;
-  for (const std::string& part : parts) {
-    if (o.err.find(part) == std::string::npos) {
-      return ::testing::AssertionFailure() << "stderr lacks \"" << part << "\": " << o.err;
-    }
-  }
-  return ::testing::AssertionSuccess() << o.err;
-}
 
 // Whether compiling the hypotheses `text` fails cleanly naming the file and `parts`, leaving an
 // existing output file byte for byte as it was.

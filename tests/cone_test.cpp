@@ -5,6 +5,7 @@
 #include "cfid/cone.hpp"
 #include "cfid/error.hpp"
 #include "eigen_compare.hpp"
+#include "quadrant_cone.hpp"
 
 namespace cfid {
 namespace {
@@ -38,15 +39,7 @@ TEST(SpanFormTest, GeneratorsAreEdgesAndTheirMomentsContactByContact) {
 
 TEST(FaceFormTest, ViolationIsTheLargestRowResidual) {
   // The positive quadrant cone in (fx, fy), with fz = mx = my = mz = 0.
-  RowMatrix A(2, 6);
-  A << -1, 0, 0, 0, 0, 0,  //
-      0, -1, 0, 0, 0, 0;
-  RowMatrix E(4, 6);
-  E << 0, 0, 1, 0, 0, 0,  //
-      0, 0, 0, 1, 0, 0,   //
-      0, 0, 0, 0, 1, 0,   //
-      0, 0, 0, 0, 0, 1;
-  const FaceForm face(A, E);
+  const FaceForm face = testing::QuadrantFaceForm();
   EXPECT_EQ(face.dimension(), 2);
   // Inside a lower-dimensional cone the equalities hold with equality: the violation is 0.
   EXPECT_DOUBLE_EQ(face.Violation((Wrench() << 2, 3, 0, 0, 0, 0).finished()), 0.0);

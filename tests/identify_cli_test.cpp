@@ -65,6 +65,7 @@ constexpr const char* kApexSensor = R"({
 )";
 
 using testing::Describe;
+using testing::FailsWith;
 using testing::Outcome;
 using testing::RunCfid;
 
@@ -216,25 +217,6 @@ json Hypothesis(const json& record, const std::string& name) {
   }
   ADD_FAILURE() << "no hypothesis " << name << " in " << record.dump();
   return json();
-}
-
-// Whether `cfid args` failed cleanly: exit status 2 (no signal), nothing on stdout, and stderr
-// exactly one line starting with "cfid: error:" that holds every string of `parts`.
-::testing::AssertionResult FailsWith(const std::vector<std::string>& args,
-                                     const std::vector<std::string>& parts) {
-  const Outcome o = RunCfid(args);
-  if (!o.exited || o.status != 2) return ::testing::AssertionFailure() << Describe(args, o);
-  if (o.err.rfind("cfid: error:", 0) != 0 || o.err.back() != '\n' ||
-      o.err.find('\n') != o.err.size() - 1) {
-    return ::testing::AssertionFailure() << "stderr is not one \"cfid: error:\" line: " << o.err;
-  }
-  if (!o.out.empty()) return ::testing::AssertionFailure() << "stdout not empty: " << o.out;
-  for (const std::string& part : parts) {
-    if (o.err.find(part) == std::string::npos) {
-      return ::testing::AssertionFailure() << "stderr lacks \"" << part << "\": " << o.err;
-    }
-  }
-  return ::testing::AssertionSuccess() << o.err;
 }
 
 TEST(IdentifyCliTest, FaceFaceReadingIsUniquelyFaceFace) {

@@ -9,6 +9,7 @@
 #include "cfid/error.hpp"
 #include "cfid/membership.hpp"
 #include "cfid/monte_carlo.hpp"
+#include "quadrant_cone.hpp"
 #include "random_formations.hpp"
 
 namespace cfid {
@@ -72,17 +73,7 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
 
 // The cone {fx >= 0, fy >= 0, fz = mx = my = mz = 0} of contact wrenches: its face form and
 // its hull.
-FaceForm Quadrant() {
-  RowMatrix A(2, 6);
-  A << -1, 0, 0, 0, 0, 0,  //
-      0, -1, 0, 0, 0, 0;
-  RowMatrix E(4, 6);
-  E << 0, 0, 1, 0, 0, 0,  //
-      0, 0, 0, 1, 0, 0,   //
-      0, 0, 0, 0, 1, 0,   //
-      0, 0, 0, 0, 0, 1;
-  return FaceForm(A, E);
-}
+FaceForm Quadrant() { return testing::QuadrantFaceForm(); }
 
 WeightedHull QuadrantHull() {
   GeneratorMatrix H = GeneratorMatrix::Zero(6, 2);
