@@ -2,12 +2,26 @@
 // The cfid subcommands. Each registers its options on the CLI11 app and runs with them; each is
 // thin: parse, call the library, print.
 
+#include <string>
+
 #include <CLI/CLI.hpp>
+
+#include "cfid/identify.hpp"
 
 namespace cfid::app {
 
 void AddCompileCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
 void AddIdentifyCommand(CLI::App& app);
+void AddSimulateCommand(CLI::App& app);
+void AddEvaluateCommand(CLI::App& app);
+
+/// The identification options identify and evaluate share: --method (into `method`, parsed by
+/// WithMethod), --significance, --samples, --seed, --tolerance.
+void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& options);
+
+/// `options` with the method named `method`.
+/// @throws cfid::Error for an unknown method name.
+[[nodiscard]] IdentifyOptions WithMethod(IdentifyOptions options, const std::string& method);
 
 }  // namespace cfid::app

@@ -1,5 +1,6 @@
 // cfid identify [LIBRARY] [--hypotheses FILE.json] --sensor SENSOR.json
 //               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv)
+//               [--method specific|paper] [--significance A]
 //               [--samples N] [--seed S] [--tolerance T]
 
 #include <cstdio>
@@ -28,6 +29,7 @@ struct IdentifyArgs {
   std::string sensor;
   std::string wrench;
   std::string input;
+  std::string method;
   IdentifyOptions options;
 };
 
@@ -36,16 +38,19 @@ nlohmann::ordered_json OrNull(const std::optional<T>& value) {
   return value.has_value() ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
 }
 
-// One JSON Lines record (SPEC §4); d_min_box is cfid's addition.
+// One JSON Lines record (SPEC §4); dimension, d_min_box, d_noise and fit are cfid's additions.
 std::string ResultLine(const Identifier& identifier, const IdentifyResult& result,
                        std::size_t index) {
   nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
   for (const HypothesisResult& h : result.ranked) {
     hypotheses.push_back({{"name", identifier.name(h.hypothesis)},
+                          {"dimension", h.dimension},
                           {"nominal_in_cone", h.nominal_in_cone},
                           {"box_feasible", OrNull(h.box_feasible)},
                           {"d_min", OrNull(h.d_min)},
                           {"d_min_box", OrNull(h.d_min_box)},
+                          {"d_noise", OrNull(h.d_noise)},
+                          {"fit", OrNull(h.fit)},
                           {"confidence", OrNull(h.confidence)}});
   }
   const nlohmann::ordered_json line = {{"index", index},
@@ -66,7 +71,7 @@ void RunIdentify(const IdentifyArgs& args) {
   const std::vector<Wrench> readings = args.input.empty()
                                            ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
                                            : LoadReadingsCsv(args.input);
-  const Identifier identifier(library, uncompiled, sensor, args.options);
+  const Identifier identifier(library, uncompiled, sensor, WithMethod(args.options, args.method));
   for (std::size_t i = 0; i < readings.size(); ++i) {  // all refused before any is answered
     try {
       identifier.CheckReading(readings[i]);
@@ -104,12 +109,7 @@ void AddIdentifyCommand(CLI::App& app) {
   auto* input = cmd->add_option("--input", args->input,
                                 "CSV of sensor-frame readings with header fx,fy,fz,mx,my,mz");
   wrench->excludes(input);
-  cmd->add_option("--samples", args->options.samples, "Monte Carlo samples N (eq. 40)")
-      ->default_val(args->options.samples);
-  cmd->add_option("--seed", args->options.seed, "Monte Carlo seed")->default_val(args->options.seed);
-  cmd->add_option("--tolerance", args->options.tolerance,
-                  "Membership tolerance in error-box units (docs/identification.md)")
-      ->default_val(args->options.tolerance);
+  AddIdentifyOptions(*cmd, args->method, args->options);
   cmd->callback([args, wrench, input] {
     if (wrench->count() + input->count() != 1) throw Error("give exactly one of --wrench and --input");
     RunIdentify(*args);

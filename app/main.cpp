@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   cfid::app::AddCompileCommand(app);
   cfid::app::AddInspectCommand(app);
   cfid::app::AddIdentifyCommand(app);
+  cfid::app::AddSimulateCommand(app);
+  cfid::app::AddEvaluateCommand(app);
   try {
     app.parse(argc, argv);
     return 0;

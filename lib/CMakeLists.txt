@@ -1,11 +1,14 @@
 add_library(cfid
   cdd_adapter.cpp
   cone.cpp
+  csv.cpp
   contact.cpp
   distance.cpp
   double_description.cpp
   error.cpp
   error_box.cpp
+  evaluate.cpp
+  evidence.cpp
   file_io.cpp
   hypotheses.cpp
   identify.cpp
@@ -16,6 +19,7 @@ add_library(cfid
   monte_carlo.cpp
   nnls.cpp
   readings.cpp
+  simulate.cpp
   sensor.cpp
   wrench.cpp
 )

@@ -1,9 +1,12 @@
 #include "cfid/identify.hpp"
 
+#include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "cfid/error.hpp"
+#include "cfid/evidence.hpp"
 #include "cfid/lp.hpp"
 
 namespace cfid {
@@ -28,6 +31,21 @@ void StableSort(std::vector<HypothesisResult>& items, Less less) {
 
 }  // namespace
 
+const char* to_string(IdentifyMethod method) {
+  switch (method) {
+    case IdentifyMethod::kPaper: return "paper";
+    case IdentifyMethod::kSpecific: return "specific";
+  }
+  return "?";
+}
+
+IdentifyMethod ParseIdentifyMethod(const std::string& name) {
+  for (IdentifyMethod method : {IdentifyMethod::kPaper, IdentifyMethod::kSpecific}) {
+    if (name == to_string(method)) return method;
+  }
+  throw Error("unknown identification method '" + name + "' (expected paper or specific)");
+}
+
 const char* to_string(IdentifyCase c) {
   switch (c) {
     case IdentifyCase::kUnique: return "unique";
@@ -48,7 +66,14 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   CFID_THROW_UNLESS(options.samples >= 1 && options.samples <= kMaxSamples,
                     "samples must be in [1, " + std::to_string(kMaxSamples) + "] (got " +
                         std::to_string(options.samples) + ")");
+  if (!(options.significance > 0 && options.significance < 1)) {
+    std::ostringstream out;
+    out << "significance must be in (0, 1) (got " << options.significance << ")";
+    throw Error(out.str());
+  }
   CFID_THROW_UNLESS(library.size() + uncompiled.size() > 0, "there is no hypothesis to test");
+  noise_weight_ = NoiseCovariance(sensor).inverse();
+  noise_weight_ = (0.5 * (noise_weight_ + noise_weight_.transpose())).eval();
   std::set<std::string> names;
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
@@ -56,11 +81,12 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     SpanForm span = compiled != nullptr ? compiled->span : MakeSpanForm(formation);
     const FaceForm* face = compiled != nullptr ? &compiled->face : nullptr;
     WeightedCone cone(span, face, sensor.Q);
+    WeightedCone noise_cone(span, face, noise_weight_);
     WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
     BatchedFaceForm batched =
         face != nullptr ? BatchedFaceForm(*face, hull, sensor.box.half_widths(), options.tolerance) : BatchedFaceForm();
     hypotheses_.push_back(Hypothesis{formation.name(), compiled != nullptr, std::move(span),
-                                     std::move(cone), std::move(hull), std::move(batched)});
+                                     std::move(cone), std::move(noise_cone), std::move(hull), std::move(batched)});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
@@ -95,28 +121,30 @@ void Identifier::CheckReading(const Wrench& g_hat_S) const {
   }
 }
 
-const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
-                               const Wrench& g_hat_S, std::uint64_t index) {
-  identifier.CheckReading(g_hat_S);
-  const SensorModel& sensor = identifier.sensor_;
-  const Wrench g = sensor.frame.ToC(g_hat_S);
-  const double lp_tolerance =
-      kLpRelativeTolerance * (g.cwiseAbs().maxCoeff() + sensor.box.half_widths().maxCoeff());
-  const std::vector<Identifier::Hypothesis>& hypotheses = identifier.hypotheses_;
-  auto& ranked = workspace.result_.ranked;
+double Identifier::LpTolerance(const Wrench& g) const {
+  return kLpRelativeTolerance * (g.cwiseAbs().maxCoeff() + sensor_.box.half_widths().maxCoeff());
+}
 
-  // Whether -x is in hypothesis h's cone within the tolerance (membership.hpp), x a reading or
-  // a sample: by face form when compiled, else the same test with an LP for its second half.
-  auto contains = [&](const Identifier::Hypothesis& h, const Wrench& x) {
-    if (h.compiled) return h.face.Contains(x);
-    return h.hull.Distance(x) <= identifier.options_.tolerance &&
-           LpContains(h.span, -h.hull.Project(x), lp_tolerance);
-  };
+bool Identifier::Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const {
+  if (h.compiled) return h.face.Contains(x);
+  return h.hull.Distance(x) <= options_.tolerance &&
+         LpContains(h.span, -h.hull.Project(x), lp_tolerance);
+}
+
+void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
+                               std::uint64_t index) const {
+  const SensorModel& sensor = sensor_;
+  const Wrench g = sensor.frame.ToC(g_hat_S);
+  const double lp_tolerance = LpTolerance(g);
+  const std::vector<Identifier::Hypothesis>& hypotheses = hypotheses_;
+  auto& ranked = workspace.result_.ranked;
+  auto contains = [&](const Hypothesis& h, const Wrench& x) { return Contains(h, x, lp_tolerance); };
 
   std::size_t inside = 0;
   for (std::size_t i = 0; i < hypotheses.size(); ++i) {
     ranked[i] = HypothesisResult{};
     ranked[i].hypothesis = i;
+    ranked[i].dimension = hypotheses[i].hull.dimension();
     ranked[i].nominal_in_cone = contains(hypotheses[i], g);
     inside += ranked[i].nominal_in_cone;
   }
@@ -148,7 +176,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
   } else {
     workspace.result_.identify_case = IdentifyCase::kSeveral;
     MonteCarloSet& F = workspace.samples_;
-    F.Draw(sensor, g_hat_S, identifier.options_.samples, ReadingSeed(identifier.options_.seed, index));
+    F.Draw(sensor, g_hat_S, options_.samples, ReadingSeed(options_.seed, index));
     for (std::size_t k = 0; k < inside; ++k) {
       const Identifier::Hypothesis& h = hypotheses[ranked[k].hypothesis];
       Eigen::Index count = 0;
@@ -163,6 +191,57 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
       if (a.nominal_in_cone != b.nominal_in_cone) return a.nominal_in_cone;
       return a.nominal_in_cone && *a.confidence > *b.confidence;
     });
+  }
+}
+
+void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
+  const Wrench g = sensor_.frame.ToC(g_hat_S);
+  const double lp_tolerance = LpTolerance(g);
+  const double penalty = DimensionPenalty(std::sqrt(g.dot(noise_weight_ * g)));
+  auto& ranked = workspace.result_.ranked;
+  double best_log_evidence = -std::numeric_limits<double>::infinity();
+  bool any_fits = false;
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    const Hypothesis& h = hypotheses_[i];
+    HypothesisResult& r = ranked[i];
+    r = HypothesisResult{};
+    r.hypothesis = i;
+    r.dimension = h.hull.dimension();
+    r.nominal_in_cone = Contains(h, g, lp_tolerance);
+    const double d = h.noise_cone.Distance(g, workspace.distance_);
+    r.d_noise = d;
+    r.fit = ChiSquareUpperTail(ResidualDegreesOfFreedom(r.dimension), d * d);
+    any_fits = any_fits || *r.fit >= options_.significance;
+    // confidence holds the log evidence until it is normalised below
+    r.confidence = LogEvidence(d, r.dimension, penalty);
+    best_log_evidence = std::max(best_log_evidence, *r.confidence);
+  }
+  double total = 0;
+  for (HypothesisResult& r : ranked) {
+    r.confidence = std::exp(*r.confidence - best_log_evidence);
+    total += *r.confidence;
+  }
+  for (HypothesisResult& r : ranked) r.confidence = *r.confidence / total;
+  StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+    if (*a.confidence != *b.confidence) return *a.confidence > *b.confidence;
+    if (a.dimension != b.dimension) return a.dimension < b.dimension;
+    return *a.d_noise < *b.d_noise;
+  });
+  const HypothesisResult& best = ranked.front();
+  workspace.result_.identify_case =
+      !any_fits ? IdentifyCase::kNone
+      : (*best.fit >= options_.significance && *best.confidence >= kDecisiveConfidence)
+          ? IdentifyCase::kUnique
+          : IdentifyCase::kSeveral;
+}
+
+const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
+                               const Wrench& g_hat_S, std::uint64_t index) {
+  identifier.CheckReading(g_hat_S);
+  if (identifier.options_.method == IdentifyMethod::kPaper) {
+    identifier.IdentifyPaper(workspace, g_hat_S, index);
+  } else {
+    identifier.IdentifySpecific(workspace, g_hat_S);
   }
   return workspace.result_;
 }

@@ -90,4 +90,14 @@ SensorModel LoadSensorModel(const std::string& path) {
   return model;
 }
 
+Eigen::Matrix<double, 6, 6> NoiseCovariance(const SensorModel& sensor) {
+  if (!sensor.sigma.has_value() && !sensor.bounds_S.has_value()) {
+    return (sensor.box.half_widths().cwiseAbs2() / 3.0).asDiagonal();
+  }
+  const Wrench variance_S = sensor.sigma.has_value() ? Wrench(sensor.sigma->cwiseAbs2())
+                                                     : Wrench(sensor.bounds_S->cwiseAbs2() / 3.0);
+  const ForceTransform T_f = sensor.frame.force_transform();
+  return T_f * variance_S.asDiagonal() * T_f.transpose();
+}
+
 }  // namespace cfid

@@ -33,6 +33,33 @@ enum class IdentifyCase {
 /// "unique", "none" or "several".
 [[nodiscard]] const char* to_string(IdentifyCase c);
 
+/// How the formations are compared (docs/identification.md).
+enum class IdentifyMethod {
+  /// Section 5.3 as the paper states it: nominal membership, then d_min or Monte Carlo
+  /// confidence. Of nested formations it names the largest almost always, since a
+  /// lower-dimensional cone holds a noisy reading with probability zero.
+  kPaper,
+  /// Dimension-aware: each formation's whitened distance gives a goodness of fit with
+  /// 6 - dimension degrees of freedom and a log evidence that charges every cone dimension
+  /// (evidence.hpp), so that among formations that fit, the most specific is preferred;
+  /// confidences are the posterior probabilities across all formations.
+  kSpecific,
+};
+
+/// "paper" or "specific".
+[[nodiscard]] const char* to_string(IdentifyMethod method);
+
+/// The method named `name` ("paper" or "specific").
+/// @throws cfid::Error for any other name.
+[[nodiscard]] IdentifyMethod ParseIdentifyMethod(const std::string& name);
+
+/// The specific method's case `unique` needs this posterior probability for the best formation.
+inline constexpr double kDecisiveConfidence = 0.99;
+
+/// The specific method's default significance: a formation whose goodness of fit is below it
+/// does not fit the reading.
+inline constexpr double kDefaultSignificance = 1e-6;
+
 /// The largest reading accepted, in error-box half widths per component in C.
 inline constexpr double kMaxReadingBoxes = 1e12;
 
@@ -41,6 +68,8 @@ inline constexpr double kDefaultTolerance = 1e-6;
 
 /// Parameters of the identification.
 struct IdentifyOptions {
+  /// How formations are compared.
+  IdentifyMethod method = IdentifyMethod::kSpecific;
   /// Membership tolerance τ in units of the error box, >= 0: the largest weighted distance from
   /// a reading to a cone's linear hull that still counts as in it (membership.hpp gives the exact
   /// meaning). The default is a numerical tolerance: membership as the paper defines it, which a
@@ -50,12 +79,17 @@ struct IdentifyOptions {
   int samples = 4096;
   /// Seed of F; reading `index` uses ReadingSeed(seed, index).
   std::uint64_t seed = 0;
+  /// Method specific: the goodness of fit below which a formation does not fit, in (0, 1).
+  double significance = kDefaultSignificance;
 };
 
-/// What identification found for one hypothesis. Fields a case does not compute are empty.
+/// What identification found for one hypothesis. Fields a case or method does not compute are
+/// empty.
 struct HypothesisResult {
   /// Index of the hypothesis in Identifier::names().
   std::size_t hypothesis = 0;
+  /// The dimension of the hypothesis's cone, 1..6.
+  int dimension = 0;
   /// Whether the nominal reading's `-ĝ_C` is in the cone, within the tolerance.
   bool nominal_in_cone = false;
   /// Case none: whether the error box meets the cone (eqs. 29–32): from the face form's
@@ -67,11 +101,20 @@ struct HypothesisResult {
   /// Case none, compiled and box-feasible formations: the distance to the cone intersected with
   /// the box (eqs. 34–39).
   std::optional<double> d_min_box;
-  /// Case several, the candidates: p_i / N.
+  /// Method specific: the whitened distance from the reading to the cone of consistent
+  /// readings, in noise standard deviations (the distance with Q = NoiseCovariance^-1).
+  std::optional<double> d_noise;
+  /// Method specific: the goodness of fit, P(chi-square >= d_noise²) with
+  /// ResidualDegreesOfFreedom(dimension) degrees of freedom.
+  std::optional<double> fit;
+  /// Method paper, case several, the candidates: p_i / N. Method specific, every formation: the
+  /// posterior probability from the log evidences (they sum to 1).
   std::optional<double> confidence;
 };
 
-/// The answer for one reading: the case and every hypothesis, best first.
+/// The answer for one reading: the case and every hypothesis, best first. With the specific
+/// method the case is `none` when no formation fits, `unique` when the best formation fits and
+/// its confidence is at least kDecisiveConfidence, `several` otherwise.
 struct IdentifyResult {
   IdentifyCase identify_case = IdentifyCase::kNone;
   std::vector<HypothesisResult> ranked;
@@ -95,6 +138,8 @@ class Identifier {
   [[nodiscard]] const std::string& name(std::size_t i) const { return hypotheses_[i].name; }
   [[nodiscard]] bool compiled(std::size_t i) const { return hypotheses_[i].compiled; }
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
+  /// The dimension of hypothesis i's cone.
+  [[nodiscard]] int dimension(std::size_t i) const { return hypotheses_[i].hull.dimension(); }
 
   /// Checks that Identify accepts a sensor-frame reading: every component finite, and in C
   /// within kMaxReadingBoxes error-box half widths of zero (beyond that no sensor reads, and the
@@ -107,16 +152,27 @@ class Identifier {
   friend class Workspace;
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
+  struct Hypothesis;
+  // The LP's absolute tolerance for reading g in C.
+  [[nodiscard]] double LpTolerance(const Wrench& g) const;
+  // Whether -x is in h's cone within the tolerance (membership.hpp), x a reading or a sample:
+  // by face form when compiled, else the same test with an LP for its second half.
+  [[nodiscard]] bool Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const;
+  void IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S, std::uint64_t index) const;
+  void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
+
   struct Hypothesis {
     std::string name;
     bool compiled;
     SpanForm span;
-    WeightedCone cone;
+    WeightedCone cone;        // in the error-box weight Q (d_min)
+    WeightedCone noise_cone;  // whitened by the noise covariance (d_noise)
     WeightedHull hull;
     BatchedFaceForm face;  // empty unless compiled
   };
   std::vector<Hypothesis> hypotheses_;
   SensorModel sensor_;
+  Eigen::Matrix<double, 6, 6> noise_weight_;  // NoiseCovariance(sensor_)^-1
   IdentifyOptions options_;
 };
 
@@ -127,6 +183,7 @@ class Workspace {
   explicit Workspace(const Identifier& identifier);
 
  private:
+  friend class Identifier;
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
   MonteCarloSet samples_;

@@ -32,6 +32,12 @@ struct SensorModel {
   Eigen::Matrix<double, 6, 6> Q;
 };
 
+/// The covariance of the error `δg_C` in C, `Σ_C = T_f Σ_S T_f^T`: `Σ_S = diag(sigma²)` for
+/// Gaussian noise, `diag(δg_S²) / 3` for noise uniform within sensor-frame bounds (the variance of
+/// a uniform variable on [-b, b] is b²/3), and `diag(δg_C²) / 3` directly when the bounds were
+/// given in C. Symmetric positive definite.
+[[nodiscard]] Eigen::Matrix<double, 6, 6> NoiseCovariance(const SensorModel& sensor);
+
 /// Reads and validates a sensor file.
 /// @throws cfid::Error as `PATH: FIELD: problem` for a missing file, malformed JSON, an unknown
 ///   field, a rotation that is not orthonormal with det +1 (tolerance 1e-6), a non-finite value,

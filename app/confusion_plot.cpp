@@ -1,0 +1,109 @@
+#include "confusion_plot.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "cfid/error.hpp"
+#include "file_io.hpp"
+
+namespace cfid::app {
+namespace {
+
+// A gnuplot string literal.
+std::string Quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n' || c == '\r') c = ' ';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// A POSIX shell word.
+std::string ShellQuoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+bool EndsWith(const std::string& text, const std::string& suffix) {
+  return text.size() >= suffix.size() &&
+         text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string Script(const Evaluation& e, const std::string& title, const std::string& terminal) {
+  const std::size_t n = e.names.size();
+  const int pixels = static_cast<int>(std::max<std::size_t>(480, 160 + 56 * n));
+  std::ostringstream s;
+  s << "set terminal " << terminal << " size " << pixels + 120 << "," << pixels << " font 'sans,10'\n"
+    << "set termoption noenhanced\n"
+    << "set title " << Quoted(title) << "\n"
+    << "set xlabel 'identified as'\nset ylabel 'true formation'\n"
+    << "set xrange [-0.5:" << n - 0.5 << "]\nset yrange [" << n - 0.5 << ":-0.5]\n"
+    << "set cbrange [0:1]\nset cblabel 'share of the true formation'\n"
+    << "set palette defined (0 'white', 1 '#2166ac')\nset size ratio -1\n"
+    << "set tics scale 0\nset xtics rotate by 45 right\n";
+  s << "set xtics (";
+  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Quoted(e.names[j]) << " " << j;
+  s << ")\nset ytics (";
+  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Quoted(e.names[j]) << " " << j;
+  s << ")\n$shares << EOD\n";
+  for (std::size_t t = 0; t < n; ++t) {
+    const double total = static_cast<double>(e.formations[t].readings);
+    for (std::size_t p = 0; p < n; ++p) {
+      s << (p ? " " : "") << (total > 0 ? static_cast<double>(e.confusion[t][p]) / total : 0.0);
+    }
+    s << "\n";
+  }
+  s << "EOD\n$counts << EOD\n";
+  for (std::size_t t = 0; t < n; ++t) {
+    for (std::size_t p = 0; p < n; ++p) {
+      if (e.confusion[t][p] > 0) s << p << " " << t << " " << e.confusion[t][p] << "\n";
+    }
+  }
+  s << "EOD\nplot $shares matrix with image notitle, "
+       "$counts using 1:2:(sprintf('%d', $3)) with labels notitle\n";
+  return s.str();
+}
+
+}  // namespace
+
+void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
+                         const std::string& path) {
+  const bool svg = EndsWith(path, ".svg");
+  CFID_THROW_UNLESS(svg || EndsWith(path, ".png"),
+                    path + ": --plot: the file name must end in .svg or .png");
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string script_path = std::string(tmpdir != nullptr && *tmpdir ? tmpdir : "/tmp") +
+                            "/cfid-plot-XXXXXX";
+  const int fd = mkstemp(script_path.data());
+  CFID_THROW_UNLESS(fd >= 0, "--plot: cannot create a temporary file for the gnuplot script");
+  const std::string script = Script(evaluation, title, svg ? "svg" : "pngcairo");
+  const bool written = write(fd, script.data(), script.size()) == static_cast<ssize_t>(script.size());
+  close(fd);
+  std::string image;
+  int status = -1;
+  if (written) {
+    FILE* pipe = popen(("gnuplot " + ShellQuoted(script_path) + " 2>/dev/null").c_str(), "r");
+    if (pipe != nullptr) {
+      char buffer[1 << 16];
+      std::size_t got;
+      while ((got = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) image.append(buffer, got);
+      status = pclose(pipe);
+    }
+  }
+  unlink(script_path.c_str());
+  CFID_THROW_UNLESS(written, "--plot: cannot write the gnuplot script");
+  CFID_THROW_UNLESS(!(WIFEXITED(status) && WEXITSTATUS(status) == 127),
+                    "--plot: gnuplot is not installed (Debian: apt-get install gnuplot-nox)");
+  CFID_THROW_UNLESS(WIFEXITED(status) && WEXITSTATUS(status) == 0 && !image.empty(),
+                    "--plot: gnuplot failed to draw the confusion matrix");
+  internal::WriteFileAtomically(path, image, "plot");
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,191 @@
+// cfid evaluate LIBRARY --sensor SENSOR.json --input readings.csv --truth truth.csv
+//               [--method specific|paper] [--json] [--plot FILE.svg|FILE.png]
+//               [--ambiguity-radius R] [identification options]
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cfid/evaluate.hpp"
+#include "cfid/library.hpp"
+#include "cfid/readings.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/simulate.hpp"
+#include "commands.hpp"
+#include "confusion_plot.hpp"
+
+namespace cfid::app {
+namespace {
+
+struct EvaluateArgs {
+  std::string library;
+  std::string sensor;
+  std::string input;
+  std::string truth;
+  std::string method;
+  std::string plot;
+  bool json = false;
+  EvaluationOptions options;
+};
+
+double Share(std::size_t part, std::size_t whole) {
+  return whole == 0 ? 0.0 : static_cast<double>(part) / static_cast<double>(whole);
+}
+
+nlohmann::ordered_json CalibrationJson(const std::vector<CalibrationBin>& bins) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const CalibrationBin& b : bins) {
+    if (b.readings == 0) continue;
+    out.push_back({{"min", b.min},
+                   {"max", b.max},
+                   {"readings", b.readings},
+                   {"mean_confidence", b.confidence_sum / static_cast<double>(b.readings)},
+                   {"accuracy", Share(b.correct, b.readings)}});
+  }
+  return out;
+}
+
+void PrintCalibration(const std::vector<CalibrationBin>& bins, const char* title) {
+  bool any = false;
+  for (const CalibrationBin& b : bins) any = any || b.readings > 0;
+  if (!any) return;
+  std::printf("\n%s\n", title);
+  std::printf("%-15s  %8s  %15s  %8s\n", "confidence", "readings", "mean confidence", "accuracy");
+  for (const CalibrationBin& b : bins) {
+    if (b.readings == 0) continue;
+    std::printf("[%5.3f, %5.3f%c  %8zu  %15.4f  %8.4f\n", b.min, b.max, b.max == 1.0 ? ']' : ')',
+                b.readings, b.confidence_sum / static_cast<double>(b.readings),
+                Share(b.correct, b.readings));
+  }
+}
+
+nlohmann::ordered_json ToJson(const Evaluation& e, const EvaluationOptions& options) {
+  const bool has_ambiguity = !e.ambiguous.empty();
+  const std::size_t unambiguous = e.readings() - e.ambiguous_count();
+  nlohmann::ordered_json formations = nlohmann::ordered_json::array();
+  for (std::size_t t = 0; t < e.names.size(); ++t) {
+    const FormationScore& f = e.formations[t];
+    nlohmann::ordered_json item = {{"name", e.names[t]},
+                                   {"readings", f.readings},
+                                   {"correct", f.correct},
+                                   {"accuracy", Share(f.correct, f.readings)}};
+    if (has_ambiguity) {
+      item["ambiguous"] = f.ambiguous;
+      item["unambiguous_accuracy"] = Share(f.unambiguous_correct, f.readings - f.ambiguous);
+    }
+    formations.push_back(std::move(item));
+  }
+  nlohmann::ordered_json out = {{"method", to_string(options.identify.method)},
+                                {"readings", e.readings()},
+                                {"correct", e.correct()},
+                                {"accuracy", Share(e.correct(), e.readings())}};
+  if (has_ambiguity) {
+    out["ambiguity_radius"] = options.ambiguity_radius;
+    out["ambiguous"] = e.ambiguous_count();
+    out["ambiguous_share"] = Share(e.ambiguous_count(), e.readings());
+    out["unambiguous_correct"] = e.unambiguous_correct();
+    out["unambiguous_accuracy"] = Share(e.unambiguous_correct(), unambiguous);
+  }
+  out["seconds"] = e.seconds;
+  out["readings_per_second"] = e.seconds > 0 ? static_cast<double>(e.readings()) / e.seconds : 0.0;
+  out["names"] = e.names;
+  out["confusion"] = e.confusion;
+  out["formations"] = std::move(formations);
+  out["calibration"] = CalibrationJson(e.calibration);
+  if (has_ambiguity) out["unambiguous_calibration"] = CalibrationJson(e.unambiguous_calibration);
+  return out;
+}
+
+void PrintText(const Evaluation& e, const EvaluationOptions& options) {
+  const bool has_ambiguity = !e.ambiguous.empty();
+  const std::size_t unambiguous = e.readings() - e.ambiguous_count();
+  std::printf("method %s: %zu readings identified in %.3f s (%.0f readings/s)\n",
+              to_string(options.identify.method), e.readings(), e.seconds,
+              e.seconds > 0 ? static_cast<double>(e.readings()) / e.seconds : 0.0);
+  std::printf("top-1 accuracy            %.4f (%zu/%zu)\n", Share(e.correct(), e.readings()),
+              e.correct(), e.readings());
+  if (has_ambiguity) {
+    std::printf("inherently ambiguous      %.4f (%zu/%zu within %g error-box units of a cone of "
+                "another formation of the same or lower dimension)\n",
+                Share(e.ambiguous_count(), e.readings()), e.ambiguous_count(), e.readings(),
+                options.ambiguity_radius);
+    std::printf("top-1 on the rest         %.4f (%zu/%zu)\n", Share(e.unambiguous_correct(), unambiguous),
+                e.unambiguous_correct(), unambiguous);
+  } else {
+    std::printf("(truth has no noise-free wrenches: ambiguity not assessed)\n");
+  }
+  std::size_t width = 4;
+  for (const std::string& name : e.names) width = std::max(width, name.size());
+  const int w = static_cast<int>(width);
+  std::printf("\n%-*s  %8s  %8s  %9s  %8s\n", w + 4, "true formation", "readings", "accuracy",
+              "ambiguous", "the rest");
+  for (std::size_t t = 0; t < e.names.size(); ++t) {
+    const FormationScore& f = e.formations[t];
+    std::printf("%2zu  %-*s  %8zu  %8.4f", t, w, e.names[t].c_str(), f.readings,
+                Share(f.correct, f.readings));
+    if (has_ambiguity) {
+      std::printf("  %9zu  %8.4f", f.ambiguous, Share(f.unambiguous_correct, f.readings - f.ambiguous));
+    }
+    std::printf("\n");
+  }
+  std::printf("\nconfusion matrix (rows: true formation, columns: identified as, by number)\n%-4s", "");
+  for (std::size_t p = 0; p < e.names.size(); ++p) std::printf(" %5zu", p);
+  std::printf("\n");
+  for (std::size_t t = 0; t < e.names.size(); ++t) {
+    std::printf("%2zu  ", t);
+    for (std::size_t p = 0; p < e.names.size(); ++p) std::printf(" %5zu", e.confusion[t][p]);
+    std::printf("\n");
+  }
+  PrintCalibration(e.calibration, "calibration: all readings by the confidence of their answer");
+  if (has_ambiguity) {
+    PrintCalibration(e.unambiguous_calibration,
+                     "calibration: readings that are not inherently ambiguous");
+  }
+}
+
+void RunEvaluate(EvaluateArgs args) {
+  args.options.identify = WithMethod(args.options.identify, args.method);
+  const Library library = Library::Load(args.library);
+  const SensorModel sensor = LoadSensorModel(args.sensor);
+  const std::vector<Wrench> readings = LoadReadingsCsv(args.input);
+  const std::vector<TruthRecord> truth = LoadTruthCsv(args.truth);
+  const Evaluation evaluation = Evaluate(library, sensor, readings, truth, args.options);
+  if (!args.plot.empty()) {
+    PlotConfusionMatrix(evaluation,
+                        "cfid evaluate, method " + args.method + ": " + args.input, args.plot);
+  }
+  if (args.json) {
+    std::cout << ToJson(evaluation, args.options).dump(2, ' ', false,
+                                                       nlohmann::ordered_json::error_handler_t::replace)
+              << "\n";
+  } else {
+    PrintText(evaluation, args.options);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void AddEvaluateCommand(CLI::App& app) {
+  auto args = std::make_shared<EvaluateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "Score identification against known formations: accuracy and confusion matrix");
+  cmd->add_option("library", args->library, "Compiled library")->required();
+  cmd->add_option("--sensor", args->sensor, "Sensor model (cfid-sensor/1 JSON)")->required();
+  cmd->add_option("--input", args->input, "CSV of sensor-frame readings (cfid simulate's readings.csv)")
+      ->required();
+  cmd->add_option("--truth", args->truth, "CSV of true formations, index,name[,fx,...,mz] "
+                  "(cfid simulate's truth.csv)")->required();
+  cmd->add_flag("--json", args->json, "Print JSON instead of text");
+  cmd->add_option("--plot", args->plot, "Draw the confusion matrix into FILE.svg or FILE.png (gnuplot)");
+  cmd->add_option("--ambiguity-radius", args->options.ambiguity_radius,
+                  "Error-box units within which a reading is inherently ambiguous")
+      ->default_val(args->options.ambiguity_radius);
+  AddIdentifyOptions(*cmd, args->method, args->options.identify);
+  cmd->callback([args] { RunEvaluate(*args); });
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,25 @@
+#include "commands.hpp"
+
+namespace cfid::app {
+
+void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& options) {
+  method = to_string(options.method);
+  cmd.add_option("--method", method, "Identification method: specific or paper "
+                 "(docs/identification.md)")->default_val(method);
+  cmd.add_option("--significance", options.significance,
+                 "Method specific: goodness of fit below which a formation does not fit")
+      ->default_val(options.significance);
+  cmd.add_option("--samples", options.samples, "Method paper: Monte Carlo samples N (eq. 40)")
+      ->default_val(options.samples);
+  cmd.add_option("--seed", options.seed, "Method paper: Monte Carlo seed")->default_val(options.seed);
+  cmd.add_option("--tolerance", options.tolerance,
+                 "Membership tolerance in error-box units (docs/identification.md)")
+      ->default_val(options.tolerance);
+}
+
+IdentifyOptions WithMethod(IdentifyOptions options, const std::string& method) {
+  options.method = ParseIdentifyMethod(method);
+  return options;
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,56 @@
+// cfid simulate HYPOTHESES.json --sensor SENSOR.json --trials N --seed S -o DIR
+//               [--min-normal-force F] [--max-normal-force F] [--max-friction-use U]
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cfid/hypotheses.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/simulate.hpp"
+#include "commands.hpp"
+
+namespace cfid::app {
+namespace {
+
+struct SimulateArgs {
+  std::string hypotheses;
+  std::string sensor;
+  std::string output;
+  SimulationOptions options;
+};
+
+void RunSimulate(const SimulateArgs& args) {
+  const std::vector<ContactFormation> formations = LoadHypotheses(args.hypotheses);
+  const SensorModel sensor = LoadSensorModel(args.sensor);
+  const std::vector<SimulatedReading> readings = Simulate(formations, sensor, args.options);
+  SaveSimulation(args.output, formations, readings);
+  std::cout << "cfid: wrote " << readings.size() << " readings of " << formations.size()
+            << " formations to " << args.output << "/readings.csv and " << args.output
+            << "/truth.csv\n";
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Simulate readings of known contact formations (readings.csv, truth.csv)");
+  cmd->add_option("hypotheses", args->hypotheses, "Hypotheses (cfid-hypotheses/1 JSON)")->required();
+  cmd->add_option("--sensor", args->sensor, "Sensor model (cfid-sensor/1 JSON): frame and noise")
+      ->required();
+  cmd->add_option("-o,--output", args->output, "Output folder")->required();
+  SimulationOptions& o = args->options;
+  cmd->add_option("--trials", o.trials, "Number of readings")->default_val(o.trials);
+  cmd->add_option("--seed", o.seed, "Seed")->default_val(o.seed);
+  cmd->add_option("--min-normal-force", o.min_normal_force, "Smallest total normal force")
+      ->default_val(o.min_normal_force);
+  cmd->add_option("--max-normal-force", o.max_normal_force, "Largest total normal force")
+      ->default_val(o.max_normal_force);
+  cmd->add_option("--max-friction-use", o.max_friction_use,
+                  "Largest friction use, 0 (normal force only) to 1 (pyramid boundary)")
+      ->default_val(o.max_friction_use);
+  cmd->callback([args] { RunSimulate(*args); });
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// Ground truth: simulated readings of known contact formations (docs/evaluation.md), and the
+/// files that carry them, `readings.csv` and `truth.csv`.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cfid/contact.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/wrench.hpp"
+
+namespace cfid {
+
+/// How readings are drawn. Per trial: a formation uniformly; a total normal force log-uniform in
+/// [min_normal_force, max_normal_force]; its sharing among the contacts in one of three ways,
+/// each a third of the time (nearly all on one contact, uniform on the simplex, near-even); per
+/// contact a friction use uniform in [0, max_friction_use] (0: along the normal, 1: on the
+/// pyramid's boundary) in a uniformly drawn tangential direction; then the sensor's noise.
+struct SimulationOptions {
+  /// Number of readings, in [1, 1e8].
+  int trials = 1000;
+  /// Trial k draws from ReadingSeed(seed, k): a trial does not depend on how many there are.
+  std::uint64_t seed = 0;
+  /// Range of the total normal force, in the user's force unit, 0 < min <= max.
+  double min_normal_force = 5;
+  double max_normal_force = 50;
+  /// The largest friction use, in [0, 1].
+  double max_friction_use = 0.95;
+};
+
+/// One simulated reading.
+struct SimulatedReading {
+  /// Index of the true formation.
+  std::size_t formation = 0;
+  /// The external wrench the contacts balance (SPEC §2: `g = -w`), in the sensor frame.
+  Wrench noise_free_S = Wrench::Zero();
+  /// What the sensor reads: noise_free_S plus one draw of the sensor's error.
+  Wrench reading_S = Wrench::Zero();
+};
+
+/// Draws `options.trials` readings of `formations` through `sensor`. Deterministic by seed.
+/// @throws cfid::Error if `formations` is empty or an option is out of range.
+[[nodiscard]] std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
+                                                     const SensorModel& sensor,
+                                                     const SimulationOptions& options);
+
+/// A record of `truth.csv`: the true formation's name and, when the file has them, the
+/// noise-free wrench in the sensor frame.
+struct TruthRecord {
+  std::string name;
+  std::optional<Wrench> noise_free_S;
+};
+
+/// Writes `DIR/readings.csv` (header `fx,fy,fz,mx,my,mz`) and `DIR/truth.csv` (header
+/// `index,name,fx,fy,fz,mx,my,mz`, the noise-free wrench), each atomically, creating DIR if
+/// needed. Numbers have 17 significant digits, so they read back exactly.
+/// @throws cfid::Error if a name holds a comma, quote or line break, or a file cannot be written.
+void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>& formations,
+                    const std::vector<SimulatedReading>& readings);
+
+/// Reads a `truth.csv`: header with `index` and `name`, optionally all of `fx,fy,fz,mx,my,mz`;
+/// indices must be 0, 1, 2, ... in order.
+/// @throws cfid::Error naming the file and line for a missing file, a missing column, an index
+///   out of sequence, an empty name, or a value that is not a finite number.
+[[nodiscard]] std::vector<TruthRecord> LoadTruthCsv(const std::string& path);
+
+}  // namespace cfid

@@ -1,0 +1,61 @@
+#pragma once
+// The one CSV reader behind readings and ground-truth files: a header line naming the columns,
+// then one record per non-empty line, fields separated by commas (no quoting: cfid's files hold
+// numbers and names without commas).
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "cfid/wrench.hpp"
+
+namespace cfid::internal {
+
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> header;
+  struct Row {
+    std::size_t line;  // 1-based line number in the file
+    std::vector<std::string> fields;
+  };
+  std::vector<Row> rows;
+
+  /// The index of column `name`, or header.size() when `required` is false and it is absent.
+  /// @throws cfid::Error if the column appears twice, or is absent and required.
+  [[nodiscard]] std::size_t Column(const std::string& name, bool required,
+                                   const std::string& expected) const;
+  /// Where row `row` is, for messages: "PATH: line N: ".
+  [[nodiscard]] std::string Where(const Row& row) const;
+};
+
+/// Reads a CSV file; `expected` describes the header for messages (e.g. "fx,fy,fz,mx,my,mz").
+/// A UTF-8 byte order mark is skipped; fields are trimmed of blanks.
+/// @throws cfid::Error naming the file (and line) for a missing or unreadable file, an empty file,
+///   or a line whose field count differs from the header's.
+[[nodiscard]] CsvTable ReadCsv(const std::string& path, const std::string& expected);
+
+/// Splits one line at its commas, trimming blanks around every field.
+[[nodiscard]] std::vector<std::string> SplitFields(const std::string& line);
+
+/// A finite number filling the whole field; `ok` false otherwise.
+double ParseNumber(const std::string& field, bool& ok);
+
+/// The wrench columns, in wrench order, and the header that names them.
+inline constexpr std::array<const char*, 6> kWrenchColumns = {"fx", "fy", "fz", "mx", "my", "mz"};
+inline constexpr const char* kWrenchHeader = "fx,fy,fz,mx,my,mz";
+
+/// The indices of the six wrench columns; when `required` is false and none of them is present,
+/// every index is table.header.size().
+/// @throws cfid::Error if a column repeats, or if some (or, when required, any) are missing.
+[[nodiscard]] std::array<std::size_t, 6> WrenchColumns(const CsvTable& table, bool required);
+
+/// The wrench in `row` at `columns`.
+/// @throws cfid::Error naming the file, line and column of a value that is not a finite number.
+[[nodiscard]] Wrench ParseWrenchColumns(const CsvTable& table, const CsvTable::Row& row,
+                                        const std::array<std::size_t, 6>& columns);
+
+/// `value` with 17 significant digits, so that reading it back gives the same double.
+[[nodiscard]] std::string FormatNumber(double value);
+
+}  // namespace cfid::internal

@@ -1,0 +1,16 @@
+#pragma once
+// One draw of a sensor's error, shared by the Monte Carlo set (eq. 40) and the simulator, so that
+// both use the same error statistics.
+
+#include "cfid/sensor.hpp"
+#include "cfid/wrench.hpp"
+#include "random.hpp"
+
+namespace cfid::internal {
+
+/// An error `δg_C` in frame C: Gaussian with the sensor-frame `sigma` when the model has it,
+/// else uniform within the sensor-frame bounds, both mapped by `T_f`; uniform within the C box
+/// when the bounds were given in C.
+Wrench DrawSensorError(const SensorModel& sensor, const ForceTransform& T_f, RandomStream& random);
+
+}  // namespace cfid::internal

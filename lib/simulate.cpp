@@ -1,0 +1,153 @@
+#include "cfid/simulate.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <system_error>
+
+#include "cfid/error.hpp"
+#include "cfid/monte_carlo.hpp"
+#include "csv.hpp"
+#include "file_io.hpp"
+#include "random.hpp"
+#include "sensor_error.hpp"
+
+namespace cfid {
+namespace {
+
+constexpr int kMaxTrials = 100'000'000;
+
+// Shares of the total normal force, summing to 1, drawn one of three ways.
+std::vector<double> DrawShares(std::size_t n, internal::RandomStream& random) {
+  std::vector<double> shares(n, 1.0);
+  if (n == 1) return shares;
+  const std::size_t mode = random.Index(3);
+  if (mode == 0) {
+    // Nearly all on one contact: the rest share at most 5%.
+    const double rest = random.Uniform(0.0, 0.05);
+    double sum = 0;
+    for (double& s : shares) sum += (s = -std::log(random.Uniform()));
+    const std::size_t main = random.Index(n);
+    const double main_weight = shares[main];
+    for (std::size_t j = 0; j < n; ++j) {
+      shares[j] = j == main ? 1 - rest : rest * shares[j] / (sum - main_weight);
+    }
+    return shares;
+  }
+  // Dirichlet(1) (uniform on the simplex) or Dirichlet(4) (near-even), from Gamma variates of
+  // integer shape: sums of exponentials.
+  const int shape = mode == 1 ? 1 : 4;
+  double sum = 0;
+  for (double& s : shares) {
+    s = 0;
+    for (int k = 0; k < shape; ++k) s -= std::log(random.Uniform());
+    sum += s;
+  }
+  for (double& s : shares) s /= sum;
+  return shares;
+}
+
+// A contact force of unit normal component inside the contact's friction pyramid: the normal
+// plus `use` times a point on the segment between two adjacent edges' tangential parts.
+Vector3 DrawDirection(const Contact& contact, double max_use, internal::RandomStream& random) {
+  const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
+  if (edges.cols() == 1) return edges.col(0);
+  const double use = random.Uniform(0.0, max_use);
+  const Eigen::Index k = static_cast<Eigen::Index>(random.Index(static_cast<std::size_t>(edges.cols())));
+  const Eigen::Index next = (k + 1) % edges.cols();
+  const double s = random.Uniform();
+  const Vector3 n = contact.normal;
+  return n + use * ((1 - s) * (edges.col(k) - n) + s * (edges.col(next) - n));
+}
+
+void CheckCsvName(const std::string& name) {
+  CFID_THROW_UNLESS(name.find_first_of(",\"\r\n") == std::string::npos,
+                    "formation name '" + name + "' cannot be written to truth.csv (it holds a "
+                    "comma, quote or line break)");
+}
+
+}  // namespace
+
+std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
+                                       const SensorModel& sensor, const SimulationOptions& options) {
+  CFID_THROW_UNLESS(!formations.empty(), "there is no formation to simulate");
+  CFID_THROW_UNLESS(options.trials >= 1 && options.trials <= kMaxTrials,
+                    "trials must be in [1, " + std::to_string(kMaxTrials) + "] (got " +
+                        std::to_string(options.trials) + ")");
+  CFID_THROW_UNLESS(std::isfinite(options.max_normal_force) && options.min_normal_force > 0 &&
+                        options.min_normal_force <= options.max_normal_force,
+                    "the normal force range must satisfy 0 < min <= max < infinity");
+  CFID_THROW_UNLESS(options.max_friction_use >= 0 && options.max_friction_use <= 1,
+                    "the friction use must be in [0, 1]");
+  const ForceTransform T_f = sensor.frame.force_transform();
+  const double log_min = std::log(options.min_normal_force);
+  const double log_max = std::log(options.max_normal_force);
+  std::vector<SimulatedReading> readings(static_cast<std::size_t>(options.trials));
+  for (std::size_t trial = 0; trial < readings.size(); ++trial) {
+    internal::RandomStream random(ReadingSeed(options.seed, trial));
+    SimulatedReading& r = readings[trial];
+    r.formation = random.Index(formations.size());
+    const std::vector<Contact>& contacts = formations[r.formation].contacts();
+    const double normal_force = std::exp(random.Uniform(log_min, log_max));
+    const std::vector<double> shares = DrawShares(contacts.size(), random);
+    Wrench w = Wrench::Zero();  // what E exerts on W
+    for (std::size_t j = 0; j < contacts.size(); ++j) {
+      const Vector3 f = normal_force * shares[j] * DrawDirection(contacts[j], options.max_friction_use, random);
+      w.head<3>() += f;
+      w.tail<3>() += contacts[j].point.cross(f);
+    }
+    const Wrench g_C = -w;  // equilibrium (eq. 13)
+    r.noise_free_S = sensor.frame.ToSensor(g_C);
+    r.reading_S = sensor.frame.ToSensor(g_C + internal::DrawSensorError(sensor, T_f, random));
+  }
+  return readings;
+}
+
+void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>& formations,
+                    const std::vector<SimulatedReading>& readings) {
+  for (const ContactFormation& f : formations) CheckCsvName(f.name());
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  CFID_THROW_UNLESS(!error, dir + ": cannot create the output folder (" + error.message() + ")");
+  std::string readings_csv = std::string(internal::kWrenchHeader) + "\n";
+  std::string truth_csv = std::string("index,name,") + internal::kWrenchHeader + "\n";
+  auto append = [](std::string& out, const Wrench& w) {
+    for (int i = 0; i < 6; ++i) {
+      if (i > 0) out += ',';
+      out += internal::FormatNumber(w[i]);
+    }
+    out += '\n';
+  };
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    CFID_DEMAND(readings[k].formation < formations.size());
+    append(readings_csv, readings[k].reading_S);
+    truth_csv += std::to_string(k) + "," + formations[readings[k].formation].name() + ",";
+    append(truth_csv, readings[k].noise_free_S);
+  }
+  const std::filesystem::path folder(dir);
+  internal::WriteFileAtomically((folder / "readings.csv").string(), readings_csv, "readings file");
+  internal::WriteFileAtomically((folder / "truth.csv").string(), truth_csv, "truth file");
+}
+
+std::vector<TruthRecord> LoadTruthCsv(const std::string& path) {
+  const std::string expected = std::string("index,name[,") + internal::kWrenchHeader + "]";
+  const internal::CsvTable table = internal::ReadCsv(path, expected);
+  const std::size_t index = table.Column("index", true, expected);
+  const std::size_t name = table.Column("name", true, expected);
+  const std::array<std::size_t, 6> wrench = internal::WrenchColumns(table, false);
+  const bool has_wrench = wrench[0] < table.header.size();
+  std::vector<TruthRecord> truth;
+  truth.reserve(table.rows.size());
+  for (const internal::CsvTable::Row& row : table.rows) {
+    const std::string expected_index = std::to_string(truth.size());
+    CFID_THROW_UNLESS(row.fields[index] == expected_index,
+                      table.Where(row) + "index must be " + expected_index + " (got \"" +
+                          row.fields[index] + "\"): records are numbered 0, 1, 2, ... in order");
+    CFID_THROW_UNLESS(!row.fields[name].empty(), table.Where(row) + "name is empty");
+    TruthRecord record{row.fields[name], std::nullopt};
+    if (has_wrench) record.noise_free_S = internal::ParseWrenchColumns(table, row, wrench);
+    truth.push_back(std::move(record));
+  }
+  return truth;
+}
+
+}  // namespace cfid
