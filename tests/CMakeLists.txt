@@ -39,4 +39,4 @@ add_dependencies(identify_cli_test cfid_app)
 # The C++ example runs on the bundled example and gives the answer examples/paper/README.md states.
 add_test(NAME ExampleIdentifyPaper
          COMMAND identify_paper ${PROJECT_SOURCE_DIR}/examples/paper)
-set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^none face-face")
+set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^unique vertex-face-x\\+y-")

@@ -52,7 +52,7 @@ std::vector<Example> Examples() {
            kExamples + "reading-vertex-face.csv", "0.2225,0.5607,-17.1993,73.5517,20.3376,3.1301"}};
 }
 
-// A reading inside several cones at the default tolerance: the zero wrench is the apex of every
+// A reading inside several cones at the paper's tolerance: the zero wrench is the apex of every
 // cone. With force bounds large against the moment bounds a fair share of the Monte Carlo set
 // lies in the face-face cone, so the output depends on the seed.
 constexpr const char* kApexWrench = "0,0,0,0,0,0";
@@ -122,10 +122,15 @@ std::vector<json> ParseLines(const std::string& out) {
 
 bool IsNumberOrNull(const json& x) { return x.is_null() || x.is_number(); }
 
+// The options that select each method; the paper's with membership as the paper defines it.
+const std::vector<std::string> kPaperMethod = {"--method", "paper", "--tolerance", "1e-6"};
+const std::vector<std::string> kSpecificMethod = {"--method", "specific"};
+
 // Whether `record` is a valid identify record for reading `index` (SPEC §4): the fields and their
 // types, the nine hypotheses each once, best == hypotheses[0].name, and a ranking that fits the
-// case (section 5.3).
-::testing::AssertionResult ValidRecord(const json& record, std::size_t index) {
+// case: section 5.3 for method paper, posterior order for method specific.
+::testing::AssertionResult ValidRecord(const json& record, std::size_t index,
+                                       const std::string& method = "paper") {
   auto fail = [&] { return ::testing::AssertionFailure() << record.dump() << "\n"; };
   for (const char* key : {"index", "case", "best", "hypotheses"}) {
     if (!record.contains(key)) return fail() << "no field " << key;
@@ -145,7 +150,8 @@ bool IsNumberOrNull(const json& x) { return x.is_null() || x.is_number(); }
   std::set<std::string> names;
   std::size_t inside = 0;
   for (const json& h : hypotheses) {
-    for (const char* key : {"name", "nominal_in_cone", "box_feasible", "d_min", "confidence"}) {
+    for (const char* key : {"name", "dimension", "nominal_in_cone", "box_feasible", "d_min",
+                            "d_noise", "fit", "confidence"}) {
       if (!h.contains(key)) return fail() << "a hypothesis has no field " << key;
     }
     if (!h["name"].is_string()) return fail() << "name is not a string";
@@ -170,6 +176,28 @@ bool IsNumberOrNull(const json& x) { return x.is_null() || x.is_number(); }
   }
   if (record["best"] != hypotheses[0]["name"]) return fail() << "best is not hypotheses[0]";
 
+  if (method == "specific") {
+    double total = 0;
+    bool any_fits = false;
+    for (std::size_t k = 0; k < hypotheses.size(); ++k) {
+      const json& h = hypotheses[k];
+      if (!h["confidence"].is_number() || !h["d_noise"].is_number() || !h["fit"].is_number()) {
+        return fail() << "specific: confidence, d_noise or fit is not a number";
+      }
+      if (!(h["fit"].get<double>() >= 0 && h["fit"].get<double>() <= 1)) return fail() << "fit outside [0, 1]";
+      total += h["confidence"].get<double>();
+      any_fits = any_fits || h["fit"].get<double>() >= 1e-6;
+      if (k > 0 && hypotheses[k - 1]["confidence"].get<double>() < h["confidence"].get<double>()) {
+        return fail() << "specific: confidence is not decreasing";
+      }
+    }
+    if (std::abs(total - 1) > 1e-9) return fail() << "specific: confidences do not sum to 1";
+    if ((identify_case == "none") == any_fits) return fail() << "specific: case none iff nothing fits";
+    if (identify_case == "unique" && hypotheses[0]["confidence"].get<double>() < 0.99) {
+      return fail() << "specific: unique with a confidence below 0.99";
+    }
+    return ::testing::AssertionSuccess();
+  }
   // The ranking fits the case.
   if (identify_case == "unique") {
     if (inside != 1 || !hypotheses[0]["nominal_in_cone"].get<bool>()) {
@@ -222,20 +250,36 @@ json Hypothesis(const json& record, const std::string& name) {
 TEST(IdentifyCliTest, FaceFaceReadingIsUniquelyFaceFace) {
   const std::string library = CompilePaper();
   const Example example = Examples()[0];
+  for (const auto& [method, options] : {std::pair{"paper", kPaperMethod}, {"specific", kSpecificMethod}}) {
+    SCOPED_TRACE(method);
+    const std::vector<json> records = ParseLines(RunOk(Concat(
+        {"identify", library, "--sensor", example.sensor, "--input", example.csv}, options)));
+    ASSERT_EQ(records.size(), 1u);
+    EXPECT_TRUE(ValidRecord(records[0], 0, method));
+    // The paper's result (section 6): the face-face reading identifies face-face alone.
+    EXPECT_EQ(records[0]["case"], "unique");
+    EXPECT_EQ(records[0]["best"], "face-face");
+  }
+}
+
+// The dimension-aware method names the corner the paper's vertex-face reading came from.
+TEST(IdentifyCliTest, SpecificMethodNamesTheVertexFaceReadingsCorner) {
+  const std::string library = CompilePaper();
+  const Example example = Examples()[1];
   const std::vector<json> records =
       ParseLines(RunOk({"identify", library, "--sensor", example.sensor, "--input", example.csv}));
   ASSERT_EQ(records.size(), 1u);
-  EXPECT_TRUE(ValidRecord(records[0], 0));
-  // The paper's result (section 6): the face-face reading identifies face-face alone.
+  EXPECT_TRUE(ValidRecord(records[0], 0, "specific"));  // the default method
   EXPECT_EQ(records[0]["case"], "unique");
-  EXPECT_EQ(records[0]["best"], "face-face");
+  EXPECT_EQ(records[0]["best"], "vertex-face-x+y-");
+  EXPECT_EQ(records[0]["hypotheses"][0]["dimension"], 3);
 }
 
 TEST(IdentifyCliTest, VertexFaceReadingIsConsistentWithItsCorner) {
   const std::string library = CompilePaper();
   const Example example = Examples()[1];
-  const std::vector<json> records =
-      ParseLines(RunOk({"identify", library, "--sensor", example.sensor, "--input", example.csv}));
+  const std::vector<json> records = ParseLines(RunOk(
+      Concat({"identify", library, "--sensor", example.sensor, "--input", example.csv}, kPaperMethod)));
   ASSERT_EQ(records.size(), 1u);
   EXPECT_TRUE(ValidRecord(records[0], 0));
   // The reading is a single force through the corner (1.25, -4.11, -5), 0.005 cm from the
@@ -257,19 +301,22 @@ TEST(IdentifyCliTest, CsvGivesOneLinePerReading) {
       "readings.csv", "t,fx,fy,fz,mx,my,mz\n0.000," + examples[0].wrench + "\n\n0.001," +
                           examples[1].wrench + "\n0.002,0,0,0,0,0,0\n0.003," + examples[0].wrench +
                           "\n");
-  const std::vector<json> records =
-      ParseLines(RunOk({"identify", library, "--sensor", examples[0].sensor, "--input", csv}));
-  ASSERT_EQ(records.size(), 4u);
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    SCOPED_TRACE("reading " + std::to_string(i));
-    EXPECT_TRUE(ValidRecord(records[i], i));
+  for (const auto& [method, options] : {std::pair{"paper", kPaperMethod}, {"specific", kSpecificMethod}}) {
+    SCOPED_TRACE(method);
+    const std::vector<json> records = ParseLines(
+        RunOk(Concat({"identify", library, "--sensor", examples[0].sensor, "--input", csv}, options)));
+    ASSERT_EQ(records.size(), 4u);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      SCOPED_TRACE("reading " + std::to_string(i));
+      EXPECT_TRUE(ValidRecord(records[i], i, method));
+    }
+    // Readings 0 and 3 are the same unique reading: the same answer apart from the index.
+    json first = records[0];
+    json last = records[3];
+    first.erase("index");
+    last.erase("index");
+    EXPECT_EQ(first, last);
   }
-  // Readings 0 and 3 are the same unique reading: the same answer apart from the index.
-  json first = records[0];
-  json last = records[3];
-  first.erase("index");
-  last.erase("index");
-  EXPECT_EQ(first, last);
 }
 
 TEST(IdentifyCliTest, WrenchGivesTheSameResultAsOneLineCsv) {
@@ -287,19 +334,20 @@ TEST(IdentifyCliTest, WrenchGivesTheSameResultAsOneLineCsv) {
   const std::string sensor = WriteTestFile("apex.json", kApexSensor);
   const std::string csv = WriteTestFile("apex.csv", std::string("fx,fy,fz,mx,my,mz\n") + kApexWrench);
   const std::string from_csv =
-      RunOk({"identify", library, "--sensor", sensor, "--input", csv, "--seed", "11"});
+      RunOk({"identify", library, "--sensor", sensor, "--input", csv, "--seed", "11", "--method", "paper", "--tolerance", "1e-6"});
   const std::vector<json> records = ParseLines(from_csv);
   ASSERT_EQ(records.size(), 1u);
   EXPECT_EQ(records[0]["case"], "several");
   EXPECT_EQ(from_csv,
-            RunOk({"identify", library, "--sensor", sensor, "--wrench", kApexWrench, "--seed", "11"}));
+            RunOk({"identify", library, "--sensor", sensor, "--wrench", kApexWrench, "--seed", "11",
+                   "--method", "paper", "--tolerance", "1e-6"}));
 }
 
 TEST(IdentifyCliTest, SameSeedGivesIdenticalOutput) {
   const std::string library = CompilePaper();
   const std::string sensor = WriteTestFile("apex.json", kApexSensor);
   const std::vector<std::string> base = {"identify", library, "--sensor", sensor, "--wrench",
-                                         kApexWrench};
+                                         kApexWrench, "--method", "paper", "--tolerance", "1e-6"};
   const std::string first = RunOk(Concat(base, {"--seed", "17"}));
   const std::vector<json> records = ParseLines(first);
   ASSERT_EQ(records.size(), 1u);
@@ -320,8 +368,9 @@ TEST(IdentifyCliTest, SameSeedGivesIdenticalOutput) {
   // whatever else is in the file.
   const std::string csv = WriteTestFile(
       "apex.csv", std::string("fx,fy,fz,mx,my,mz\n") + kApexWrench + "\n" + kApexWrench + "\n");
-  const std::vector<std::string> stream = {"identify", library, "--sensor", sensor, "--input", csv,
-                                           "--seed", "17"};
+  const std::vector<std::string> stream = {"identify", library,       "--sensor", sensor,
+                                           "--input",  csv,           "--seed",   "17",
+                                           "--method", "paper",       "--tolerance", "1e-6"};
   const std::string two = RunOk(stream);
   EXPECT_EQ(RunOk(stream), two);
   EXPECT_EQ(two.substr(0, first.size()), first);
@@ -333,27 +382,34 @@ TEST(IdentifyCliTest, SameSeedGivesIdenticalOutput) {
 // The LP route (hypotheses without a face form) and the compiled face-form route agree.
 TEST(IdentifyCliTest, HypothesesRouteMatchesCompiledRoute) {
   const std::string library = CompilePaper();
-  for (const Example& example : Examples()) {
-    SCOPED_TRACE(example.name);
-    const std::vector<json> compiled = ParseLines(
-        RunOk({"identify", library, "--sensor", example.sensor, "--input", example.csv}));
-    const std::vector<json> by_lp = ParseLines(RunOk(
-        {"identify", "--hypotheses", kHypotheses, "--sensor", example.sensor, "--input", example.csv}));
-    ASSERT_EQ(compiled.size(), 1u);
-    ASSERT_EQ(by_lp.size(), 1u);
-    EXPECT_TRUE(ValidRecord(by_lp[0], 0));
-    EXPECT_EQ(by_lp[0]["case"], compiled[0]["case"]);
-    EXPECT_EQ(by_lp[0]["best"], compiled[0]["best"]);
-    for (const std::string& name : PaperNames()) {
-      SCOPED_TRACE(name);
-      const json a = Hypothesis(compiled[0], name);
-      const json b = Hypothesis(by_lp[0], name);
-      EXPECT_EQ(a["nominal_in_cone"], b["nominal_in_cone"]);
-      EXPECT_EQ(a["box_feasible"], b["box_feasible"]);
-      ASSERT_EQ(a["d_min"].is_number(), b["d_min"].is_number());
-      if (a["d_min"].is_number()) {
-        const double d = a["d_min"].get<double>();
-        EXPECT_NEAR(b["d_min"].get<double>(), d, kTolerance * std::max(1.0, d));
+  for (const auto& [method, options] : {std::pair{"paper", kPaperMethod}, {"specific", kSpecificMethod}}) {
+    for (const Example& example : Examples()) {
+      SCOPED_TRACE(std::string(method) + " " + example.name);
+      const std::vector<json> compiled = ParseLines(RunOk(
+          Concat({"identify", library, "--sensor", example.sensor, "--input", example.csv}, options)));
+      const std::vector<json> by_lp = ParseLines(RunOk(Concat({"identify", "--hypotheses", kHypotheses,
+                                                               "--sensor", example.sensor, "--input",
+                                                               example.csv},
+                                                              options)));
+      ASSERT_EQ(compiled.size(), 1u);
+      ASSERT_EQ(by_lp.size(), 1u);
+      EXPECT_TRUE(ValidRecord(by_lp[0], 0, method));
+      EXPECT_EQ(by_lp[0]["case"], compiled[0]["case"]);
+      EXPECT_EQ(by_lp[0]["best"], compiled[0]["best"]);
+      for (const std::string& name : PaperNames()) {
+        SCOPED_TRACE(name);
+        const json a = Hypothesis(compiled[0], name);
+        const json b = Hypothesis(by_lp[0], name);
+        EXPECT_EQ(a["nominal_in_cone"], b["nominal_in_cone"]);
+        EXPECT_EQ(a["box_feasible"], b["box_feasible"]);
+        EXPECT_EQ(a["dimension"], b["dimension"]);
+        for (const char* field : {"d_min", "d_noise", "confidence"}) {
+          ASSERT_EQ(a[field].is_number(), b[field].is_number()) << field;
+          if (a[field].is_number()) {
+            const double d = a[field].get<double>();
+            EXPECT_NEAR(b[field].get<double>(), d, kTolerance * std::max(1.0, d)) << field;
+          }
+        }
       }
     }
   }
@@ -416,6 +472,10 @@ TEST(IdentifyCliTest, OptionsOutOfRangeAreRefused) {
   EXPECT_TRUE(FailsWith(Concat(base, {"--tolerance", "-0.1"}), {"tolerance"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--tolerance", "nan"}), {"tolerance"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--seed", "x"}), {"seed"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--method", "fastest"}), {"method", "fastest"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "0"}), {"significance"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "1"}), {"significance"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "nan"}), {"significance"}));
 }
 
 TEST(IdentifyCliTest, MissingLibraryIsRefused) {

@@ -43,6 +43,14 @@ SensorModel PaperSensor() {
                      std::nullopt, kHalfWidths.cwiseAbs2().cwiseInverse().asDiagonal()};
 }
 
+// Section 5.3 with membership as the paper defines it (a numerical tolerance only).
+IdentifyOptions PaperMethod() {
+  IdentifyOptions options;
+  options.method = IdentifyMethod::kPaper;
+  options.tolerance = 1e-6;
+  return options;
+}
+
 const std::vector<ContactFormation>& PaperHypotheses() {
   static const std::vector<ContactFormation> hypotheses =
       LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
@@ -68,7 +76,7 @@ const std::string& Best(const Identifier& identifier, const IdentifyResult& resu
 }
 
 TEST(IdentifyTest, LoadThroughTheCentreIsUniquelyFaceFace) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   const IdentifyResult& result =
       Identify(identifier, workspace, ReadingOfForce(Vector3(0.2, -0.3, -5), Vector3(0.5, 0, 40)));
@@ -83,7 +91,7 @@ TEST(IdentifyTest, LoadThroughTheCentreIsUniquelyFaceFace) {
 }
 
 TEST(IdentifyTest, PullIsInNoConeAndRankedByDistance) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   // Lifting the peg: no contact can pull.
   const IdentifyResult& result =
@@ -103,7 +111,7 @@ TEST(IdentifyTest, PullIsInNoConeAndRankedByDistance) {
 }
 
 TEST(IdentifyTest, ReadingJustOutsideAConeIsBoxFeasibleAndRankedFirst) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   // A single force at the corner (1.25, -4.12) plus half an error box of moment off every cone.
   Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 17));
@@ -119,7 +127,7 @@ TEST(IdentifyTest, ReadingJustOutsideAConeIsBoxFeasibleAndRankedFirst) {
 }
 
 TEST(IdentifyTest, CornerForceWithToleranceIsInSeveralConesRankedByConfidence) {
-  IdentifyOptions options;
+  IdentifyOptions options = PaperMethod();
   options.tolerance = 1.0;
   options.samples = 2048;
   const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
@@ -149,7 +157,7 @@ TEST(IdentifyTest, CornerForceWithToleranceIsInSeveralConesRankedByConfidence) {
 }
 
 TEST(IdentifyTest, RejectsNonFiniteReadingsAndBadOptions) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   Wrench g = Wrench::Zero();
   g[1] = std::numeric_limits<double>::quiet_NaN();
@@ -240,7 +248,7 @@ TEST(IdentifyTest, ForceExactlyAtACornerIsInEveryFormationThatHasTheCornerOnBoth
 }
 
 TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
-  IdentifyOptions options;
+  IdentifyOptions options = PaperMethod();
   options.tolerance = 1.0;
   options.samples = 1024;
   options.seed = 42;
@@ -263,7 +271,7 @@ TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
 }
 
 TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
-  IdentifyOptions options;
+  IdentifyOptions options = PaperMethod();
   options.tolerance = 0.5;
   options.samples = 512;
   const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
@@ -299,7 +307,7 @@ TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
 }
 
 TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
-  IdentifyOptions options;
+  IdentifyOptions options = PaperMethod();
   options.tolerance = 1.0;
   const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
   Workspace workspace(identifier);

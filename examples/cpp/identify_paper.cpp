@@ -29,9 +29,10 @@ int main(int argc, char** argv) {
 
     std::cout << cfid::to_string(result.identify_case) << " "
               << identifier.name(result.ranked.front().hypothesis) << "\n";
+    // The default method (specific) gives every formation a posterior confidence.
     for (const cfid::HypothesisResult& h : result.ranked) {
-      std::cout << "  " << identifier.name(h.hypothesis) << " box_feasible=" << *h.box_feasible
-                << " d_min=" << *h.d_min << "\n";
+      std::cout << "  " << identifier.name(h.hypothesis) << " dimension=" << h.dimension
+                << " d_noise=" << *h.d_noise << " confidence=" << *h.confidence << "\n";
     }
   } catch (const cfid::Error& e) {
     std::cerr << "error: " << e.what() << "\n";
