@@ -101,10 +101,12 @@ BENCHMARK_CAPTURE(BM_ConeDistance, nnls_generator_form, false)
 BENCHMARK_CAPTURE(BM_ConeDistance, ldp_face_form_with_box, true)
     ->Name("BM_CaseNone/d_min_box_ldp")->Unit(benchmark::kMicrosecond);
 
-// One reading through Identify for each case, N = 4096, nine hypotheses.
-void BM_Identify(benchmark::State& state, const cfid::Wrench& g, double tolerance,
-                 cfid::IdentifyCase expected) {
+// One reading through Identify, N = 4096, nine hypotheses: each case of the paper method, and
+// the specific method on the same readings.
+void BM_Identify(benchmark::State& state, const cfid::Wrench& g, cfid::IdentifyMethod method,
+                 double tolerance, cfid::IdentifyCase expected) {
   cfid::IdentifyOptions options;
+  options.method = method;
   options.samples = 4096;
   options.tolerance = tolerance;
   const cfid::Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
@@ -118,16 +120,29 @@ void BM_Identify(benchmark::State& state, const cfid::Wrench& g, double toleranc
 }
 
 const cfid::Vector3 kNearCorner(1.25 - 0.04, -4.12 + 0.04, -5);
+const cfid::Wrench kCentreLoad = ReadingOfForce({0.2, -0.3, -5}, {0.5, 0, 40});
+const cfid::Wrench kCornerLoad = ReadingOfForce(kNearCorner, {0.1, 0.2, 17});
+const cfid::Wrench kPaperVertexFace =
+    (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished();
+constexpr auto kPaper = cfid::IdentifyMethod::kPaper;
+constexpr auto kSpecific = cfid::IdentifyMethod::kSpecific;
 
-BENCHMARK_CAPTURE(BM_Identify, unique, ReadingOfForce({0.2, -0.3, -5}, {0.5, 0, 40}),
+BENCHMARK_CAPTURE(BM_Identify, paper_unique, kCentreLoad, kPaper, 1e-6, cfid::IdentifyCase::kUnique)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Identify, paper_several_tolerance_1, kCornerLoad, kPaper, 1.0,
+                  cfid::IdentifyCase::kSeveral)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Identify, paper_none_vertex_face, kPaperVertexFace, kPaper, 1e-6,
+                  cfid::IdentifyCase::kNone)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Identify, specific_centre_load, kCentreLoad, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Identify, several_tolerance_1,
-                  ReadingOfForce(kNearCorner, {0.1, 0.2, 17}), 1.0, cfid::IdentifyCase::kSeveral)
+BENCHMARK_CAPTURE(BM_Identify, specific_corner_load, kCornerLoad, kSpecific,
+                  cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Identify, none_paper_vertex_face,
-                  (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished(),
-                  cfid::kDefaultTolerance, cfid::IdentifyCase::kNone)
+BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kPaperVertexFace, kSpecific,
+                  cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
