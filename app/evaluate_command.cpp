@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cfid/error.hpp"
 #include "cfid/evaluate.hpp"
 #include "cfid/library.hpp"
 #include "cfid/readings.hpp"
@@ -152,7 +153,14 @@ void RunEvaluate(EvaluateArgs args) {
   const SensorModel sensor = LoadSensorModel(args.sensor);
   const std::vector<Wrench> readings = LoadReadingsCsv(args.input);
   const std::vector<TruthRecord> truth = LoadTruthCsv(args.truth);
-  const Evaluation evaluation = Evaluate(library, sensor, readings, truth, args.options);
+  const Evaluation evaluation = [&] {
+    try {
+      return Evaluate(library, sensor, readings, truth, args.options);
+    } catch (const Error& e) {
+      throw Error("evaluating " + args.input + " against " + args.truth + " with " + args.library +
+                  ": " + e.what());
+    }
+  }();
   if (!args.plot.empty()) {
     PlotConfusionMatrix(evaluation,
                         "cfid evaluate, method " + args.method + ": " + args.input, args.plot);

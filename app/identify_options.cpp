@@ -1,3 +1,4 @@
+#include "cfid/error.hpp"
 #include "commands.hpp"
 
 namespace cfid::app {
@@ -18,7 +19,11 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
 }
 
 IdentifyOptions WithMethod(IdentifyOptions options, const std::string& method) {
-  options.method = ParseIdentifyMethod(method);
+  try {
+    options.method = ParseIdentifyMethod(method);
+  } catch (const Error& e) {
+    throw Error(std::string("--method: ") + e.what());
+  }
   return options;
 }
 

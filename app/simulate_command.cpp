@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "cfid/error.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
@@ -22,6 +23,12 @@ struct SimulateArgs {
 
 void RunSimulate(const SimulateArgs& args) {
   const std::vector<ContactFormation> formations = LoadHypotheses(args.hypotheses);
+  for (std::size_t i = 0; i < formations.size(); ++i) {
+    const std::string problem = TruthNameProblem(formations[i].name());
+    if (!problem.empty()) {
+      throw Error(args.hypotheses + ": hypotheses[" + std::to_string(i) + "].name: " + problem);
+    }
+  }
   const SensorModel sensor = LoadSensorModel(args.sensor);
   const std::vector<SimulatedReading> readings = Simulate(formations, sensor, args.options);
   SaveSimulation(args.output, formations, readings);

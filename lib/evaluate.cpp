@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <sstream>
 
 #include "cfid/distance.hpp"
 #include "cfid/error.hpp"
@@ -88,8 +89,11 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                     "the readings (" + std::to_string(readings_S.size()) +
                         ") and the truth records (" + std::to_string(truth.size()) +
                         ") differ in number");
-  CFID_THROW_UNLESS(std::isfinite(options.ambiguity_radius) && options.ambiguity_radius > 0,
-                    "the ambiguity radius must be finite and > 0");
+  if (!(std::isfinite(options.ambiguity_radius) && options.ambiguity_radius > 0)) {
+    std::ostringstream out;
+    out << "the ambiguity radius must be finite and > 0 (got " << options.ambiguity_radius << ")";
+    throw Error(out.str());
+  }
   const Identifier identifier(library, {}, sensor, options.identify);
   Evaluation result;
   std::map<std::string, std::size_t> index_of;
@@ -108,6 +112,9 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                                                    ": formation '" + truth[k].name +
                                                    "' is not in the library");
     true_index[k] = found->second;
+    CFID_THROW_UNLESS(truth[k].noise_free_S.has_value() == truth.front().noise_free_S.has_value(),
+                      "truth record " + std::to_string(k) +
+                          ": either every record has its noise-free wrench or none has");
     has_noise_free = has_noise_free && truth[k].noise_free_S.has_value();
     for (const Wrench* w : {&readings_S[k], truth[k].noise_free_S ? &*truth[k].noise_free_S : nullptr}) {
       if (w == nullptr) continue;

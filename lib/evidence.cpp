@@ -11,6 +11,7 @@ double ChiSquareUpperTail(int dof, double x) {
   CFID_DEMAND(dof >= 1 && dof <= 6);
   if (!(x > 0)) return 1.0;
   const double half = x / 2;
+  if (half > 1000) return 0.0;  // below 1e-430: and e^{-h} h^k would be 0 * inf
   // Q(dof/2, x/2): for even dof e^{-h} sum_{j < dof/2} h^j / j!; for odd dof erfc(sqrt(h)) plus
   // e^{-h} sum_{j < (dof-1)/2} h^{j+1/2} / Γ(j + 3/2).
   double sum = 0;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
 #include <system_error>
 
 #include "cfid/error.hpp"
@@ -15,6 +16,7 @@ namespace cfid {
 namespace {
 
 constexpr int kMaxTrials = 100'000'000;
+constexpr std::uint64_t kSimulationStream = 0x53494d554c415445ULL;  // "SIMULATE"
 
 // Shares of the total normal force, summing to 1, drawn one of three ways.
 std::vector<double> DrawShares(std::size_t n, internal::RandomStream& random) {
@@ -59,13 +61,23 @@ Vector3 DrawDirection(const Contact& contact, double max_use, internal::RandomSt
   return n + use * ((1 - s) * (edges.col(k) - n) + s * (edges.col(next) - n));
 }
 
-void CheckCsvName(const std::string& name) {
-  CFID_THROW_UNLESS(name.find_first_of(",\"\r\n") == std::string::npos,
-                    "formation name '" + name + "' cannot be written to truth.csv (it holds a "
-                    "comma, quote or line break)");
+std::string Number(double x) {
+  std::ostringstream out;
+  out << x;
+  return out.str();
 }
 
 }  // namespace
+
+std::string TruthNameProblem(const std::string& name) {
+  if (name.find_first_of(",\"\r\n") != std::string::npos) {
+    return "cannot be written to truth.csv: it holds a comma, quote or line break";
+  }
+  if (name.find_first_of(" \t") == 0 || name.find_last_of(" \t") + 1 == name.size()) {
+    return "'" + name + "' cannot be written to truth.csv: it starts or ends with a blank";
+  }
+  return "";
+}
 
 std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
                                        const SensorModel& sensor, const SimulationOptions& options) {
@@ -75,15 +87,18 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
                         std::to_string(options.trials) + ")");
   CFID_THROW_UNLESS(std::isfinite(options.max_normal_force) && options.min_normal_force > 0 &&
                         options.min_normal_force <= options.max_normal_force,
-                    "the normal force range must satisfy 0 < min <= max < infinity");
+                    "the normal force range [min, max] must satisfy 0 < min <= max < infinity (got [" +
+                        Number(options.min_normal_force) + ", " + Number(options.max_normal_force) + "])");
   CFID_THROW_UNLESS(options.max_friction_use >= 0 && options.max_friction_use <= 1,
-                    "the friction use must be in [0, 1]");
+                    "the max friction use must be in [0, 1] (got " + Number(options.max_friction_use) + ")");
   const ForceTransform T_f = sensor.frame.force_transform();
   const double log_min = std::log(options.min_normal_force);
   const double log_max = std::log(options.max_normal_force);
   std::vector<SimulatedReading> readings(static_cast<std::size_t>(options.trials));
   for (std::size_t trial = 0; trial < readings.size(); ++trial) {
-    internal::RandomStream random(ReadingSeed(options.seed, trial));
+    // A stream apart from the Monte Carlo set's ReadingSeed(seed, index), so that simulating and
+    // identifying with the same seed do not reuse random numbers.
+    internal::RandomStream random(ReadingSeed(options.seed, trial) ^ kSimulationStream);
     SimulatedReading& r = readings[trial];
     r.formation = random.Index(formations.size());
     const std::vector<Contact>& contacts = formations[r.formation].contacts();
@@ -104,7 +119,10 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
 
 void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>& formations,
                     const std::vector<SimulatedReading>& readings) {
-  for (const ContactFormation& f : formations) CheckCsvName(f.name());
+  for (const ContactFormation& f : formations) {
+    const std::string problem = TruthNameProblem(f.name());
+    CFID_THROW_UNLESS(problem.empty(), "formation name " + problem);
+  }
   std::error_code error;
   std::filesystem::create_directories(dir, error);
   CFID_THROW_UNLESS(!error, dir + ": cannot create the output folder (" + error.message() + ")");
@@ -118,7 +136,9 @@ void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>&
     out += '\n';
   };
   for (std::size_t k = 0; k < readings.size(); ++k) {
-    CFID_DEMAND(readings[k].formation < formations.size());
+    CFID_THROW_UNLESS(readings[k].formation < formations.size(),
+                      "reading " + std::to_string(k) + ": formation index " +
+                          std::to_string(readings[k].formation) + " is out of range");
     append(readings_csv, readings[k].reading_S);
     truth_csv += std::to_string(k) + "," + formations[readings[k].formation].name() + ",";
     append(truth_csv, readings[k].noise_free_S);

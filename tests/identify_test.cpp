@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "cfid/error.hpp"
+#include "cfid/evidence.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
 
@@ -322,6 +323,210 @@ TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
   EXPECT_EQ(a, IdentifyCase::kUnique);
   EXPECT_EQ(b, IdentifyCase::kSeveral);
   EXPECT_EQ(g_allocations.load(), 0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Method specific, the default (docs/identification.md).
+
+TEST(IdentifyTest, SpecificLoadThroughTheCentreIsUniquelyFaceFace) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  ASSERT_EQ(identifier.options().method, IdentifyMethod::kSpecific);
+  Workspace workspace(identifier);
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, 40)));
+  ASSERT_EQ(result.identify_case, IdentifyCase::kUnique);
+  const HypothesisResult& best = result.ranked.front();
+  EXPECT_EQ(Best(identifier, result), "face-face");
+  EXPECT_EQ(best.dimension, 6);
+  EXPECT_TRUE(best.nominal_in_cone);
+  ASSERT_TRUE(best.d_noise && best.fit && best.confidence);
+  EXPECT_NEAR(*best.d_noise, 0.0, 1e-9);
+  EXPECT_NEAR(*best.fit, 1.0, 1e-9);
+  EXPECT_GE(*best.confidence, kDecisiveConfidence);
+}
+
+TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormation) {
+  // In the vertex-face cone and, nested, in both edge-face cones and face-face, all at distance
+  // zero: the most specific formation, of dimension 3, wins.
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10)));
+  const HypothesisResult& best = result.ranked.front();
+  EXPECT_EQ(Best(identifier, result), "vertex-face-x+y-");
+  EXPECT_EQ(best.dimension, 3);
+  EXPECT_EQ(best.dimension, identifier.dimension(best.hypothesis));
+  ASSERT_TRUE(best.d_noise && best.fit && best.confidence);
+  EXPECT_NEAR(*best.d_noise, 0.0, 1e-6);
+  EXPECT_NEAR(*best.fit, 1.0, 1e-6);
+  EXPECT_EQ(result.identify_case, IdentifyCase::kUnique);
+  // The two edge-face formations (dimension 5) fit as well and come next.
+  ASSERT_GE(result.ranked.size(), 3u);
+  for (std::size_t k = 1; k <= 2; ++k) {
+    const std::string name = identifier.name(result.ranked[k].hypothesis);
+    EXPECT_TRUE(name == "edge-face-x+" || name == "edge-face-y-") << name;
+    EXPECT_EQ(result.ranked[k].dimension, 5);
+  }
+}
+
+TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  std::vector<Wrench> readings = RandomReadings(45, 37);
+  readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));  // none
+  readings.push_back(ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17)));
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    SCOPED_TRACE(::testing::Message() << "reading " << i);
+    const IdentifyResult& result = Identify(identifier, workspace, readings[i], i);
+    ASSERT_EQ(result.ranked.size(), identifier.size());
+    double sum = 0;
+    std::vector<bool> seen(identifier.size(), false);
+    for (std::size_t k = 0; k < result.ranked.size(); ++k) {
+      const HypothesisResult& r = result.ranked[k];
+      ASSERT_LT(r.hypothesis, identifier.size());
+      EXPECT_FALSE(seen[r.hypothesis]) << "listed twice";
+      seen[r.hypothesis] = true;
+      ASSERT_TRUE(r.confidence && r.d_noise && r.fit);
+      EXPECT_GE(*r.confidence, 0.0);
+      EXPECT_LE(*r.confidence, 1.0);
+      EXPECT_GE(*r.d_noise, 0.0);
+      EXPECT_EQ(r.dimension, identifier.dimension(r.hypothesis));
+      EXPECT_NEAR(*r.fit,
+                  ChiSquareUpperTail(ResidualDegreesOfFreedom(r.dimension), *r.d_noise * *r.d_noise),
+                  1e-15);
+      if (k > 0) {
+        EXPECT_LE(*r.confidence, *result.ranked[k - 1].confidence);
+      }
+      sum += *r.confidence;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    // The case follows from the best formation's fit and confidence.
+    const HypothesisResult& best = result.ranked.front();
+    bool any_fits = false;
+    for (const HypothesisResult& r : result.ranked) any_fits = any_fits || *r.fit >= kDefaultSignificance;
+    const IdentifyCase expected =
+        !any_fits ? IdentifyCase::kNone
+        : (*best.fit >= kDefaultSignificance && *best.confidence >= kDecisiveConfidence)
+            ? IdentifyCase::kUnique
+            : IdentifyCase::kSeveral;
+    EXPECT_EQ(result.identify_case, expected);
+  }
+}
+
+TEST(IdentifyTest, SpecificPullIsNone) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  // The contact wrench would have fz = -10: no contact pulls.
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));
+  EXPECT_EQ(result.identify_case, IdentifyCase::kNone);
+  for (const HypothesisResult& r : result.ranked) {
+    EXPECT_FALSE(r.nominal_in_cone);
+    ASSERT_TRUE(r.fit && r.d_noise);
+    EXPECT_LT(*r.fit, kDefaultSignificance);
+    // 10 N in fz, noise standard deviation 0.0445 / sqrt(3) N: the nearest consistent reading is
+    // the zero wrench.
+    EXPECT_NEAR(*r.d_noise, 10 / (0.0445 / std::sqrt(3.0)), 1e-6);
+  }
+}
+
+TEST(IdentifyTest, SpecificRefusesSignificanceOutsideTheOpenUnitInterval) {
+  for (double significance : {0.0, 1.0, -0.5, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    IdentifyOptions options;
+    options.significance = significance;
+    EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error) << significance;
+  }
+  IdentifyOptions options;
+  options.significance = 0.5;
+  EXPECT_NO_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options));
+}
+
+TEST(IdentifyTest, SpecificSignificanceDecidesWhetherAnythingFits) {
+  IdentifyOptions strict;
+  strict.significance = 0.5;
+  const Identifier lenient(PaperLibrary(), {}, PaperSensor());
+  const Identifier tight(PaperLibrary(), {}, PaperSensor(), strict);
+  Workspace a(lenient), b(tight);
+  // A load through the centre plus a growing torsion about z: past what friction can resist,
+  // every formation's fit falls. Find the first step (a tenth of a noise standard deviation)
+  // where the best fit is below 0.4.
+  const double sigma_mz = 1.356 / std::sqrt(3.0);
+  Wrench g = ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, 20));
+  double best_fit = 1;
+  for (int step = 0; step < 2000 && best_fit >= 0.4; ++step) {
+    g[5] += 0.1 * sigma_mz;
+    const IdentifyResult& r = Identify(lenient, a, g);
+    best_fit = 0;
+    for (const HypothesisResult& h : r.ranked) best_fit = std::max(best_fit, *h.fit);
+  }
+  ASSERT_LT(best_fit, 0.4);
+  ASSERT_GT(best_fit, 1e-3) << "a tenth of a standard deviation should not pass the whole range";
+  const IdentifyResult x = Identify(lenient, a, g);
+  const IdentifyResult y = Identify(tight, b, g);
+  EXPECT_NE(x.identify_case, IdentifyCase::kNone) << "fits at significance 1e-6";
+  EXPECT_EQ(y.identify_case, IdentifyCase::kNone) << "fits nothing at significance 0.5";
+  // The significance changes the case only, never the ranking.
+  ASSERT_EQ(x.ranked.size(), y.ranked.size());
+  for (std::size_t k = 0; k < x.ranked.size(); ++k) {
+    EXPECT_EQ(x.ranked[k].hypothesis, y.ranked[k].hypothesis);
+    EXPECT_EQ(x.ranked[k].confidence, y.ranked[k].confidence);
+    EXPECT_EQ(x.ranked[k].fit, y.ranked[k].fit);
+  }
+}
+
+TEST(IdentifyTest, SpecificRouteAllocatesNothingPerReading) {
+  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  Workspace workspace(identifier);
+  const Wrench unique = ReadingOfForce(Vector3(0, 0, -5), Vector3(0.5, 0, 40));
+  const Wrench pull = ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10));
+  const Wrench corner = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
+  const std::vector<Wrench> noisy = RandomReadings(18, 41);
+  (void)Identify(identifier, workspace, corner);  // warm up
+  g_allocations = 0;
+  g_counting = true;
+  const IdentifyCase a = Identify(identifier, workspace, unique, 1).identify_case;
+  const IdentifyCase b = Identify(identifier, workspace, pull, 2).identify_case;
+  (void)Identify(identifier, workspace, corner, 3);
+  for (std::size_t i = 0; i < noisy.size(); ++i) (void)Identify(identifier, workspace, noisy[i], 4 + i);
+  g_counting = false;
+  EXPECT_EQ(a, IdentifyCase::kUnique);
+  EXPECT_EQ(b, IdentifyCase::kNone);
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+TEST(IdentifyTest, SpecificLpRouteGivesTheCompiledRoutesAnswer) {
+  const Identifier compiled(PaperLibrary(), {}, PaperSensor());
+  const Identifier lp(Library(), PaperHypotheses(), PaperSensor());
+  for (std::size_t i = 0; i < lp.size(); ++i) {
+    ASSERT_FALSE(lp.compiled(i));
+    EXPECT_EQ(lp.dimension(i), compiled.dimension(i)) << lp.name(i);
+  }
+  Workspace compiled_workspace(compiled), lp_workspace(lp);
+  std::vector<Wrench> readings = RandomReadings(18, 43);
+  readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, 40)));
+  readings.push_back(ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10)));
+  readings.push_back(ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17)));
+  readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));
+  for (std::size_t i = 0; i < readings.size(); ++i) {
+    SCOPED_TRACE(::testing::Message() << "reading " << i);
+    const IdentifyResult a = Identify(compiled, compiled_workspace, readings[i], i);
+    const IdentifyResult b = Identify(lp, lp_workspace, readings[i], i);
+    EXPECT_EQ(a.identify_case, b.identify_case);
+    EXPECT_EQ(Best(compiled, a), Best(lp, b));
+    ASSERT_EQ(a.ranked.size(), b.ranked.size());
+    for (std::size_t k = 0; k < a.ranked.size(); ++k) {
+      // Match by name: near-ties may swap places.
+      const HypothesisResult& x = a.ranked[k];
+      const HypothesisResult* y = nullptr;
+      for (const HypothesisResult& r : b.ranked) {
+        if (lp.name(r.hypothesis) == compiled.name(x.hypothesis)) y = &r;
+      }
+      ASSERT_NE(y, nullptr);
+      EXPECT_EQ(x.dimension, y->dimension);
+      EXPECT_NEAR(*x.confidence, *y->confidence, 1e-9) << compiled.name(x.hypothesis);
+      EXPECT_NEAR(*x.d_noise, *y->d_noise, 1e-9 * (1 + *x.d_noise)) << compiled.name(x.hypothesis);
+    }
+  }
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ namespace cfid {
 struct SimulationOptions {
   /// Number of readings, in [1, 1e8].
   int trials = 1000;
-  /// Trial k draws from ReadingSeed(seed, k): a trial does not depend on how many there are.
+  /// Trial k draws from its own stream of `seed` and k (apart from the Monte Carlo set's): a
+  /// trial does not depend on how many there are.
   std::uint64_t seed = 0;
   /// Range of the total normal force, in the user's force unit, 0 < min <= max.
   double min_normal_force = 5;
@@ -54,10 +55,15 @@ struct TruthRecord {
   std::optional<Wrench> noise_free_S;
 };
 
+/// Why a formation name cannot go into `truth.csv` (a comma, quote or line break, or a leading or
+/// trailing blank, which CSV readers trim), or an empty string when it can.
+[[nodiscard]] std::string TruthNameProblem(const std::string& name);
+
 /// Writes `DIR/readings.csv` (header `fx,fy,fz,mx,my,mz`) and `DIR/truth.csv` (header
-/// `index,name,fx,fy,fz,mx,my,mz`, the noise-free wrench), each atomically, creating DIR if
+/// `index,name,fx,fy,fz,mx,my,mz`, the noise-free wrench), each atomically (the pair is not: an
+/// interrupted save can leave a new readings.csv beside an old truth.csv), creating DIR if
 /// needed. Numbers have 17 significant digits, so they read back exactly.
-/// @throws cfid::Error if a name holds a comma, quote or line break, or a file cannot be written.
+/// @throws cfid::Error if a name has a TruthNameProblem, or a file cannot be written.
 void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>& formations,
                     const std::vector<SimulatedReading>& readings);
 

@@ -1,0 +1,308 @@
+// The evaluation (evaluate.hpp): a library run over simulated readings of known formations, its
+// confusion matrix, scores, inherent ambiguity and calibration bins, and its refusals.
+
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cfid/error.hpp"
+#include "cfid/evaluate.hpp"
+#include "cfid/hypotheses.hpp"
+#include "cfid/identify.hpp"
+#include "cfid/library.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/simulate.hpp"
+#include "test_files.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::ThrowsErrorWith;
+
+const std::vector<ContactFormation>& PlateHypotheses() {
+  static const std::vector<ContactFormation> h =
+      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
+  return h;
+}
+
+const Library& PlateLibrary() {
+  static const Library library = CompileLibrary(PlateHypotheses());
+  return library;
+}
+
+const SensorModel& PlateSensor() {
+  static const SensorModel sensor =
+      LoadSensorModel(std::string(CFID_SOURCE_DIR) + "/examples/evaluation/plate/sensor-uniform.json");
+  return sensor;
+}
+
+// Simulated readings of the plate's formations and their truth, as SaveSimulation would write
+// them and LoadTruthCsv read them back.
+struct Data {
+  std::vector<Wrench> readings;
+  std::vector<TruthRecord> truth;
+};
+
+const Data& PlateData() {
+  static const Data data = [] {
+    SimulationOptions options;
+    options.trials = 300;
+    options.seed = 1;
+    Data d;
+    for (const SimulatedReading& r : Simulate(PlateHypotheses(), PlateSensor(), options)) {
+      d.readings.push_back(r.reading_S);
+      d.truth.push_back(TruthRecord{PlateHypotheses()[r.formation].name(), r.noise_free_S});
+    }
+    return d;
+  }();
+  return data;
+}
+
+double UnambiguousAccuracy(const Evaluation& e) {
+  const std::size_t unambiguous = e.readings() - e.ambiguous_count();
+  return static_cast<double>(e.unambiguous_correct()) / static_cast<double>(unambiguous);
+}
+
+// The bookkeeping that holds for every evaluation.
+void ExpectConsistent(const Evaluation& e, const std::vector<TruthRecord>& truth) {
+  const std::size_t n = e.names.size();
+  ASSERT_EQ(n, PlateLibrary().size());
+  ASSERT_EQ(e.confusion.size(), n);
+  ASSERT_EQ(e.formations.size(), n);
+  ASSERT_EQ(e.readings(), truth.size());
+  ASSERT_EQ(e.confidence.size(), truth.size());
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(e.names[i], PlateLibrary().formations()[i].formation.name());
+  std::size_t total = 0, trace = 0;
+  for (std::size_t t = 0; t < n; ++t) {
+    ASSERT_EQ(e.confusion[t].size(), n);
+    const std::size_t row = std::accumulate(e.confusion[t].begin(), e.confusion[t].end(), std::size_t{0});
+    std::size_t expected = 0;
+    for (const TruthRecord& r : truth) expected += r.name == e.names[t];
+    EXPECT_EQ(row, expected) << e.names[t];
+    EXPECT_EQ(e.formations[t].readings, expected) << e.names[t];
+    EXPECT_EQ(e.formations[t].correct, e.confusion[t][t]) << e.names[t];
+    EXPECT_LE(e.formations[t].unambiguous_correct, e.formations[t].correct);
+    EXPECT_LE(e.formations[t].ambiguous, e.formations[t].readings);
+    total += row;
+    trace += e.confusion[t][t];
+  }
+  EXPECT_EQ(total, truth.size());
+  EXPECT_EQ(e.correct(), trace);
+  std::size_t correct = 0;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    ASSERT_LT(e.predicted[k], n);
+    correct += e.names[e.predicted[k]] == truth[k].name;
+  }
+  EXPECT_EQ(e.correct(), correct);
+  EXPECT_GE(e.seconds, 0.0);
+
+  // The bins tile [0, 1] and hold every reading with a confidence.
+  std::size_t with_confidence = 0;
+  for (const auto& c : e.confidence) with_confidence += c.has_value();
+  for (const std::vector<CalibrationBin>* bins : {&e.calibration, &e.unambiguous_calibration}) {
+    ASSERT_FALSE(bins->empty());
+    EXPECT_EQ(bins->front().min, 0.0);
+    EXPECT_EQ(bins->back().max, 1.0);
+    for (std::size_t b = 0; b < bins->size(); ++b) {
+      const CalibrationBin& bin = (*bins)[b];
+      EXPECT_LT(bin.min, bin.max);
+      if (b > 0) {
+        EXPECT_EQ(bin.min, (*bins)[b - 1].max);
+      }
+      EXPECT_LE(bin.correct, bin.readings);
+      if (bin.readings > 0) {
+        const double mean = bin.confidence_sum / static_cast<double>(bin.readings);
+        EXPECT_GE(mean, bin.min);
+        EXPECT_LE(mean, bin.max);
+      }
+    }
+  }
+  std::size_t binned = 0, binned_correct = 0;
+  for (const CalibrationBin& bin : e.calibration) {
+    binned += bin.readings;
+    binned_correct += bin.correct;
+  }
+  EXPECT_EQ(binned, with_confidence);
+  if (with_confidence == truth.size()) {
+    EXPECT_EQ(binned_correct, e.correct());
+  }
+  std::size_t unambiguous_binned = 0;
+  for (const CalibrationBin& bin : e.unambiguous_calibration) unambiguous_binned += bin.readings;
+  if (!e.ambiguous.empty()) {
+    std::size_t expected = 0;
+    for (std::size_t k = 0; k < truth.size(); ++k) expected += e.confidence[k].has_value() && !e.ambiguous[k];
+    EXPECT_EQ(unambiguous_binned, expected);
+  }
+}
+
+TEST(EvaluateTest, SpecificMethodIsRightOnNearlyEveryUnambiguousReading) {
+  const Data& data = PlateData();
+  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth);
+  ExpectConsistent(e, data.truth);
+  ASSERT_EQ(e.ambiguous.size(), data.truth.size());
+  std::size_t ambiguous = 0;
+  for (bool a : e.ambiguous) ambiguous += a;
+  EXPECT_EQ(e.ambiguous_count(), ambiguous);
+  // Some readings are inherently ambiguous (measured: a fifth), most are not.
+  EXPECT_GT(ambiguous, 0u);
+  EXPECT_LT(ambiguous, data.truth.size() / 2);
+  EXPECT_GE(UnambiguousAccuracy(e), 0.98);
+  // Every reading has a confidence with the specific method.
+  for (const auto& c : e.confidence) {
+    ASSERT_TRUE(c.has_value());
+    EXPECT_GE(*c, 0.0);
+    EXPECT_LE(*c, 1.0);
+  }
+}
+
+TEST(EvaluateTest, PredictionsAreWhatIdentifyGives) {
+  const Data& data = PlateData();
+  EvaluationOptions options;
+  options.identify.seed = 9;
+  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, options);
+  const Identifier identifier(PlateLibrary(), {}, PlateSensor(), options.identify);
+  Workspace workspace(identifier);
+  for (std::size_t k = 0; k < data.readings.size(); ++k) {
+    const IdentifyResult& r = Identify(identifier, workspace, data.readings[k], k);
+    EXPECT_EQ(e.predicted[k], r.ranked.front().hypothesis) << k;
+    EXPECT_EQ(e.confidence[k], r.ranked.front().confidence) << k;
+  }
+}
+
+TEST(EvaluateTest, PaperMethodWithLiteralMembershipNamesTheLargestNestedFormation) {
+  const Data& data = PlateData();
+  EvaluationOptions options;
+  options.identify.method = IdentifyMethod::kPaper;
+  options.identify.tolerance = 1e-6;
+  options.identify.samples = 256;
+  const Evaluation paper = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, options);
+  ExpectConsistent(paper, data.truth);
+  const Evaluation specific = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth);
+  // The ambiguity depends on the truth, not on the method.
+  EXPECT_EQ(paper.ambiguous, specific.ambiguous);
+  EXPECT_LT(UnambiguousAccuracy(paper), 0.5);
+  // The nesting problem: lower-dimensional formations are almost never named; face-face (the
+  // largest) takes their readings.
+  std::size_t face_face = 0;
+  for (std::size_t i = 0; i < paper.names.size(); ++i) {
+    if (paper.names[i] == "face-face") face_face = i;
+  }
+  std::size_t named_face_face = 0;
+  for (std::size_t t = 0; t < paper.names.size(); ++t) named_face_face += paper.confusion[t][face_face];
+  EXPECT_GT(named_face_face, paper.readings() / 2);
+}
+
+TEST(EvaluateTest, TruthWithoutNoiseFreeWrenchesHasNoAmbiguity) {
+  const Data& data = PlateData();
+  std::vector<TruthRecord> names_only;
+  for (const TruthRecord& r : data.truth) names_only.push_back(TruthRecord{r.name, std::nullopt});
+  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), data.readings, names_only);
+  ExpectConsistent(e, names_only);
+  EXPECT_TRUE(e.ambiguous.empty());
+  EXPECT_EQ(e.ambiguous_count(), 0u);
+  EXPECT_EQ(e.unambiguous_correct(), e.correct());
+  for (const CalibrationBin& bin : e.unambiguous_calibration) EXPECT_EQ(bin.readings, 0u);
+  std::size_t binned = 0;
+  for (const CalibrationBin& bin : e.calibration) binned += bin.readings;
+  EXPECT_EQ(binned, data.readings.size());
+  // The predictions are those of the evaluation with the noise-free wrenches.
+  const Evaluation full = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth);
+  EXPECT_EQ(e.predicted, full.predicted);
+  EXPECT_EQ(e.confusion, full.confusion);
+
+  // Some records with the wrench and some without are refused, naming the first odd one.
+  std::vector<TruthRecord> mixed = data.truth;
+  mixed[17].noise_free_S.reset();
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, mixed); },
+                              {"truth record 17", "noise-free"}));
+}
+
+TEST(EvaluateTest, LargerAmbiguityRadiusMarksMoreReadings) {
+  const Data& data = PlateData();
+  EvaluationOptions small, large;
+  small.ambiguity_radius = 0.5;
+  large.ambiguity_radius = 30;
+  const Evaluation a = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, small);
+  const Evaluation b = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, large);
+  for (std::size_t k = 0; k < data.readings.size(); ++k) {
+    if (a.ambiguous[k]) {
+      EXPECT_TRUE(b.ambiguous[k]) << k;
+    }
+  }
+  EXPECT_LT(a.ambiguous_count(), b.ambiguous_count());
+  // Vertex-face formations are the lowest-dimensional: no other formation of the same or lower
+  // dimension contains their corner, so only a large radius can make them ambiguous.
+  for (std::size_t k = 0; k < data.readings.size(); ++k) {
+    if (data.truth[k].name.rfind("vertex-face", 0) == 0) {
+      EXPECT_FALSE(a.ambiguous[k]) << k;
+    }
+  }
+}
+
+TEST(EvaluateTest, RefusesMismatchedCounts) {
+  const Data& data = PlateData();
+  std::vector<Wrench> fewer(data.readings.begin(), data.readings.end() - 1);
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), fewer, data.truth); }, {"299", "300"}));
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, {}); }, {"300", "0"}));
+}
+
+TEST(EvaluateTest, RefusesAFormationNotInTheLibrary) {
+  const Data& data = PlateData();
+  std::vector<TruthRecord> truth = data.truth;
+  truth[42].name = "edge-face-z+";
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, truth); },
+      {"truth record 42", "edge-face-z+", "not in the library"}));
+}
+
+TEST(EvaluateTest, RefusesAnAmbiguityRadiusThatIsNotPositive) {
+  const Data& data = PlateData();
+  for (double radius : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(),
+                        std::numeric_limits<double>::infinity()}) {
+    EvaluationOptions options;
+    options.ambiguity_radius = radius;
+    EXPECT_TRUE(ThrowsErrorWith(
+        [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, options); },
+        {"ambiguity radius"}))
+        << radius;
+  }
+}
+
+TEST(EvaluateTest, RefusesABadReadingNamingItsRecord) {
+  const Data& data = PlateData();
+  std::vector<Wrench> readings = data.readings;
+  readings[7][4] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), readings, data.truth); },
+      {"reading 7", "my"}));
+  std::vector<TruthRecord> truth = data.truth;
+  (*truth[11].noise_free_S)[0] = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, truth); },
+      {"reading 11", "fx"}));
+}
+
+TEST(EvaluateTest, RefusesBadIdentifyOptions) {
+  const Data& data = PlateData();
+  EvaluationOptions options;
+  options.identify.significance = 0;
+  EXPECT_THROW((void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth, options), Error);
+  EXPECT_THROW((void)Evaluate(Library(), PlateSensor(), data.readings, data.truth), Error);
+}
+
+TEST(EvaluateTest, EmptyInputGivesAnEmptyEvaluation) {
+  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), {}, {});
+  EXPECT_EQ(e.readings(), 0u);
+  EXPECT_EQ(e.correct(), 0u);
+  EXPECT_EQ(e.names.size(), PlateLibrary().size());
+  for (const CalibrationBin& bin : e.calibration) EXPECT_EQ(bin.readings, 0u);
+}
+
+}  // namespace
+}  // namespace cfid

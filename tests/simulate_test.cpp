@@ -1,0 +1,548 @@
+// The simulator (simulate.hpp): readings drawn by seed, trial by trial; noise-free wrenches that
+// the true formation's contacts can exert; the force range, sharing and friction as documented;
+// the sensor's noise statistics; and the readings.csv / truth.csv files.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cfid/error.hpp"
+#include "cfid/hypotheses.hpp"
+#include "cfid/library.hpp"
+#include "cfid/readings.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/simulate.hpp"
+#include "test_files.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::ListDir;
+using testing::TestDir;
+using testing::TestPath;
+using testing::ThrowsErrorWith;
+using testing::WriteTestFile;
+
+const std::string kPlateDir = std::string(CFID_SOURCE_DIR) + "/examples/evaluation/plate";
+const std::string kPegDir = std::string(CFID_SOURCE_DIR) + "/examples/evaluation/peg-in-hole";
+
+// The plate of the paper: every contact on the face z = -5 with normal +z.
+const std::vector<ContactFormation>& PlateHypotheses() {
+  static const std::vector<ContactFormation> h =
+      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
+  return h;
+}
+
+const std::vector<ContactFormation>& PegHypotheses() {
+  static const std::vector<ContactFormation> h = LoadHypotheses(kPegDir + "/hypotheses.json");
+  return h;
+}
+
+const Library& PlateLibrary() {
+  static const Library library = CompileLibrary(PlateHypotheses());
+  return library;
+}
+
+const Library& PegLibrary() {
+  static const Library library = CompileLibrary(PegHypotheses());
+  return library;
+}
+
+SimulationOptions Trials(int trials, std::uint64_t seed = 0) {
+  SimulationOptions options;
+  options.trials = trials;
+  options.seed = seed;
+  return options;
+}
+
+// Whether the two doubles have the same bits (so 0.0 and -0.0 differ, and NaN equals itself).
+bool SameBits(double a, double b) {
+  std::uint64_t x, y;
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  return x == y;
+}
+
+::testing::AssertionResult SameBits(const Wrench& a, const Wrench& b) {
+  for (int i = 0; i < 6; ++i) {
+    if (!SameBits(a[i], b[i])) {
+      return ::testing::AssertionFailure()
+             << "component " << i << " differs: " << a[i] << " vs " << b[i];
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult SameReading(const SimulatedReading& a, const SimulatedReading& b) {
+  if (a.formation != b.formation) {
+    return ::testing::AssertionFailure() << "formation " << a.formation << " vs " << b.formation;
+  }
+  if (auto r = SameBits(a.noise_free_S, b.noise_free_S); !r) return r << " (noise-free)";
+  if (auto r = SameBits(a.reading_S, b.reading_S); !r) return r << " (reading)";
+  return ::testing::AssertionSuccess();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Seeds.
+
+TEST(SimulateTest, SameSeedGivesIdenticalReadings) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  const std::vector<SimulatedReading> a = Simulate(PegHypotheses(), sensor, Trials(200, 17));
+  const std::vector<SimulatedReading> b = Simulate(PegHypotheses(), sensor, Trials(200, 17));
+  ASSERT_EQ(a.size(), 200u);
+  ASSERT_EQ(b.size(), 200u);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(SameReading(a[k], b[k])) << k;
+}
+
+TEST(SimulateTest, TrialDoesNotDependOnTheNumberOfTrials) {
+  for (const char* file : {"/sensor-uniform.json", "/sensor-gaussian.json"}) {
+    SCOPED_TRACE(file);
+    const SensorModel sensor = LoadSensorModel(kPlateDir + file);
+    const std::vector<SimulatedReading> few = Simulate(PlateHypotheses(), sensor, Trials(10, 5));
+    const std::vector<SimulatedReading> many = Simulate(PlateHypotheses(), sensor, Trials(100, 5));
+    ASSERT_EQ(few.size(), 10u);
+    ASSERT_EQ(many.size(), 100u);
+    for (std::size_t k = 0; k < few.size(); ++k) EXPECT_TRUE(SameReading(few[k], many[k])) << k;
+  }
+}
+
+TEST(SimulateTest, DifferentSeedsGiveDifferentReadings) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::vector<SimulatedReading> a = Simulate(PlateHypotheses(), sensor, Trials(100, 1));
+  const std::vector<SimulatedReading> b = Simulate(PlateHypotheses(), sensor, Trials(100, 2));
+  int same_formation = 0, same_reading = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    same_formation += a[k].formation == b[k].formation;
+    same_reading += a[k].reading_S == b[k].reading_S;
+  }
+  EXPECT_EQ(same_reading, 0);
+  // Nine formations: about 11 of 100 agree by chance.
+  EXPECT_LT(same_formation, 35);
+  // And within one seed, trials differ from each other.
+  EXPECT_NE(a[0].reading_S, a[1].reading_S);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The noise-free wrench.
+
+// Every noise-free wrench is one the true formation can balance: -g_C lies in its cone.
+void ExpectNoiseFreeWrenchesInTheirCones(const Library& library, const SensorModel& sensor,
+                                         const SimulationOptions& options) {
+  std::vector<ContactFormation> formations;
+  for (const CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  const std::vector<SimulatedReading> readings = Simulate(formations, sensor, options);
+  std::vector<int> seen(formations.size(), 0);
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    const SimulatedReading& r = readings[k];
+    ASSERT_LT(r.formation, formations.size());
+    ++seen[r.formation];
+    const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+    const FaceForm& face = library.formations()[r.formation].face;
+    EXPECT_LE(face.Violation(w), 1e-9 * w.norm())
+        << "trial " << k << ", " << formations[r.formation].name() << ", w = " << w.transpose();
+  }
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_GT(seen[i], 0) << formations[i].name() << " was never drawn";
+  }
+}
+
+TEST(SimulateTest, NoiseFreeContactWrenchLiesInTheTrueFormationsCone) {
+  ExpectNoiseFreeWrenchesInTheirCones(PlateLibrary(),
+                                      LoadSensorModel(kPlateDir + "/sensor-uniform.json"),
+                                      Trials(900, 3));
+  // A rotated, translated sensor, and contacts of types A and B on several faces.
+  ExpectNoiseFreeWrenchesInTheirCones(PegLibrary(),
+                                      LoadSensorModel(kPegDir + "/sensor-gaussian.json"),
+                                      Trials(900, 4));
+}
+
+TEST(SimulateTest, FullFrictionUseStaysInTheCone) {
+  SimulationOptions options = Trials(500, 8);
+  options.max_friction_use = 1;  // on the pyramid's boundary at most
+  ExpectNoiseFreeWrenchesInTheirCones(PegLibrary(),
+                                      LoadSensorModel(kPegDir + "/sensor-uniform.json"), options);
+}
+
+TEST(SimulateTest, PlateNormalForceIsLogUniformInTheRange) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  SimulationOptions options = Trials(4000, 11);
+  options.min_normal_force = 2;
+  options.max_normal_force = 200;
+  const std::vector<SimulatedReading> readings = Simulate(PlateHypotheses(), sensor, options);
+  const double geometric_mean = std::sqrt(options.min_normal_force * options.max_normal_force);
+  double lowest = std::numeric_limits<double>::infinity(), highest = 0;
+  int below_geometric_mean = 0;
+  for (const SimulatedReading& r : readings) {
+    // All normals are +z: the contact wrench's fz is the total normal force.
+    const double fz = -sensor.frame.ToC(r.noise_free_S)[2];
+    EXPECT_GE(fz, options.min_normal_force * (1 - 1e-6));
+    EXPECT_LE(fz, options.max_normal_force * (1 + 1e-6));
+    lowest = std::min(lowest, fz);
+    highest = std::max(highest, fz);
+    below_geometric_mean += fz < geometric_mean;
+  }
+  // The range is covered to both ends...
+  EXPECT_LT(lowest, 1.05 * options.min_normal_force);
+  EXPECT_GT(highest, 0.95 * options.max_normal_force);
+  // ... log-uniformly: half the draws below the geometric mean (a uniform draw would put 9%
+  // there). 4000 draws: the standard deviation of the share is 0.8%.
+  EXPECT_NEAR(below_geometric_mean / 4000.0, 0.5, 0.04);
+}
+
+TEST(SimulateTest, EqualForceBoundsGiveThatNormalForce) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  SimulationOptions options = Trials(200, 12);
+  options.min_normal_force = options.max_normal_force = 7.25;
+  for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, options)) {
+    EXPECT_NEAR(-sensor.frame.ToC(r.noise_free_S)[2], 7.25, 1e-9 * 7.25);
+  }
+}
+
+TEST(SimulateTest, FormationsAreDrawnUniformly) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::vector<SimulatedReading> readings = Simulate(PlateHypotheses(), sensor, Trials(9000, 13));
+  std::vector<int> count(PlateHypotheses().size(), 0);
+  for (const SimulatedReading& r : readings) ++count[r.formation];
+  for (std::size_t i = 0; i < count.size(); ++i) {
+    // 1000 expected, standard deviation 30.
+    EXPECT_NEAR(count[i], 1000, 150) << PlateHypotheses()[i].name();
+  }
+}
+
+TEST(SimulateTest, FrictionUseIsBoundedAndZeroMeansAlongTheNormal) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const double mu = 0.3;  // every plate contact
+  {
+    SimulationOptions options = Trials(500, 14);
+    options.max_friction_use = 0;
+    for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, options)) {
+      const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+      EXPECT_LE(std::hypot(w[0], w[1]), 1e-12 * w[2]) << w.transpose();
+      EXPECT_EQ(w[5], 0.0) << "no tangential force, no torsion about z";
+    }
+  }
+  SimulationOptions options = Trials(2000, 15);
+  options.max_friction_use = 0.5;
+  double largest_ratio = 0;
+  for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, options)) {
+    const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+    const double ratio = std::hypot(w[0], w[1]) / w[2];
+    // The sum of the contacts' tangential forces is at most the sum of their bounds.
+    EXPECT_LE(ratio, 0.5 * mu * (1 + 1e-6));
+    largest_ratio = std::max(largest_ratio, ratio);
+  }
+  EXPECT_GT(largest_ratio, 0.4 * mu) << "the friction use never came near its maximum";
+}
+
+// The sharing of the normal force among contacts: for the plate's edge-face formations (two
+// contacts on a line of constant x or y) the centre of pressure on the face z = -5 gives both
+// contacts' shares exactly.
+TEST(SimulateTest, OneContactCarriesNearlyAllTheForceInAboutAThirdOfTwoContactTrials) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::vector<SimulatedReading> readings = Simulate(PlateHypotheses(), sensor, Trials(6000, 16));
+  int two_contact = 0, dominated = 0, even = 0;
+  for (const SimulatedReading& r : readings) {
+    const ContactFormation& f = PlateHypotheses()[r.formation];
+    if (f.contacts().size() != 2) continue;
+    const Vector3 a = f.contacts()[0].point, b = f.contacts()[1].point;
+    const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+    // m = sum r_j x f_j with r_z = -5: x_cop = (-5 fx - my) / fz, y_cop = (mx - 5 fy) / fz.
+    const double x_cop = (-5 * w[0] - w[4]) / w[2];
+    const double y_cop = (w[3] - 5 * w[1]) / w[2];
+    // The share of contact a, along the axis on which the two contacts differ.
+    const bool along_y = a.x() == b.x();
+    const double share_a = along_y ? (y_cop - b.y()) / (a.y() - b.y()) : (x_cop - b.x()) / (a.x() - b.x());
+    EXPECT_NEAR(along_y ? x_cop : y_cop, along_y ? a.x() : a.y(), 1e-9) << f.name();
+    EXPECT_GE(share_a, -1e-9) << f.name();
+    EXPECT_LE(share_a, 1 + 1e-9) << f.name();
+    ++two_contact;
+    const double larger = std::max(share_a, 1 - share_a);
+    dominated += larger >= 0.95;
+    even += larger <= 0.6;
+  }
+  ASSERT_GT(two_contact, 2000);
+  // Mode "nearly all on one" (a third) plus the uniform mode's tail (a tenth of a third): 37%.
+  EXPECT_GT(dominated, 0.2 * two_contact);
+  EXPECT_LT(dominated, 0.55 * two_contact);
+  // Near-even and uniform sharing: about 22% within 0.4..0.6.
+  EXPECT_GT(even, 0.1 * two_contact);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Noise.
+
+TEST(SimulateTest, UniformNoiseStaysInTheErrorBox) {
+  for (const std::string& dir : {kPlateDir, kPegDir}) {
+    SCOPED_TRACE(dir);
+    const SensorModel sensor = LoadSensorModel(dir + "/sensor-uniform.json");
+    const std::vector<ContactFormation>& formations = dir == kPlateDir ? PlateHypotheses() : PegHypotheses();
+    const int n = 20000;
+    const std::vector<SimulatedReading> readings = Simulate(formations, sensor, Trials(n, 21));
+    const Wrench& half_widths = sensor.box.half_widths();
+    Wrench largest = Wrench::Zero(), sum_sq_S = Wrench::Zero();
+    for (const SimulatedReading& r : readings) {
+      const Wrench error_C = sensor.frame.ToC(r.reading_S) - sensor.frame.ToC(r.noise_free_S);
+      const Wrench error_S = r.reading_S - r.noise_free_S;
+      for (int i = 0; i < 6; ++i) {
+        const double slack = 1e-9 * (half_widths[i] + std::abs(sensor.frame.ToC(r.noise_free_S)[i]));
+        ASSERT_LE(std::abs(error_C[i]), half_widths[i] + slack) << "component " << i;
+        largest[i] = std::max(largest[i], std::abs(error_C[i]) / half_widths[i]);
+        sum_sq_S[i] += error_S[i] * error_S[i];
+      }
+    }
+    for (int i = 0; i < 6; ++i) {
+      // In the sensor frame every component is uniform on [-b, b]: standard deviation b/sqrt(3).
+      const double b = (*sensor.bounds_S)[i];
+      EXPECT_NEAR(std::sqrt(sum_sq_S[i] / n), b / std::sqrt(3.0), 0.03 * b / std::sqrt(3.0)) << i;
+    }
+    if (dir == kPlateDir) {
+      // S = C: the noise fills the box.
+      for (int i = 0; i < 6; ++i) EXPECT_GT(largest[i], 0.99) << i;
+    }
+  }
+}
+
+TEST(SimulateTest, GaussianNoiseHasTheSensorsSigmaInTheSensorFrame) {
+  for (const std::string& dir : {kPlateDir, kPegDir}) {
+    SCOPED_TRACE(dir);
+    const SensorModel sensor = LoadSensorModel(dir + "/sensor-gaussian.json");
+    ASSERT_TRUE(sensor.sigma.has_value());
+    const std::vector<ContactFormation>& formations = dir == kPlateDir ? PlateHypotheses() : PegHypotheses();
+    const int n = 20000;
+    const std::vector<SimulatedReading> readings = Simulate(formations, sensor, Trials(n, 22));
+    Wrench sum = Wrench::Zero();
+    Eigen::Matrix<double, 6, 6> sum_outer = Eigen::Matrix<double, 6, 6>::Zero();
+    int beyond_box = 0;
+    for (const SimulatedReading& r : readings) {
+      const Wrench e = r.reading_S - r.noise_free_S;
+      sum += e;
+      sum_outer += e * e.transpose();
+      for (int i = 0; i < 6; ++i) beyond_box += std::abs(e[i]) > (*sensor.bounds_S)[i];
+    }
+    const Wrench mean = sum / n;
+    const Eigen::Matrix<double, 6, 6> covariance = sum_outer / n - mean * mean.transpose();
+    for (int i = 0; i < 6; ++i) {
+      const double sigma = (*sensor.sigma)[i];
+      // The sample standard deviation is off by sigma / sqrt(2n) = 0.5% typically.
+      EXPECT_NEAR(std::sqrt(covariance(i, i)), sigma, 0.03 * sigma) << i;
+      EXPECT_NEAR(mean[i], 0.0, 5 * sigma / std::sqrt(n)) << i;
+      for (int j = 0; j < i; ++j) {
+        const double correlation = covariance(i, j) / std::sqrt(covariance(i, i) * covariance(j, j));
+        EXPECT_LT(std::abs(correlation), 0.05) << i << "," << j;
+      }
+    }
+    // Gaussian, not bounded: the bounds are 3 sigma, passed by 0.27% of the components.
+    EXPECT_GT(beyond_box, 6 * n / 1000);
+    EXPECT_LT(beyond_box, 6 * n * 6 / 1000);
+  }
+}
+
+TEST(SimulateTest, NoiseIsDrawnInTheSensorFrame) {
+  // With the rotated sensor of the peg-in-hole set, the noise-free and noisy readings are both
+  // sensor-frame wrenches: mapped to C they differ by T_f times the sensor-frame error.
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  const ForceTransform T_f = sensor.frame.force_transform();
+  for (const SimulatedReading& r : Simulate(PegHypotheses(), sensor, Trials(100, 23))) {
+    const Wrench lhs = sensor.frame.ToC(r.reading_S) - sensor.frame.ToC(r.noise_free_S);
+    const Wrench rhs = T_f * (r.reading_S - r.noise_free_S);
+    EXPECT_LE((lhs - rhs).norm(), 1e-9 * (1 + sensor.frame.ToC(r.noise_free_S).norm()));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Options.
+
+TEST(SimulateTest, RefusesOptionsOutOfRange) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const auto refused = [&](SimulationOptions options) {
+    return ThrowsErrorWith([&] { (void)Simulate(PlateHypotheses(), sensor, options); }, {});
+  };
+  SimulationOptions o;
+  o.trials = 0;
+  EXPECT_TRUE(refused(o));
+  o.trials = -5;
+  EXPECT_TRUE(refused(o));
+  o.trials = 100'000'001;
+  EXPECT_TRUE(refused(o));
+  o = SimulationOptions{};
+  o.min_normal_force = 0;
+  EXPECT_TRUE(refused(o));
+  o.min_normal_force = -1;
+  EXPECT_TRUE(refused(o));
+  o.min_normal_force = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(refused(o));
+  o = SimulationOptions{};
+  o.min_normal_force = 60;  // above max 50
+  EXPECT_TRUE(refused(o));
+  o = SimulationOptions{};
+  o.max_normal_force = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(refused(o));
+  o = SimulationOptions{};
+  o.max_friction_use = 1.5;
+  EXPECT_TRUE(refused(o));
+  o.max_friction_use = -0.1;
+  EXPECT_TRUE(refused(o));
+  o.max_friction_use = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(refused(o));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Simulate({}, sensor, SimulationOptions{}); },
+                              {"no formation"}));
+  // The limits themselves are accepted.
+  o = SimulationOptions{};
+  o.trials = 1;
+  o.max_friction_use = 1;
+  EXPECT_EQ(Simulate(PlateHypotheses(), sensor, o).size(), 1u);
+  o.max_friction_use = 0;
+  EXPECT_EQ(Simulate(PlateHypotheses(), sensor, o).size(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Files.
+
+TEST(SimulateTest, SavedFilesReadBackExactly) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  std::vector<SimulatedReading> readings = Simulate(PegHypotheses(), sensor, Trials(300, 31));
+  // Values that a short format would lose: subnormals, huge, negative zero, 0.1.
+  readings[0].reading_S << 0.1, -0.0, 4.9e-324, 1.7976931348623157e308, -2.2250738585072014e-308,
+      1.0 / 3;
+  readings[0].noise_free_S << -0.1, 0.0, 1e-300, -1e300, 123456789.123456789, -1.0 / 7;
+  const std::string dir = TestPath("nested/output");  // created with its parent
+  SaveSimulation(dir, PegHypotheses(), readings);
+  EXPECT_EQ(ListDir(dir), (std::vector<std::string>{"readings.csv", "truth.csv"}))
+      << "no temporary file left behind";
+
+  const std::vector<Wrench> loaded = LoadReadingsCsv(dir + "/readings.csv");
+  const std::vector<TruthRecord> truth = LoadTruthCsv(dir + "/truth.csv");
+  ASSERT_EQ(loaded.size(), readings.size());
+  ASSERT_EQ(truth.size(), readings.size());
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    EXPECT_TRUE(SameBits(loaded[k], readings[k].reading_S)) << k;
+    EXPECT_EQ(truth[k].name, PegHypotheses()[readings[k].formation].name()) << k;
+    ASSERT_TRUE(truth[k].noise_free_S.has_value()) << k;
+    EXPECT_TRUE(SameBits(*truth[k].noise_free_S, readings[k].noise_free_S)) << k;
+  }
+  // The headers are the documented ones.
+  const std::string truth_text = testing::ReadTestFile(dir + "/truth.csv");
+  EXPECT_EQ(truth_text.substr(0, truth_text.find('\n')), "index,name,fx,fy,fz,mx,my,mz");
+  const std::string readings_text = testing::ReadTestFile(dir + "/readings.csv");
+  EXPECT_EQ(readings_text.substr(0, readings_text.find('\n')), "fx,fy,fz,mx,my,mz");
+}
+
+TEST(SimulateTest, SavingAgainReplacesTheFiles) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::string dir = TestPath("out");
+  SaveSimulation(dir, PlateHypotheses(), Simulate(PlateHypotheses(), sensor, Trials(50, 1)));
+  const std::vector<SimulatedReading> second = Simulate(PlateHypotheses(), sensor, Trials(7, 2));
+  SaveSimulation(dir, PlateHypotheses(), second);
+  const std::vector<Wrench> loaded = LoadReadingsCsv(dir + "/readings.csv");
+  ASSERT_EQ(loaded.size(), 7u);
+  EXPECT_TRUE(SameBits(loaded[6], second[6].reading_S));
+  EXPECT_EQ(LoadTruthCsv(dir + "/truth.csv").size(), 7u);
+}
+
+TEST(SimulateTest, SaveRefusesANameACsvCannotHold) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::vector<Contact> contacts = PlateHypotheses().front().contacts();
+  for (const std::string name : {"face,face", "face\"face", "face\nface", "face\rface"}) {
+    const std::vector<ContactFormation> formations{ContactFormation(name, contacts)};
+    const std::vector<SimulatedReading> readings = Simulate(formations, sensor, Trials(3));
+    const std::string dir = TestPath("refused");
+    // A name with a line break makes a two-line message; the comma and quote ones are checked
+    // for their words.
+    try {
+      SaveSimulation(dir, formations, readings);
+      ADD_FAILURE() << "saved a formation named \"" << name << "\"";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("comma, quote or line break"), std::string::npos)
+          << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir + "/truth.csv")) << "nothing is written";
+    EXPECT_FALSE(std::filesystem::exists(dir + "/readings.csv")) << "nothing is written";
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// LoadTruthCsv.
+
+std::string Truth(const std::string& text) { return WriteTestFile("truth.csv", text); }
+
+::testing::AssertionResult TruthRefused(const std::string& text, std::vector<std::string> parts) {
+  const std::string path = Truth(text);
+  parts.push_back(path);
+  return ThrowsErrorWith([&] { (void)LoadTruthCsv(path); }, parts);
+}
+
+TEST(SimulateTest, LoadTruthCsvReadsNamesWithAndWithoutWrenches) {
+  {
+    const std::vector<TruthRecord> truth = LoadTruthCsv(Truth("index,name\n0,face-face\n\n1,edge\n"));
+    ASSERT_EQ(truth.size(), 2u);
+    EXPECT_EQ(truth[0].name, "face-face");
+    EXPECT_EQ(truth[1].name, "edge");
+    EXPECT_FALSE(truth[0].noise_free_S.has_value());
+    EXPECT_FALSE(truth[1].noise_free_S.has_value());
+  }
+  {
+    // Columns in any order, extra columns ignored.
+    const std::vector<TruthRecord> truth =
+        LoadTruthCsv(Truth("name,mz,my,mx,fz,fy,fx,t,index\nvf,6,5,4,3,2,1,0.5,0\n"));
+    ASSERT_EQ(truth.size(), 1u);
+    EXPECT_EQ(truth[0].name, "vf");
+    ASSERT_TRUE(truth[0].noise_free_S.has_value());
+    EXPECT_EQ(*truth[0].noise_free_S, (Wrench() << 1, 2, 3, 4, 5, 6).finished());
+  }
+  EXPECT_TRUE(LoadTruthCsv(Truth("index,name\n")).empty());
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesAMissingFile) {
+  const std::string path = TestPath("absent.csv");
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)LoadTruthCsv(path); }, {path, "cannot open"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesAMissingColumn) {
+  EXPECT_TRUE(TruthRefused("index,title\n0,a\n", {"line 1", "name"}));
+  EXPECT_TRUE(TruthRefused("name\na\n", {"line 1", "index"}));
+  EXPECT_TRUE(TruthRefused("index,name,name\n0,a,b\n", {"line 1", "twice"}));
+  EXPECT_TRUE(TruthRefused("", {"empty"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesAnIndexOutOfSequence) {
+  EXPECT_TRUE(TruthRefused("index,name\n0,a\n2,b\n", {"line 3", "index must be 1", "\"2\""}));
+  EXPECT_TRUE(TruthRefused("index,name\n1,a\n", {"line 2", "index must be 0"}));
+  EXPECT_TRUE(TruthRefused("index,name\n0,a\n0,b\n", {"line 3", "index must be 1"}));
+  EXPECT_TRUE(TruthRefused("index,name\n0,a\n\n01,b\n", {"line 4", "index must be 1"}));
+  EXPECT_TRUE(TruthRefused("index,name\nzero,a\n", {"line 2", "index must be 0"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesAnEmptyName) {
+  EXPECT_TRUE(TruthRefused("index,name\n0,a\n1,\n", {"line 3", "name is empty"}));
+  EXPECT_TRUE(TruthRefused("index,name\n0,  \n", {"line 2", "name is empty"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesANonFiniteNumber) {
+  const std::string header = "index,name,fx,fy,fz,mx,my,mz\n";
+  EXPECT_TRUE(TruthRefused(header + "0,a,1,2,3,4,5,6\n1,b,1,2,nan,4,5,6\n",
+                           {"line 3", "fz", "not a finite number"}));
+  EXPECT_TRUE(TruthRefused(header + "0,a,inf,2,3,4,5,6\n", {"line 2", "fx", "not a finite number"}));
+  EXPECT_TRUE(TruthRefused(header + "0,a,1,2,3,4,5,1e999\n", {"line 2", "mz", "not a finite number"}));
+  EXPECT_TRUE(TruthRefused(header + "0,a,1,2,3,x,5,6\n", {"line 2", "mx", "not a finite number"}));
+  EXPECT_TRUE(TruthRefused(header + "0,a,1,2,3,,5,6\n", {"line 2", "mx", "not a finite number"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesSomeButNotAllWrenchColumns) {
+  EXPECT_TRUE(TruthRefused("index,name,fx,fy,fz\n0,a,1,2,3\n", {"line 1", "all six"}));
+  EXPECT_TRUE(TruthRefused("index,name,mz\n0,a,1\n", {"line 1", "all six"}));
+}
+
+TEST(SimulateTest, LoadTruthCsvRefusesARowOfTheWrongWidth) {
+  EXPECT_TRUE(TruthRefused("index,name\n0,a,extra\n", {"line 2"}));
+}
+
+}  // namespace
+}  // namespace cfid
