@@ -2,11 +2,13 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cfid/error.hpp"
@@ -31,10 +33,27 @@ std::string ReadWholeFile(const std::string& path, const std::string& what) {
   return bytes;
 }
 
+namespace {
+
+// The process's umask, read from /proc (umask() itself cannot read it without changing it, a race
+// with other threads); 022 where /proc does not say.
+mode_t CurrentUmask() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Umask:", 0) == 0) return static_cast<mode_t>(std::strtoul(line.c_str() + 6, nullptr, 8));
+  }
+  return 022;
+}
+
+}  // namespace
+
 void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what) {
   std::string temp = path + ".tmp-XXXXXX";
   const int fd = mkstemp(temp.data());
   if (fd < 0) throw Error(path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
+  // mkstemp creates the file 0600; give it the mode an ordinary create would.
+  (void)::fchmod(fd, 0666 & ~CurrentUmask());
   std::size_t written = 0;
   while (written < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);

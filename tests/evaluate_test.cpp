@@ -16,27 +16,20 @@
 #include "cfid/library.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
+#include "evaluation_sets.hpp"
 #include "test_files.hpp"
 
 namespace cfid {
 namespace {
 
+using testing::PlateHypotheses;
+using testing::PlateLibrary;
+using testing::kPlateDir;
 using testing::ThrowsErrorWith;
-
-const std::vector<ContactFormation>& PlateHypotheses() {
-  static const std::vector<ContactFormation> h =
-      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
-  return h;
-}
-
-const Library& PlateLibrary() {
-  static const Library library = CompileLibrary(PlateHypotheses());
-  return library;
-}
 
 const SensorModel& PlateSensor() {
   static const SensorModel sensor =
-      LoadSensorModel(std::string(CFID_SOURCE_DIR) + "/examples/evaluation/plate/sensor-uniform.json");
+      LoadSensorModel(kPlateDir + "/sensor-uniform.json");
   return sensor;
 }
 

@@ -13,6 +13,7 @@
 #include "cfid/evidence.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
+#include "evaluation_sets.hpp"
 
 // Counts allocations while `g_counting` is set, to prove the online path allocates nothing.
 namespace {
@@ -35,6 +36,9 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace cfid {
 namespace {
 
+using testing::PlateHypotheses;
+using testing::PlateLibrary;
+
 constexpr double kTolerance = 1e-9;
 
 const Wrench kHalfWidths = (Wrench() << 0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356).finished();
@@ -52,17 +56,6 @@ IdentifyOptions PaperMethod() {
   return options;
 }
 
-const std::vector<ContactFormation>& PaperHypotheses() {
-  static const std::vector<ContactFormation> hypotheses =
-      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
-  return hypotheses;
-}
-
-const Library& PaperLibrary() {
-  static const Library library = CompileLibrary(PaperHypotheses());
-  return library;
-}
-
 // The reading (external wrench at C) of a contact force f applied at r: g = -[f ; r x f].
 Wrench ReadingOfForce(const Vector3& r, const Vector3& f) {
   Wrench g;
@@ -77,7 +70,7 @@ const std::string& Best(const Identifier& identifier, const IdentifyResult& resu
 }
 
 TEST(IdentifyTest, LoadThroughTheCentreIsUniquelyFaceFace) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   const IdentifyResult& result =
       Identify(identifier, workspace, ReadingOfForce(Vector3(0.2, -0.3, -5), Vector3(0.5, 0, 40)));
@@ -92,7 +85,7 @@ TEST(IdentifyTest, LoadThroughTheCentreIsUniquelyFaceFace) {
 }
 
 TEST(IdentifyTest, PullIsInNoConeAndRankedByDistance) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   // Lifting the peg: no contact can pull.
   const IdentifyResult& result =
@@ -112,7 +105,7 @@ TEST(IdentifyTest, PullIsInNoConeAndRankedByDistance) {
 }
 
 TEST(IdentifyTest, ReadingJustOutsideAConeIsBoxFeasibleAndRankedFirst) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   // A single force at the corner (1.25, -4.12) plus half an error box of moment off every cone.
   Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 17));
@@ -131,7 +124,7 @@ TEST(IdentifyTest, CornerForceWithToleranceIsInSeveralConesRankedByConfidence) {
   IdentifyOptions options = PaperMethod();
   options.tolerance = 1.0;
   options.samples = 2048;
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
   Workspace workspace(identifier);
   // A force 0.04 cm inside the corner (1.25, -4.12) along the diagonal: inside face-face, and
   // within 0.7 error boxes of the hulls of the corner's vertex-face and edge-face formations.
@@ -158,18 +151,18 @@ TEST(IdentifyTest, CornerForceWithToleranceIsInSeveralConesRankedByConfidence) {
 }
 
 TEST(IdentifyTest, RejectsNonFiniteReadingsAndBadOptions) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), PaperMethod());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), PaperMethod());
   Workspace workspace(identifier);
   Wrench g = Wrench::Zero();
   g[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Identify(identifier, workspace, g), Error);
   IdentifyOptions options;
   options.samples = 0;
-  EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error);
+  EXPECT_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options), Error);
   options = IdentifyOptions{};
   options.tolerance = -1;
-  EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error);
-  EXPECT_THROW(Identifier(PaperLibrary(), PaperHypotheses(), PaperSensor()), Error);  // same names
+  EXPECT_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options), Error);
+  EXPECT_THROW(Identifier(PlateLibrary(), PlateHypotheses(), PaperSensor()), Error);  // same names
   EXPECT_THROW(Identifier(Library(), {}, PaperSensor()), Error);
 }
 
@@ -182,7 +175,7 @@ std::vector<Wrench> RandomReadings(int count, std::uint64_t seed) {
   std::normal_distribution<double> gaussian;
   std::vector<Wrench> readings;
   for (int i = 0; i < count; ++i) {
-    const CompiledFormation& f = PaperLibrary().formations()[i % PaperLibrary().size()];
+    const CompiledFormation& f = PlateLibrary().formations()[i % PlateLibrary().size()];
     Eigen::VectorXd c(f.span.generators.cols());
     for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = uniform(rng) < 0.6 ? 5 * uniform(rng) : 0;
     Wrench noise;
@@ -197,8 +190,8 @@ TEST(IdentifyTest, LpRouteAgreesWithCompiledRoute) {
     IdentifyOptions options;
     options.tolerance = tolerance;
     options.samples = 128;  // the LP route solves one LP per sample
-    const Identifier compiled(PaperLibrary(), {}, PaperSensor(), options);
-    const Identifier lp(Library(), PaperHypotheses(), PaperSensor(), options);
+    const Identifier compiled(PlateLibrary(), {}, PaperSensor(), options);
+    const Identifier lp(Library(), PlateHypotheses(), PaperSensor(), options);
     Workspace compiled_workspace(compiled);
     Workspace lp_workspace(lp);
     int compared = 0;
@@ -232,8 +225,8 @@ TEST(IdentifyTest, ForceExactlyAtACornerIsInEveryFormationThatHasTheCornerOnBoth
   // On the boundary of face-face and of both edge-face cones, and in the vertex-face one: the
   // nested formations must all contain it, whatever the rounding (SPEC §3, nesting).
   const Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10));
-  const Identifier compiled(PaperLibrary(), {}, PaperSensor());
-  const Identifier lp(Library(), PaperHypotheses(), PaperSensor());
+  const Identifier compiled(PlateLibrary(), {}, PaperSensor());
+  const Identifier lp(Library(), PlateHypotheses(), PaperSensor());
   for (const Identifier* identifier : {&compiled, &lp}) {
     Workspace workspace(*identifier);
     const IdentifyResult& result = Identify(*identifier, workspace, g);
@@ -253,7 +246,7 @@ TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
   options.tolerance = 1.0;
   options.samples = 1024;
   options.seed = 42;
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
   Workspace w1(identifier), w2(identifier);
   const Wrench g = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
   const IdentifyResult a = Identify(identifier, w1, g, 7);
@@ -275,7 +268,7 @@ TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
   IdentifyOptions options = PaperMethod();
   options.tolerance = 0.5;
   options.samples = 512;
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
   const std::vector<Wrench> readings = RandomReadings(200, 31);
   std::vector<IdentifyResult> serial;
   {
@@ -310,7 +303,7 @@ TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
 TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
   IdentifyOptions options = PaperMethod();
   options.tolerance = 1.0;
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
   Workspace workspace(identifier);
   const Wrench unique = ReadingOfForce(Vector3(0.2, -0.3, -5), Vector3(0.5, 0, 40));
   const Wrench several = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
@@ -329,7 +322,7 @@ TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
 // Method specific, the default (docs/identification.md).
 
 TEST(IdentifyTest, SpecificLoadThroughTheCentreIsUniquelyFaceFace) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   ASSERT_EQ(identifier.options().method, IdentifyMethod::kSpecific);
   Workspace workspace(identifier);
   const IdentifyResult& result =
@@ -348,7 +341,7 @@ TEST(IdentifyTest, SpecificLoadThroughTheCentreIsUniquelyFaceFace) {
 TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormation) {
   // In the vertex-face cone and, nested, in both edge-face cones and face-face, all at distance
   // zero: the most specific formation, of dimension 3, wins.
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   const IdentifyResult& result =
       Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10)));
@@ -370,7 +363,7 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormation) {
 }
 
 TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   std::vector<Wrench> readings = RandomReadings(45, 37);
   readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));  // none
@@ -414,7 +407,7 @@ TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
 }
 
 TEST(IdentifyTest, SpecificPullIsNone) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   // The contact wrench would have fz = -10: no contact pulls.
   const IdentifyResult& result =
@@ -434,18 +427,18 @@ TEST(IdentifyTest, SpecificRefusesSignificanceOutsideTheOpenUnitInterval) {
   for (double significance : {0.0, 1.0, -0.5, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
     IdentifyOptions options;
     options.significance = significance;
-    EXPECT_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options), Error) << significance;
+    EXPECT_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options), Error) << significance;
   }
   IdentifyOptions options;
   options.significance = 0.5;
-  EXPECT_NO_THROW(Identifier(PaperLibrary(), {}, PaperSensor(), options));
+  EXPECT_NO_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options));
 }
 
 TEST(IdentifyTest, SpecificSignificanceDecidesWhetherAnythingFits) {
   IdentifyOptions strict;
   strict.significance = 0.5;
-  const Identifier lenient(PaperLibrary(), {}, PaperSensor());
-  const Identifier tight(PaperLibrary(), {}, PaperSensor(), strict);
+  const Identifier lenient(PlateLibrary(), {}, PaperSensor());
+  const Identifier tight(PlateLibrary(), {}, PaperSensor(), strict);
   Workspace a(lenient), b(tight);
   // A load through the centre plus a growing torsion about z: past what friction can resist,
   // every formation's fit falls. Find the first step (a tenth of a noise standard deviation)
@@ -475,7 +468,7 @@ TEST(IdentifyTest, SpecificSignificanceDecidesWhetherAnythingFits) {
 }
 
 TEST(IdentifyTest, SpecificRouteAllocatesNothingPerReading) {
-  const Identifier identifier(PaperLibrary(), {}, PaperSensor());
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   const Wrench unique = ReadingOfForce(Vector3(0, 0, -5), Vector3(0.5, 0, 40));
   const Wrench pull = ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10));
@@ -495,8 +488,8 @@ TEST(IdentifyTest, SpecificRouteAllocatesNothingPerReading) {
 }
 
 TEST(IdentifyTest, SpecificLpRouteGivesTheCompiledRoutesAnswer) {
-  const Identifier compiled(PaperLibrary(), {}, PaperSensor());
-  const Identifier lp(Library(), PaperHypotheses(), PaperSensor());
+  const Identifier compiled(PlateLibrary(), {}, PaperSensor());
+  const Identifier lp(Library(), PlateHypotheses(), PaperSensor());
   for (std::size_t i = 0; i < lp.size(); ++i) {
     ASSERT_FALSE(lp.compiled(i));
     EXPECT_EQ(lp.dimension(i), compiled.dimension(i)) << lp.name(i);

@@ -3,8 +3,11 @@
 // is atomic and leaves no temporary files.
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
+
+#include <sys/stat.h>
 
 #include <gtest/gtest.h>
 
@@ -141,6 +144,19 @@ TEST(LibraryTest, RoundTripKeepsFloatingArithmetic) {
     EXPECT_EQ(loaded.formations()[i].face.inequalities(),
               library.formations()[i].face.inequalities());
   }
+}
+
+// A saved library gets the mode an ordinary create gives (0666 less the umask), not mkstemp's
+// owner-only 0600, so that other users of the robot's computer can load it.
+TEST(LibraryTest, SavedFileHasTheUmasksMode) {
+  const mode_t previous = umask(027);
+  const std::string path = TestPath("mode.cfidlib");
+  std::remove(path.c_str());
+  SmallLibrary().Save(path);
+  umask(previous);
+  struct stat info {};
+  ASSERT_EQ(stat(path.c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 0777, static_cast<mode_t>(0640));
 }
 
 TEST(LibraryTest, SavedBytesAreDeterministic) {

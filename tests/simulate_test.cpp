@@ -20,41 +20,23 @@
 #include "cfid/readings.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
+#include "evaluation_sets.hpp"
 #include "test_files.hpp"
 
 namespace cfid {
 namespace {
 
+using testing::kPegDir;
+using testing::kPlateDir;
+using testing::PegHypotheses;
+using testing::PegLibrary;
+using testing::PlateHypotheses;
+using testing::PlateLibrary;
 using testing::ListDir;
 using testing::TestDir;
 using testing::TestPath;
 using testing::ThrowsErrorWith;
 using testing::WriteTestFile;
-
-const std::string kPlateDir = std::string(CFID_SOURCE_DIR) + "/examples/evaluation/plate";
-const std::string kPegDir = std::string(CFID_SOURCE_DIR) + "/examples/evaluation/peg-in-hole";
-
-// The plate of the paper: every contact on the face z = -5 with normal +z.
-const std::vector<ContactFormation>& PlateHypotheses() {
-  static const std::vector<ContactFormation> h =
-      LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
-  return h;
-}
-
-const std::vector<ContactFormation>& PegHypotheses() {
-  static const std::vector<ContactFormation> h = LoadHypotheses(kPegDir + "/hypotheses.json");
-  return h;
-}
-
-const Library& PlateLibrary() {
-  static const Library library = CompileLibrary(PlateHypotheses());
-  return library;
-}
-
-const Library& PegLibrary() {
-  static const Library library = CompileLibrary(PegHypotheses());
-  return library;
-}
 
 SimulationOptions Trials(int trials, std::uint64_t seed = 0) {
   SimulationOptions options;
