@@ -50,8 +50,7 @@ void BM_FaceFormPerSample(benchmark::State& state) {
   const cfid::MonteCarloSet F = FaceFaceSamples(4096);
   const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
   const cfid::BatchedFaceForm face(FaceFace().face, hull, kHalfWidths, 0.0);
-  Eigen::VectorXd scratch(cfid::BatchedFaceForm::kScratchSize);
-  for (auto _ : state) benchmark::DoNotOptimize(face.CountContained(F, scratch));
+  for (auto _ : state) benchmark::DoNotOptimize(face.CountContained(F));
   state.SetItemsProcessed(state.iterations() * F.size());
   state.counters["ns_per_sample"] = benchmark::Counter(
       static_cast<double>(state.iterations() * F.size()),

@@ -93,7 +93,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
 }
 
 Workspace::Workspace(const Identifier& identifier)
-    : samples_(identifier.options().samples), kernel_scratch_(BatchedFaceForm::kScratchSize) {
+    : samples_(identifier.options().samples) {
   Eigen::Index max_generators = 0;
   Eigen::Index max_face_rows = 0;
   for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
@@ -181,7 +181,7 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
       const Identifier::Hypothesis& h = hypotheses[ranked[k].hypothesis];
       Eigen::Index count = 0;
       if (h.compiled) {
-        count = h.face.CountContained(F, workspace.kernel_scratch_);
+        count = h.face.CountContained(F);
       } else {
         for (Eigen::Index s = 0; s < F.size(); ++s) count += contains(h, F.sample(s));
       }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -19,8 +20,60 @@ constexpr Eigen::Index kRowsPerExitCheck = 4;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
-double Dot6(const double* c, const Wrench& g) {
-  return c[0] * g[0] + c[1] * g[1] + c[2] * g[2] + c[3] * g[3] + c[4] * g[4] + c[5] * g[5];
+// kLanes samples in one vector register (AVX-512: a zmm; narrower targets split it), through
+// GCC's vector extensions so that the kernel is portable C++ with explicit vector width.
+constexpr int kLanes = 8;
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+// Groups of kLanes samples tested together per pass over the rows: 4 x 6 registers of samples,
+// 4 of running maxima, and the row's coefficients fit the 32 vector registers.
+constexpr int kGroups = 4;
+constexpr Eigen::Index kPassSamples = kLanes * kGroups;
+
+Lanes Load(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// Whether some lane of some group is <= 0.
+template <int G>
+bool AnyNonPositive(const Lanes (&w)[G]) {
+  Lanes m = w[0];
+  for (int g = 1; g < G; ++g) m = w[g] < m ? w[g] : m;
+  double lowest = m[0];
+  for (int l = 1; l < kLanes; ++l) lowest = m[l] < lowest ? m[l] : lowest;
+  return lowest <= 0;
+}
+
+// Per lane of G groups of samples x: the largest excess over the tests of a BatchedFaceForm (the
+// squared hull distance less τ², then every inequality row's value less its slack), <= 0 iff the
+// sample passes. Rows are kRowStride doubles: 6 coefficients, then the offset. Stops once every
+// lane has failed. The one routine behind Contains and CountContained, so both give the same
+// bits.
+template <int G>
+void Excess(const std::vector<double>& complement, const std::vector<double>& inequalities,
+            double squared_tolerance, const Lanes (&x)[G][6], Lanes (&worst)[G]) {
+  Lanes squared[G] = {};
+  for (std::size_t r = 0; r < complement.size(); r += BatchedFaceForm::kRowStride) {
+    const double* c = &complement[r];
+    for (int g = 0; g < G; ++g) {
+      const Lanes v = c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
+                      c[4] * x[g][4] + c[5] * x[g][5];
+      squared[g] += v * v;
+    }
+  }
+  for (int g = 0; g < G; ++g) worst[g] = squared[g] - squared_tolerance;
+  if (!AnyNonPositive(worst)) return;
+  const std::size_t check = kRowsPerExitCheck * BatchedFaceForm::kRowStride;
+  for (std::size_t r = 0; r < inequalities.size(); r += BatchedFaceForm::kRowStride) {
+    const double* c = &inequalities[r];
+    for (int g = 0; g < G; ++g) {
+      const Lanes v = c[6] + c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
+                      c[4] * x[g][4] + c[5] * x[g][5];
+      worst[g] = v > worst[g] ? v : worst[g];
+    }
+    if ((r + BatchedFaceForm::kRowStride) % check == 0 && !AnyNonPositive(worst)) return;
+  }
 }
 
 }  // namespace
@@ -52,70 +105,49 @@ BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
   CFID_DEMAND(hull.dimension() == face.dimension());
   for (Eigen::Index r = 0; r < hull.complement().rows(); ++r) {
     for (int j = 0; j < 6; ++j) complement_.push_back(hull.complement()(r, j));
+    complement_.resize(complement_.size() + kRowStride - 6, 0.0);
   }
-  // -g in K after projection: A P (-g) <= 0.
+  // -g in K after projection: A P (-g) <= 0, as row . g - slack <= 0.
   const RowMatrix rows = -(face.inequalities() * hull.projector());
   for (Eigen::Index r = 0; r < rows.rows(); ++r) {
     for (int j = 0; j < 6; ++j) inequalities_.push_back(rows(r, j));
-    slacks_.push_back(kFacetSlackBoxes * rows.row(r).cwiseAbs().dot(half_widths.transpose()));
+    inequalities_.push_back(-kFacetSlackBoxes * rows.row(r).cwiseAbs().dot(half_widths.transpose()));
+    inequalities_.resize(inequalities_.size() + kRowStride - 7, 0.0);
   }
 }
 
 bool BatchedFaceForm::Contains(const Wrench& g) const {
-  double squared_distance = 0;
-  for (std::size_t r = 0; r < complement_.size(); r += 6) {
-    const double v = Dot6(&complement_[r], g);
-    squared_distance += v * v;
-  }
-  if (squared_distance > squared_tolerance_) return false;
-  for (std::size_t r = 0; r < inequalities_.size(); r += 6) {
-    if (Dot6(&inequalities_[r], g) - slacks_[r / 6] > 0) return false;
-  }
-  return true;
+  Lanes x[1][6];
+  for (int i = 0; i < 6; ++i) x[0][i] = g[i] - Lanes{};
+  Lanes worst[1];
+  Excess(complement_, inequalities_, squared_tolerance_, x, worst);
+  return worst[0][0] <= 0;
 }
 
-Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F,
-                                             Eigen::Ref<Eigen::VectorXd> scratch) const {
-  CFID_THROW_UNLESS(scratch.size() >= kScratchSize, "BatchedFaceForm: scratch too small");
-  const double* __restrict x0 = F.component(0);
-  const double* __restrict x1 = F.component(1);
-  const double* __restrict x2 = F.component(2);
-  const double* __restrict x3 = F.component(3);
-  const double* __restrict x4 = F.component(4);
-  const double* __restrict x5 = F.component(5);
-  double* __restrict worst = scratch.data();             // per sample: the largest excess so far
-  double* __restrict squared = scratch.data() + kBlock;  // per sample: squared hull distance
-  const std::size_t complement_end = complement_.size();
-  const std::size_t inequality_end = inequalities_.size();
+Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F) const {
+  const double* component[6];
+  for (int i = 0; i < 6; ++i) component[i] = F.component(i);
   Eigen::Index count = 0;
-  for (Eigen::Index start = 0; start < F.size(); start += kBlock) {
-    const Eigen::Index n = std::min(kBlock, F.size() - start);
-    std::fill(squared, squared + n, 0.0);
-    for (std::size_t r = 0; r < complement_end; r += 6) {
-      const double* c = &complement_[r];
-      const double c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3], c4 = c[4], c5 = c[5];
-      for (Eigen::Index b = 0; b < n; ++b) {
-        const Eigen::Index k = start + b;
-        const double v = c0 * x0[k] + c1 * x1[k] + c2 * x2[k] + c3 * x3[k] + c4 * x4[k] + c5 * x5[k];
-        squared[b] += v * v;
+  for (Eigen::Index start = 0; start < F.size(); start += kPassSamples) {
+    const Eigen::Index n = std::min(kPassSamples, F.size() - start);
+    Lanes x[kGroups][6];
+    if (n == kPassSamples) {
+      for (int g = 0; g < kGroups; ++g) {
+        for (int i = 0; i < 6; ++i) x[g][i] = Load(component[i] + start + g * kLanes);
+      }
+    } else {  // the last, partial pass: the missing lanes repeat the last sample, and do not count
+      for (int g = 0; g < kGroups; ++g) {
+        for (int l = 0; l < kLanes; ++l) {
+          const Eigen::Index k = start + std::min<Eigen::Index>(g * kLanes + l, n - 1);
+          for (int i = 0; i < 6; ++i) x[g][i][l] = component[i][k];
+        }
       }
     }
-    for (Eigen::Index b = 0; b < n; ++b) worst[b] = squared[b] - squared_tolerance_;
-    bool alive = *std::min_element(worst, worst + n) <= 0;
-    for (std::size_t r = 0, row = 1; alive && r < inequality_end; r += 6, ++row) {
-      const double* c = &inequalities_[r];
-      const double c0 = c[0], c1 = c[1], c2 = c[2], c3 = c[3], c4 = c[4], c5 = c[5];
-      const double slack = slacks_[row - 1];
-      for (Eigen::Index b = 0; b < n; ++b) {
-        const Eigen::Index k = start + b;
-        const double v =
-            c0 * x0[k] + c1 * x1[k] + c2 * x2[k] + c3 * x3[k] + c4 * x4[k] + c5 * x5[k] - slack;
-        const double w = worst[b];
-        worst[b] = v > w ? v : w;  // not std::max: a select on values is what GCC vectorises
-      }
-      if (row % kRowsPerExitCheck == 0) alive = *std::min_element(worst, worst + n) <= 0;
+    Lanes worst[kGroups];
+    Excess(complement_, inequalities_, squared_tolerance_, x, worst);
+    for (int g = 0; g < kGroups; ++g) {
+      for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) count += worst[g][l] <= 0;
     }
-    for (Eigen::Index b = 0; b < n; ++b) count += worst[b] <= 0;
   }
   return count;
 }

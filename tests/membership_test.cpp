@@ -43,7 +43,6 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
   std::mt19937_64 rng(23);
   const SensorModel sensor = SensorInC(kHalfWidths);
   MonteCarloSet F(5000);
-  Eigen::VectorXd scratch(BatchedFaceForm::kScratchSize);
   for (int contacts : {1, 2, 4}) {
     const ContactFormation formation = RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng);
     const FaceForm face = ComputeFaceForm(formation);
@@ -62,7 +61,7 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
         F.Draw(sensor, g_hat, n, 99 + n);
         Eigen::Index single = 0;
         for (Eigen::Index k = 0; k < n; ++k) single += batched.Contains(F.sample(k));
-        const Eigen::Index blocked = batched.CountContained(F, scratch);
+        const Eigen::Index blocked = batched.CountContained(F);
         EXPECT_EQ(blocked, single);
         // The definition computed another way may differ on samples within rounding of a facet.
         EXPECT_NEAR(blocked, DirectCount(face, hull, F, tolerance), 1);

@@ -190,7 +190,6 @@ class Workspace {
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
   MonteCarloSet samples_;
-  Eigen::VectorXd kernel_scratch_;
   DistanceWorkspace distance_;
   IdentifyResult result_;
 };

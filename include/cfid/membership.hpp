@@ -57,10 +57,9 @@ class WeightedHull {
 /// Immutable once built: one instance serves every thread.
 class BatchedFaceForm {
  public:
-  /// Number of samples processed per block: 6 component arrays of kBlock doubles stay in L1.
-  static constexpr Eigen::Index kBlock = 256;
-  /// Size of the scratch vector CountContained needs.
-  static constexpr Eigen::Index kScratchSize = 2 * kBlock;
+  /// Doubles per stored row: 6 coefficients, an offset, and padding to 64 bytes (one cache line,
+  /// one AVX-512 register).
+  static constexpr std::size_t kRowStride = 8;
 
   BatchedFaceForm() = default;
   /// @param hull the cone's WeightedHull (of the same dimension as `face`)
@@ -74,20 +73,18 @@ class BatchedFaceForm {
   /// Whether `-g` is in K within the tolerance.
   [[nodiscard]] bool Contains(const Wrench& g) const;
 
-  /// The number of samples g of F with `-g` in K within the tolerance, by blocks of kBlock
-  /// samples: each row is applied to a whole block (a loop the compiler vectorises) and a block
-  /// stops early once no sample in it is left.
-  /// @param scratch at least kScratchSize doubles, overwritten
-  /// @throws cfid::Error if `scratch` is too small.
-  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F,
-                                            Eigen::Ref<Eigen::VectorXd> scratch) const;
+  /// The number of samples g of F with `-g` in K within the tolerance: exactly the count of
+  /// Contains over the samples (the same routine computes both). Samples are taken 32 at a time
+  /// into vector registers (4 groups of 8), each row is applied to all of them, and a pass stops
+  /// as soon as every sample in it has failed a row. Allocates nothing.
+  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F) const;
 
  private:
-  // Coefficients of row r are [6 r, 6 r + 6): complement rows, then inequality rows for g
-  // (that is, -A P, so the test reads row . g <= 0).
+  // Row r occupies [kRowStride r, kRowStride (r + 1)): the complement rows (offset 0), then the
+  // inequality rows for g (that is, -A P, offset minus the facet slack, so the test reads
+  // row . g + offset <= 0).
   std::vector<double> complement_;
   std::vector<double> inequalities_;
-  std::vector<double> slacks_;  // one per inequality row
   double squared_tolerance_ = 0;
 };
 
