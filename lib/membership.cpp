@@ -29,11 +29,8 @@ using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 constexpr int kGroups = 4;
 constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 
-Lanes Load(const double* p) {
-  Lanes v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+// By reference: returning a vector type by value changes the ABI on targets without AVX-512.
+void Load(const double* p, Lanes& v) { std::memcpy(&v, p, sizeof v); }
 
 // Whether some lane of some group is <= 0.
 template <int G>
@@ -133,7 +130,7 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F) const {
     Lanes x[kGroups][6];
     if (n == kPassSamples) {
       for (int g = 0; g < kGroups; ++g) {
-        for (int i = 0; i < 6; ++i) x[g][i] = Load(component[i] + start + g * kLanes);
+        for (int i = 0; i < 6; ++i) Load(component[i] + start + g * kLanes, x[g][i]);
       }
     } else {  // the last, partial pass: the missing lanes repeat the last sample, and do not count
       for (int g = 0; g < kGroups; ++g) {
