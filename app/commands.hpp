@@ -20,6 +20,10 @@ void AddEvaluateCommand(CLI::App& app);
 /// WithMethod), --significance, --samples, --seed, --tolerance.
 void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& options);
 
+/// Accepts a seed only as the decimal digits of a 64-bit unsigned number (CLI11 alone would
+/// saturate -1 or 2^64 to 2^64 - 1).
+[[nodiscard]] CLI::Validator SeedValidator();
+
 /// `options` with the method named `method`.
 /// @throws cfid::Error for an unknown method name.
 [[nodiscard]] IdentifyOptions WithMethod(IdentifyOptions options, const std::string& method);

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 
 #include "cfid/error.hpp"
@@ -22,6 +23,13 @@ std::string Quoted(const std::string& text) {
     out += c;
   }
   return out + "\"";
+}
+
+// A tic label: gnuplot reads explicit tic labels as format strings, so '%' is doubled.
+std::string Label(const std::string& name) {
+  std::string out;
+  for (char c : name) out += c == '%' ? std::string("%%") : std::string(1, c);
+  return Quoted(out);
 }
 
 // A POSIX shell word.
@@ -49,9 +57,9 @@ std::string Script(const Evaluation& e, const std::string& title, const std::str
     << "set palette defined (0 'white', 1 '#2166ac')\nset size ratio -1\n"
     << "set tics scale 0\nset xtics rotate by 45 right\n";
   s << "set xtics (";
-  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Quoted(e.names[j]) << " " << j;
+  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Label(e.names[j]) << " " << j;
   s << ")\nset ytics (";
-  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Quoted(e.names[j]) << " " << j;
+  for (std::size_t j = 0; j < n; ++j) s << (j ? ", " : "") << Label(e.names[j]) << " " << j;
   s << ")\n$shares << EOD\n";
   for (std::size_t t = 0; t < n; ++t) {
     const double total = static_cast<double>(e.formations[t].readings);
@@ -73,23 +81,31 @@ std::string Script(const Evaluation& e, const std::string& title, const std::str
 
 }  // namespace
 
+void CheckPlotPath(const std::string& path) {
+  CFID_THROW_UNLESS(EndsWith(path, ".svg") || EndsWith(path, ".png"),
+                    path + ": --plot: the file name must end in .svg or .png");
+}
+
 void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
                          const std::string& path) {
+  CheckPlotPath(path);
   const bool svg = EndsWith(path, ".svg");
-  CFID_THROW_UNLESS(svg || EndsWith(path, ".png"),
-                    path + ": --plot: the file name must end in .svg or .png");
   const char* tmpdir = std::getenv("TMPDIR");
-  std::string script_path = std::string(tmpdir != nullptr && *tmpdir ? tmpdir : "/tmp") +
-                            "/cfid-plot-XXXXXX";
+  const std::string folder = tmpdir != nullptr && *tmpdir ? tmpdir : "/tmp";
+  std::string script_path = folder + "/cfid-plot-XXXXXX";
   const int fd = mkstemp(script_path.data());
   CFID_THROW_UNLESS(fd >= 0, "--plot: cannot create a temporary file for the gnuplot script");
+  std::string errors_path = folder + "/cfid-plot-errors-XXXXXX";
+  const int errors_fd = mkstemp(errors_path.data());
+  if (errors_fd >= 0) close(errors_fd);
   const std::string script = Script(evaluation, title, svg ? "svg" : "pngcairo");
   const bool written = write(fd, script.data(), script.size()) == static_cast<ssize_t>(script.size());
   close(fd);
   std::string image;
   int status = -1;
   if (written) {
-    FILE* pipe = popen(("gnuplot " + ShellQuoted(script_path) + " 2>/dev/null").c_str(), "r");
+    const std::string errors = errors_fd >= 0 ? ShellQuoted(errors_path) : "/dev/null";
+    FILE* pipe = popen(("gnuplot " + ShellQuoted(script_path) + " 2>" + errors).c_str(), "r");
     if (pipe != nullptr) {
       char buffer[1 << 16];
       std::size_t got;
@@ -98,11 +114,21 @@ void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
     }
   }
   unlink(script_path.c_str());
+  // gnuplot's diagnosis: its last non-empty stderr line, for the one-line message.
+  std::string diagnosis;
+  if (errors_fd >= 0) {
+    std::ifstream errors_file(errors_path);
+    for (std::string line; std::getline(errors_file, line);) {
+      if (line.find_first_not_of(" \t\r^") != std::string::npos) diagnosis = line;
+    }
+    unlink(errors_path.c_str());
+  }
   CFID_THROW_UNLESS(written, "--plot: cannot write the gnuplot script");
   CFID_THROW_UNLESS(!(WIFEXITED(status) && WEXITSTATUS(status) == 127),
                     "--plot: gnuplot is not installed (Debian: apt-get install gnuplot-nox)");
   CFID_THROW_UNLESS(WIFEXITED(status) && WEXITSTATUS(status) == 0 && !image.empty(),
-                    "--plot: gnuplot failed to draw the confusion matrix");
+                    "--plot: gnuplot failed to draw the confusion matrix" +
+                        (diagnosis.empty() ? std::string() : " (gnuplot: " + diagnosis + ")"));
   internal::WriteFileAtomically(path, image, "plot");
 }
 

@@ -7,6 +7,10 @@
 
 namespace cfid::app {
 
+/// Checks that `path` names an SVG or PNG file, before any work is done for it.
+/// @throws cfid::Error for another extension.
+void CheckPlotPath(const std::string& path);
+
 /// Writes the confusion matrix (rows: true formation, columns: identified; colour: share of the
 /// row, label: count) to `path` as SVG (`.svg`) or PNG (`.png`), atomically. `title` heads it.
 /// @throws cfid::Error for another extension, when gnuplot is not installed or fails, or when

@@ -75,7 +75,9 @@ nlohmann::ordered_json ToJson(const Evaluation& e, const EvaluationOptions& opti
                                    {"accuracy", Share(f.correct, f.readings)}};
     if (has_ambiguity) {
       item["ambiguous"] = f.ambiguous;
-      item["unambiguous_accuracy"] = Share(f.unambiguous_correct, f.readings - f.ambiguous);
+      item["unambiguous_accuracy"] =
+          f.readings > f.ambiguous ? nlohmann::ordered_json(Share(f.unambiguous_correct, f.readings - f.ambiguous))
+                                   : nlohmann::ordered_json(nullptr);
     }
     formations.push_back(std::move(item));
   }
@@ -127,8 +129,10 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
     const FormationScore& f = e.formations[t];
     std::printf("%2zu  %-*s  %8zu  %8.4f", t, w, e.names[t].c_str(), f.readings,
                 Share(f.correct, f.readings));
-    if (has_ambiguity) {
+    if (has_ambiguity && f.readings > f.ambiguous) {
       std::printf("  %9zu  %8.4f", f.ambiguous, Share(f.unambiguous_correct, f.readings - f.ambiguous));
+    } else if (has_ambiguity) {
+      std::printf("  %9zu  %8s", f.ambiguous, "n/a");
     }
     std::printf("\n");
   }
@@ -149,6 +153,7 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
 
 void RunEvaluate(EvaluateArgs args) {
   args.options.identify = WithMethod(args.options.identify, args.method);
+  if (!args.plot.empty()) CheckPlotPath(args.plot);
   const Library library = Library::Load(args.library);
   const SensorModel sensor = LoadSensorModel(args.sensor);
   const std::vector<Wrench> readings = LoadReadingsCsv(args.input);

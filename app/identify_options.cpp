@@ -1,3 +1,6 @@
+#include <cerrno>
+#include <cstdlib>
+
 #include "cfid/error.hpp"
 #include "commands.hpp"
 
@@ -12,10 +15,27 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
       ->default_val(options.significance);
   cmd.add_option("--samples", options.samples, "Method paper: Monte Carlo samples N (eq. 40)")
       ->default_val(options.samples);
-  cmd.add_option("--seed", options.seed, "Method paper: Monte Carlo seed")->default_val(options.seed);
+  cmd.add_option("--seed", options.seed, "Method paper: Monte Carlo seed")
+      ->default_val(options.seed)
+      ->check(SeedValidator());
   cmd.add_option("--tolerance", options.tolerance,
                  "Membership tolerance in error-box units (docs/identification.md)")
       ->default_val(options.tolerance);
+}
+
+CLI::Validator SeedValidator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            text.find_first_not_of("0123456789") == std::string::npos;
+        errno = 0;
+        if (digits) (void)std::strtoull(text.c_str(), nullptr, 10);
+        if (!digits || errno == ERANGE) {
+          return "a seed is a whole number from 0 to 18446744073709551615 (got " + text + ")";
+        }
+        return "";
+      },
+      "SEED");
 }
 
 IdentifyOptions WithMethod(IdentifyOptions options, const std::string& method) {

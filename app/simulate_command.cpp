@@ -49,7 +49,7 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("-o,--output", args->output, "Output folder")->required();
   SimulationOptions& o = args->options;
   cmd->add_option("--trials", o.trials, "Number of readings")->default_val(o.trials);
-  cmd->add_option("--seed", o.seed, "Seed")->default_val(o.seed);
+  cmd->add_option("--seed", o.seed, "Seed")->default_val(o.seed)->check(SeedValidator());
   cmd->add_option("--min-normal-force", o.min_normal_force, "Smallest total normal force")
       ->default_val(o.min_normal_force);
   cmd->add_option("--max-normal-force", o.max_normal_force, "Largest total normal force")

@@ -21,6 +21,7 @@ add_library(cfid
   readings.cpp
   simulate.cpp
   sensor.cpp
+  sensor_error.cpp
   wrench.cpp
 )
 add_library(cfid::cfid ALIAS cfid)

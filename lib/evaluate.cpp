@@ -85,6 +85,7 @@ std::size_t Evaluation::unambiguous_correct() const {
 Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                     const std::vector<Wrench>& readings_S, const std::vector<TruthRecord>& truth,
                     const EvaluationOptions& options) {
+  CFID_THROW_UNLESS(!readings_S.empty(), "there are no readings to evaluate");
   CFID_THROW_UNLESS(readings_S.size() == truth.size(),
                     "the readings (" + std::to_string(readings_S.size()) +
                         ") and the truth records (" + std::to_string(truth.size()) +
@@ -116,12 +117,16 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                       "truth record " + std::to_string(k) +
                           ": either every record has its noise-free wrench or none has");
     has_noise_free = has_noise_free && truth[k].noise_free_S.has_value();
-    for (const Wrench* w : {&readings_S[k], truth[k].noise_free_S ? &*truth[k].noise_free_S : nullptr}) {
-      if (w == nullptr) continue;
+    try {
+      identifier.CheckReading(readings_S[k]);
+    } catch (const Error& e) {
+      throw Error("reading " + std::to_string(k) + ": " + e.what());
+    }
+    if (truth[k].noise_free_S.has_value()) {
       try {
-        identifier.CheckReading(*w);
+        identifier.CheckReading(*truth[k].noise_free_S);
       } catch (const Error& e) {
-        throw Error("reading " + std::to_string(k) + ": " + e.what());
+        throw Error("truth record " + std::to_string(k) + ": the noise-free wrench: " + e.what());
       }
     }
   }

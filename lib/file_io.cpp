@@ -46,29 +46,52 @@ mode_t CurrentUmask() {
   return 022;
 }
 
-}  // namespace
-
-void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what) {
-  std::string temp = path + ".tmp-XXXXXX";
+// Writes `file` to a new temporary beside it, flushed to disk; returns the temporary's path.
+std::string WriteTemporary(const FileToWrite& file) {
+  std::string temp = file.path + ".tmp-XXXXXX";
   const int fd = mkstemp(temp.data());
-  if (fd < 0) throw Error(path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
+  if (fd < 0) throw Error(file.path + ": cannot create a file beside it (" + std::strerror(errno) + ")");
   // mkstemp creates the file 0600; give it the mode an ordinary create would.
   (void)::fchmod(fd, 0666 & ~CurrentUmask());
   std::size_t written = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+  while (written < file.bytes.size()) {
+    const ssize_t n = ::write(fd, file.bytes.data() + written, file.bytes.size() - written);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
     written += static_cast<std::size_t>(n);
   }
-  const bool ok = written == bytes.size() && ::fsync(fd) == 0;
+  const bool ok = written == file.bytes.size() && ::fsync(fd) == 0;
   const int saved_errno = errno;
   ::close(fd);
-  if (!ok || std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int error = ok ? errno : saved_errno;
+  if (!ok) {
     std::remove(temp.c_str());
-    throw Error(path + ": cannot write" + Named(what) + " (" + std::strerror(error) + ")");
+    throw Error(file.path + ": cannot write" + Named(file.what) + " (" + std::strerror(saved_errno) + ")");
   }
+  return temp;
+}
+
+}  // namespace
+
+void WriteFilesAtomically(const std::vector<FileToWrite>& files) {
+  std::vector<std::string> temps;
+  try {
+    for (const FileToWrite& file : files) temps.push_back(WriteTemporary(file));
+  } catch (const Error&) {
+    for (const std::string& temp : temps) std::remove(temp.c_str());
+    throw;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (std::rename(temps[i].c_str(), files[i].path.c_str()) != 0) {
+      const int error = errno;
+      for (std::size_t j = i; j < files.size(); ++j) std::remove(temps[j].c_str());
+      throw Error(files[i].path + ": cannot write" + Named(files[i].what) + " (" +
+                  std::strerror(error) + ")");
+    }
+  }
+}
+
+void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what) {
+  WriteFilesAtomically({{path, bytes, what}});
 }
 
 }  // namespace cfid::internal

@@ -2,6 +2,7 @@
 // Whole-file reads and atomic writes, with errors that name the file. Private to lib/.
 
 #include <string>
+#include <vector>
 
 namespace cfid::internal {
 
@@ -14,5 +15,16 @@ namespace cfid::internal {
 /// `path`, so that readers see either the old file or the whole new one.
 /// @throws cfid::Error naming `path` if any step fails; the temporary file is removed then.
 void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what);
+
+/// A file for WriteFilesAtomically.
+struct FileToWrite {
+  std::string path;
+  std::string bytes;
+  std::string what;
+};
+
+/// Writes every file to a temporary beside it and flushes it; only when all are complete are they
+/// renamed over their paths, in order. On failure the temporaries are removed and no path changed.
+void WriteFilesAtomically(const std::vector<FileToWrite>& files);
 
 }  // namespace cfid::internal

@@ -74,6 +74,8 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   CFID_THROW_UNLESS(library.size() + uncompiled.size() > 0, "there is no hypothesis to test");
   noise_weight_ = NoiseCovariance(sensor).inverse();
   noise_weight_ = (0.5 * (noise_weight_ + noise_weight_.transpose())).eval();
+  CFID_THROW_UNLESS(noise_weight_.allFinite(),
+                    "the sensor's noise covariance has no finite inverse (sigma or bounds out of range)");
   std::set<std::string> names;
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
@@ -133,19 +135,17 @@ bool Identifier::Contains(const Hypothesis& h, const Wrench& x, double lp_tolera
 
 void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
                                std::uint64_t index) const {
-  const SensorModel& sensor = sensor_;
-  const Wrench g = sensor.frame.ToC(g_hat_S);
+  const Wrench g = sensor_.frame.ToC(g_hat_S);
   const double lp_tolerance = LpTolerance(g);
-  const std::vector<Identifier::Hypothesis>& hypotheses = hypotheses_;
   auto& ranked = workspace.result_.ranked;
   auto contains = [&](const Hypothesis& h, const Wrench& x) { return Contains(h, x, lp_tolerance); };
 
   std::size_t inside = 0;
-  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
     ranked[i] = HypothesisResult{};
     ranked[i].hypothesis = i;
-    ranked[i].dimension = hypotheses[i].hull.dimension();
-    ranked[i].nominal_in_cone = contains(hypotheses[i], g);
+    ranked[i].dimension = hypotheses_[i].hull.dimension();
+    ranked[i].nominal_in_cone = contains(hypotheses_[i], g);
     inside += ranked[i].nominal_in_cone;
   }
   // Nominal members first, in library order.
@@ -158,15 +158,15 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   } else if (inside == 0) {
     workspace.result_.identify_case = IdentifyCase::kNone;
     for (HypothesisResult& r : ranked) {
-      const Identifier::Hypothesis& h = hypotheses[r.hypothesis];
+      const Identifier::Hypothesis& h = hypotheses_[r.hypothesis];
       r.d_min = h.cone.Distance(g, workspace.distance_);
       if (h.compiled) {
         // The face form's least-distance program decides box feasibility too (it is infeasible
         // exactly when the box misses the cone), 100 times faster than cddlib's LP here.
-        r.d_min_box = h.cone.FaceDistance(g, &sensor.box, workspace.distance_);
+        r.d_min_box = h.cone.FaceDistance(g, &sensor_.box, workspace.distance_);
         r.box_feasible = r.d_min_box.has_value();
       } else {
-        r.box_feasible = LpBoxFeasible(h.span, sensor.box, g, lp_tolerance);
+        r.box_feasible = LpBoxFeasible(h.span, sensor_.box, g, lp_tolerance);
       }
     }
     StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
@@ -176,9 +176,9 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   } else {
     workspace.result_.identify_case = IdentifyCase::kSeveral;
     MonteCarloSet& F = workspace.samples_;
-    F.Draw(sensor, g_hat_S, options_.samples, ReadingSeed(options_.seed, index));
+    F.Draw(sensor_, g_hat_S, options_.samples, ReadingSeed(options_.seed, index));
     for (std::size_t k = 0; k < inside; ++k) {
-      const Identifier::Hypothesis& h = hypotheses[ranked[k].hypothesis];
+      const Identifier::Hypothesis& h = hypotheses_[ranked[k].hypothesis];
       Eigen::Index count = 0;
       if (h.compiled) {
         count = h.face.CountContained(F);

@@ -77,6 +77,16 @@ SensorModel LoadSensorModel(const std::string& path) {
   SensorModel model{frame, box, std::nullopt, std::nullopt, Eigen::Matrix<double, 6, 6>::Zero()};
   if (in_sensor) model.bounds_S = ReadPositive6(bounds);
   if (const auto sigma = root.Optional("sigma")) model.sigma = ReadPositive6(*sigma);
+  // The specific method whitens by the noise covariance: it must be a finite positive-definite
+  // matrix (sigma or bounds of 1e-200 or 1e200 are positive numbers whose squares are not).
+  const Eigen::Matrix<double, 6, 6> covariance = NoiseCovariance(model);
+  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(covariance);
+  if (!(covariance.allFinite() && llt.info() == Eigen::Success &&
+        covariance.inverse().allFinite())) {
+    (model.sigma.has_value() ? root["sigma"] : bounds)
+        .Fail("out of range: the noise covariance in C is not a finite positive-definite matrix of "
+              "doubles");
+  }
   if (const auto q = root.Optional("Q")) {
     model.Q = ReadQ(*q);
   } else {

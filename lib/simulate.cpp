@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "cfid/error.hpp"
+#include "cfid/identify.hpp"
 #include "cfid/monte_carlo.hpp"
 #include "csv.hpp"
 #include "file_io.hpp"
@@ -111,8 +112,17 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
       w.tail<3>() += contacts[j].point.cross(f);
     }
     const Wrench g_C = -w;  // equilibrium (eq. 13)
+    const Wrench noisy_C = g_C + internal::DrawSensorError(sensor, T_f, random);
+    for (const Wrench* x : {&g_C, &noisy_C}) {
+      const bool in_range = x->allFinite() && (x->cwiseAbs().array() <=
+                                               kMaxReadingBoxes * sensor.box.half_widths().array()).all();
+      CFID_THROW_UNLESS(in_range, "trial " + std::to_string(trial) +
+                                      ": the wrench is beyond the readings cfid identifies (more than " +
+                                      Number(kMaxReadingBoxes) +
+                                      " error-box half widths): lower the max normal force");
+    }
     r.noise_free_S = sensor.frame.ToSensor(g_C);
-    r.reading_S = sensor.frame.ToSensor(g_C + internal::DrawSensorError(sensor, T_f, random));
+    r.reading_S = sensor.frame.ToSensor(noisy_C);
   }
   return readings;
 }
@@ -144,8 +154,8 @@ void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>&
     append(truth_csv, readings[k].noise_free_S);
   }
   const std::filesystem::path folder(dir);
-  internal::WriteFileAtomically((folder / "readings.csv").string(), readings_csv, "readings file");
-  internal::WriteFileAtomically((folder / "truth.csv").string(), truth_csv, "truth file");
+  internal::WriteFilesAtomically({{(folder / "readings.csv").string(), readings_csv, "readings file"},
+                                  {(folder / "truth.csv").string(), truth_csv, "truth file"}});
 }
 
 std::vector<TruthRecord> LoadTruthCsv(const std::string& path) {

@@ -43,11 +43,11 @@ const std::string kPegGaussian = kExamples + "evaluation/peg-in-hole/sensor-gaus
 constexpr const char* kReadingsHeader = "fx,fy,fz,mx,my,mz";
 constexpr const char* kTruthHeader = "index,name,fx,fy,fz,mx,my,mz";
 
-// Runs `cfid args`, expecting success with nothing on stderr; returns stdout.
+// Runs `cfid args`, expecting success with nothing on stderr but compile progress; returns stdout.
 std::string RunOk(const std::vector<std::string>& args) {
   const Outcome o = RunCfid(args);
   EXPECT_TRUE(o.exited && o.status == 0) << Describe(args, o);
-  EXPECT_EQ(o.err, "") << Describe(args, o);
+  EXPECT_EQ(testing::WithoutProgress(o.err), "") << Describe(args, o);
   return o.out;
 }
 
@@ -402,6 +402,19 @@ TEST(EvaluateCli, PlotWithAnotherExtensionIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(plot));
 }
 
+// gnuplot reads tic labels as format strings; a name with '%' must still be drawn as written.
+TEST(EvaluateCli, PlotOfANameWithAPercentSign) {
+  std::ifstream file(kPlateHypotheses);
+  json hypotheses = json::parse(file);
+  hypotheses["hypotheses"][0]["name"] = "face-face-100%";
+  const std::string path = WriteTestFile("percent.json", hypotheses.dump(2));
+  const std::string library = CompiledLibrary(path);
+  const std::string dir = SimulateInto("percent-sim", path, kPlateUniform, 20, 5);
+  const std::string plot = TestPath("percent.svg");
+  RunOk(PlotArgs(library, dir, plot));
+  EXPECT_NE(ReadTestFile(plot).find("face-face-100%"), std::string::npos);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Bad input to cfid evaluate: exit status 2, one line `cfid: error: ...`, nothing on stdout.
 
@@ -452,6 +465,18 @@ std::string JoinFields(const std::vector<std::string>& fields) {
 TEST_F(EvaluateBadInput, TheGoodInputIsAccepted) {
   const json e = EvaluateJson(library_, kPlateUniform, dir_);
   EXPECT_EQ(e["readings"].get<std::size_t>(), static_cast<std::size_t>(kReadings));
+}
+
+TEST_F(EvaluateBadInput, HeaderOnlyFiles) {
+  const std::string readings = WriteTestFile("empty-readings.csv", std::string(kReadingsHeader) + "\n");
+  const std::string truth = WriteTestFile("empty-truth.csv", std::string(kTruthHeader) + "\n");
+  EXPECT_TRUE(FailsWith(Args(library_, readings, truth), {readings, truth, "no readings"}));
+}
+
+TEST_F(EvaluateBadInput, SeedOutOfRange) {
+  for (const char* seed : {"-1", "18446744073709551616", "1e3"}) {
+    EXPECT_TRUE(FailsWith(Args({"--method", "paper", "--seed", seed}), {"--seed", seed}));
+  }
 }
 
 TEST_F(EvaluateBadInput, MissingLibrary) {
@@ -563,6 +588,24 @@ TEST(SimulateBadInput, ZeroTrials) {
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {}, "abc"),
                         {"--trials", "abc"}));
+}
+
+TEST(SimulateBadInput, SeedOutOfRange) {
+  const std::string out = TestPath("out");
+  for (const char* seed : {"-1", "18446744073709551616", "x"}) {
+    std::vector<std::string> args = SimulateArgs(kPlateHypotheses, kPlateUniform, out);
+    args[7] = seed;  // the value of --seed
+    EXPECT_TRUE(FailsWith(args, {"--seed", seed}));
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SimulateBadInput, ForcesBeyondTheReadingRange) {
+  const std::string out = TestPath("out");
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out,
+                                     {"--min-normal-force", "1e308", "--max-normal-force", "1e308"}),
+                        {"max normal force"}));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(SimulateBadInput, NegativeMinNormalForce) {

@@ -278,7 +278,7 @@ TEST(EvaluateTest, RefusesABadReadingNamingItsRecord) {
   (*truth[11].noise_free_S)[0] = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(ThrowsErrorWith(
       [&] { (void)Evaluate(PlateLibrary(), PlateSensor(), data.readings, truth); },
-      {"reading 11", "fx"}));
+      {"truth record 11", "noise-free wrench", "fx"}));
 }
 
 TEST(EvaluateTest, RefusesBadIdentifyOptions) {
@@ -289,12 +289,32 @@ TEST(EvaluateTest, RefusesBadIdentifyOptions) {
   EXPECT_THROW((void)Evaluate(Library(), PlateSensor(), data.readings, data.truth), Error);
 }
 
-TEST(EvaluateTest, EmptyInputGivesAnEmptyEvaluation) {
-  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), {}, {});
-  EXPECT_EQ(e.readings(), 0u);
-  EXPECT_EQ(e.correct(), 0u);
-  EXPECT_EQ(e.names.size(), PlateLibrary().size());
-  for (const CalibrationBin& bin : e.calibration) EXPECT_EQ(bin.readings, 0u);
+TEST(EvaluateTest, RefusesAnEmptySetOfReadings) {
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Evaluate(PlateLibrary(), PlateSensor(), {}, {}); },
+                              {"no readings"}));
+}
+
+// Hand-built noise-free readings: a face-face load with 98% of its normal force on one corner is,
+// within the noise, a vertex-face load (ambiguous); an even load through the centre is not.
+TEST(EvaluateTest, AmbiguityOfHandBuiltLoads) {
+  const std::vector<Vector3> corners = {{1.25, 4.12, -5}, {1.25, -4.12, -5}, {-1.25, -4.12, -5},
+                                        {-1.25, 4.12, -5}};
+  auto reading = [&](const std::vector<double>& shares) {
+    Wrench w = Wrench::Zero();  // contact wrench, normal forces only, 30 N in all
+    for (std::size_t j = 0; j < corners.size(); ++j) {
+      const Vector3 f(0, 0, 30 * shares[j]);
+      w.head<3>() += f;
+      w.tail<3>() += corners[j].cross(f);
+    }
+    return Wrench(-w);  // the sensor is at C with identity rotation
+  };
+  const std::vector<Wrench> readings = {reading({0.98, 0.02 / 3, 0.02 / 3, 0.02 / 3}),
+                                        reading({0.25, 0.25, 0.25, 0.25})};
+  const std::vector<TruthRecord> truth = {{"face-face", readings[0]}, {"face-face", readings[1]}};
+  const Evaluation e = Evaluate(PlateLibrary(), PlateSensor(), readings, truth);
+  ASSERT_EQ(e.ambiguous.size(), 2u);
+  EXPECT_TRUE(e.ambiguous[0]);
+  EXPECT_FALSE(e.ambiguous[1]);
 }
 
 }  // namespace

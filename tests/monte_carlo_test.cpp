@@ -351,3 +351,35 @@ TEST(MonteCarloSetTest, DrawRejectsCountOutOfRange) {
 
 }  // namespace
 }  // namespace cfid
+
+namespace cfid {
+namespace {
+
+// NoiseCovariance (sensor.hpp), which the specific method whitens by, is the covariance of the
+// errors Draw actually adds, for every noise model: each entry within 5 standard errors of the
+// sample covariance over 200,000 errors (the standard error of a covariance estimate is at most
+// sqrt(Σ_ii Σ_jj (1 + ρ²) / N) <= sqrt(2 Σ_ii Σ_jj / N)).
+TEST(MonteCarloSetTest, NoiseCovarianceIsTheCovarianceOfTheDrawnErrors) {
+  constexpr Eigen::Index kMany = 200000;
+  for (const SensorModel& model : {SensorBoundsModel(), CBoundsModel(), GaussianModel()}) {
+    const Matrix6 expected = NoiseCovariance(model);
+    MonteCarloSet set(kMany);
+    set.Draw(model, Reading(), kMany, 99);
+    const Wrench g_C = model.frame.ToC(Reading());
+    Matrix6 sample = Matrix6::Zero();
+    for (Eigen::Index k = 0; k < kMany; ++k) {
+      const Wrench e = set.sample(k) - g_C;
+      sample += e * e.transpose();
+    }
+    sample /= static_cast<double>(kMany);
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) {
+        const double se = std::sqrt(2 * expected(i, i) * expected(j, j) / kMany);
+        EXPECT_NEAR(sample(i, j), expected(i, j), kStandardErrors * se) << i << "," << j;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cfid

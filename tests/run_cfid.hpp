@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -66,12 +67,27 @@ inline std::string Describe(const std::vector<std::string>& args, const Outcome&
 
 // Whether `cfid args` failed cleanly: exit status 2 (no signal), nothing on stdout, and stderr
 // exactly one line starting with "cfid: error:" that holds every string of `parts`.
+/// `err` without the progress lines `cfid compile` writes once it has run for a second (a slow
+/// build, such as a Debug one with sanitizers, reaches that on the bundled examples).
+inline std::string WithoutProgress(const std::string& err) {
+  std::string kept;
+  std::size_t start = 0;
+  while (start < err.size()) {
+    const std::size_t end = std::min(err.find('\n', start), err.size() - 1) + 1;
+    const std::string line = err.substr(start, end - start);
+    if (line.rfind("cfid: compiled ", 0) != 0) kept += line;
+    start = end;
+  }
+  return kept;
+}
+
 inline ::testing::AssertionResult FailsWith(const std::vector<std::string>& args,
                                      const std::vector<std::string>& parts) {
   const Outcome o = RunCfid(args);
   if (!o.exited || o.status != 2) return ::testing::AssertionFailure() << Describe(args, o);
-  if (o.err.rfind("cfid: error:", 0) != 0 || o.err.back() != '\n' ||
-      o.err.find('\n') != o.err.size() - 1) {
+  const std::string err = WithoutProgress(o.err);
+  if (err.rfind("cfid: error:", 0) != 0 || err.back() != '\n' ||
+      err.find('\n') != err.size() - 1) {
     return ::testing::AssertionFailure() << "stderr is not one \"cfid: error:\" line: " << o.err;
   }
   if (!o.out.empty()) return ::testing::AssertionFailure() << "stdout not empty: " << o.out;

@@ -265,6 +265,12 @@ TEST(SensorTest, RejectsNonPositiveSigma) {
   EXPECT_TRUE(Refused(Edited("[0.1, 0.1, 0.2", "[-0.1, 0.1, 0.2"), {"sigma[0]", "> 0"}));
 }
 
+TEST(SensorTest, RejectsSigmaWhoseSquareIsNotADouble) {
+  // Positive numbers whose squares underflow or overflow: no noise covariance to whiten by.
+  EXPECT_TRUE(Refused(Edited("[0.1, 0.1, 0.2", "[1e-200, 1e-200, 1e-200"), {"sigma", "noise covariance"}));
+  EXPECT_TRUE(Refused(Edited("[0.1, 0.1, 0.2", "[1e200, 0.1, 0.2"), {"sigma", "noise covariance"}));
+}
+
 TEST(SensorTest, RejectsAsymmetricQ) {
   Eigen::Matrix<double, 6, 6> q;
   SpdJson(&q);

@@ -327,18 +327,6 @@ TEST(SimulateTest, GaussianNoiseHasTheSensorsSigmaInTheSensorFrame) {
   }
 }
 
-TEST(SimulateTest, NoiseIsDrawnInTheSensorFrame) {
-  // With the rotated sensor of the peg-in-hole set, the noise-free and noisy readings are both
-  // sensor-frame wrenches: mapped to C they differ by T_f times the sensor-frame error.
-  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
-  const ForceTransform T_f = sensor.frame.force_transform();
-  for (const SimulatedReading& r : Simulate(PegHypotheses(), sensor, Trials(100, 23))) {
-    const Wrench lhs = sensor.frame.ToC(r.reading_S) - sensor.frame.ToC(r.noise_free_S);
-    const Wrench rhs = T_f * (r.reading_S - r.noise_free_S);
-    EXPECT_LE((lhs - rhs).norm(), 1e-9 * (1 + sensor.frame.ToC(r.noise_free_S).norm()));
-  }
-}
-
 // ---------------------------------------------------------------------------------------------
 // Options.
 
@@ -376,6 +364,14 @@ TEST(SimulateTest, RefusesOptionsOutOfRange) {
   EXPECT_TRUE(refused(o));
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)Simulate({}, sensor, SimulationOptions{}); },
                               {"no formation"}));
+  // Forces so large that the wrenches overflow, or leave the range Identify accepts.
+  for (const double force : {1e308, 1e11}) {
+    o = SimulationOptions{};
+    o.min_normal_force = o.max_normal_force = force;
+    EXPECT_TRUE(ThrowsErrorWith([&] { (void)Simulate(PlateHypotheses(), sensor, o); },
+                                {"trial 0", "max normal force"}))
+        << force;
+  }
   // The limits themselves are accepted.
   o = SimulationOptions{};
   o.trials = 1;

@@ -32,26 +32,28 @@ struct EvaluationOptions {
 
 /// Counts for one true formation.
 struct FormationScore {
-  std::size_t readings = 0;
-  std::size_t correct = 0;
-  std::size_t ambiguous = 0;
-  std::size_t unambiguous_correct = 0;
+  std::size_t readings = 0;             ///< readings of this true formation
+  std::size_t correct = 0;              ///< of those, identified as it
+  std::size_t ambiguous = 0;            ///< of those, inherently ambiguous
+  std::size_t unambiguous_correct = 0;  ///< correct and not ambiguous
 };
 
-/// Readings whose best formation's confidence fell in [min, max).
+/// Readings whose best formation's confidence fell in [min, max) (the last bin includes 1).
 struct CalibrationBin {
-  double min = 0;
-  double max = 0;
-  std::size_t readings = 0;
-  std::size_t correct = 0;
-  double confidence_sum = 0;
+  double min = 0;             ///< lower edge
+  double max = 0;             ///< upper edge
+  std::size_t readings = 0;   ///< readings in the bin
+  std::size_t correct = 0;    ///< of those, identified correctly
+  double confidence_sum = 0;  ///< sum of their confidences (mean = confidence_sum / readings)
 };
 
 /// The result of an evaluation. Formation indices are the library's.
 struct Evaluation {
+  /// The formations, in library order.
   std::vector<std::string> names;
   /// confusion[t][p]: readings of true formation t identified as p.
   std::vector<std::vector<std::size_t>> confusion;
+  /// Per true formation, in library order.
   std::vector<FormationScore> formations;
   /// Per reading: the best formation.
   std::vector<std::size_t> predicted;
@@ -68,15 +70,21 @@ struct Evaluation {
   /// Wall time spent identifying, seconds.
   double seconds = 0;
 
+  /// The number of readings evaluated.
   [[nodiscard]] std::size_t readings() const { return predicted.size(); }
+  /// Readings whose best formation is the true one.
   [[nodiscard]] std::size_t correct() const;
+  /// Readings that are inherently ambiguous (0 without noise-free wrenches).
   [[nodiscard]] std::size_t ambiguous_count() const;
+  /// Readings that are correct and not ambiguous.
   [[nodiscard]] std::size_t unambiguous_correct() const;
 };
 
 /// Identifies every reading with `library` and scores it against `truth`.
-/// @throws cfid::Error if the counts differ, a truth name is not in the library, an option is out
-///   of range, or a reading is refused (Identifier::CheckReading), naming the record.
+/// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
+///   library, some truth records have the noise-free wrench and others not, an option is out of
+///   range, or a reading or noise-free wrench is refused (Identifier::CheckReading), naming the
+///   record.
 [[nodiscard]] Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                                   const std::vector<Wrench>& readings_S,
                                   const std::vector<TruthRecord>& truth,

@@ -43,7 +43,8 @@ struct SimulatedReading {
 };
 
 /// Draws `options.trials` readings of `formations` through `sensor`. Deterministic by seed.
-/// @throws cfid::Error if `formations` is empty or an option is out of range.
+/// @throws cfid::Error if `formations` is empty, an option is out of range, or a wrench lies
+///   beyond what Identify accepts (kMaxReadingBoxes error-box half widths).
 [[nodiscard]] std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
                                                      const SensorModel& sensor,
                                                      const SimulationOptions& options);
@@ -60,9 +61,9 @@ struct TruthRecord {
 [[nodiscard]] std::string TruthNameProblem(const std::string& name);
 
 /// Writes `DIR/readings.csv` (header `fx,fy,fz,mx,my,mz`) and `DIR/truth.csv` (header
-/// `index,name,fx,fy,fz,mx,my,mz`, the noise-free wrench), each atomically (the pair is not: an
-/// interrupted save can leave a new readings.csv beside an old truth.csv), creating DIR if
-/// needed. Numbers have 17 significant digits, so they read back exactly.
+/// `index,name,fx,fy,fz,mx,my,mz`, the noise-free wrench), creating DIR if needed. Both are
+/// written to temporary files first and renamed only when both are complete, so a failed save
+/// leaves the old pair; only an interruption between the two renames can mix them. Numbers have 17 significant digits, so they read back exactly.
 /// @throws cfid::Error if a name has a TruthNameProblem, or a file cannot be written.
 void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>& formations,
                     const std::vector<SimulatedReading>& readings);
