@@ -35,6 +35,7 @@ if(CFID_NATIVE)
 endif()
 
 add_subdirectory(lib)
+add_subdirectory(bench/support)  # `cfid bench` and bench/ share it
 add_subdirectory(app)
 add_subdirectory(examples)
 

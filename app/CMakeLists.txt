@@ -1,5 +1,6 @@
 add_executable(cfid_app
   main.cpp
+  bench_command.cpp
   compile_command.cpp
   confusion_plot.cpp
   evaluate_command.cpp
@@ -9,6 +10,6 @@ add_executable(cfid_app
   simulate_command.cpp
 )
 set_target_properties(cfid_app PROPERTIES OUTPUT_NAME cfid RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(cfid_app PRIVATE cfid::cfid CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(cfid_app PRIVATE cfid::cfid cfid_bench_support CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The plot is written atomically by the library's one file writer.
 target_include_directories(cfid_app PRIVATE ${PROJECT_SOURCE_DIR}/lib)

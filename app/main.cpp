@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cfid::app::AddIdentifyCommand(app);
   cfid::app::AddSimulateCommand(app);
   cfid::app::AddEvaluateCommand(app);
+  cfid::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
     return 0;

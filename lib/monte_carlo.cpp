@@ -26,4 +26,11 @@ void MonteCarloSet::Draw(const SensorModel& sensor, const Wrench& g_hat_S, Eigen
   }
 }
 
+MonteCarloSet MonteCarloSet::FromSamples(const Eigen::Matrix<double, 6, Eigen::Dynamic>& samples_C) {
+  MonteCarloSet set(samples_C.cols());
+  set.samples_ = samples_C.transpose();
+  set.size_ = samples_C.cols();
+  return set;
+}
+
 }  // namespace cfid

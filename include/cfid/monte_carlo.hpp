@@ -31,6 +31,10 @@ class MonteCarloSet {
   void Draw(const SensorModel& sensor, const Wrench& g_hat_S, Eigen::Index count,
             std::uint64_t seed);
 
+  /// A set holding the given wrenches in C, one per column (for benchmarks and tests that need
+  /// chosen samples rather than drawn ones).
+  [[nodiscard]] static MonteCarloSet FromSamples(const Eigen::Matrix<double, 6, Eigen::Dynamic>& samples_C);
+
   [[nodiscard]] Eigen::Index size() const { return size_; }
   /// Component `i` (0..5) of every sample, contiguous.
   [[nodiscard]] const double* component(int i) const { return samples_.col(i).data(); }
