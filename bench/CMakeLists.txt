@@ -3,9 +3,9 @@
 find_package(benchmark REQUIRED)
 
 add_executable(cfid_compile_bench compile_bench.cpp)
-target_link_libraries(cfid_compile_bench PRIVATE cfid::cfid benchmark::benchmark)
+target_link_libraries(cfid_compile_bench PRIVATE cfid::cfid cfid_bench_support benchmark::benchmark)
 target_include_directories(cfid_compile_bench PRIVATE ${PROJECT_SOURCE_DIR}/lib)
 
 add_executable(cfid_identify_bench identify_bench.cpp)
-target_link_libraries(cfid_identify_bench PRIVATE cfid::cfid benchmark::benchmark)
+target_link_libraries(cfid_identify_bench PRIVATE cfid::cfid cfid_bench_support benchmark::benchmark)
 target_compile_definitions(cfid_identify_bench PRIVATE CFID_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

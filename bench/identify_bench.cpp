@@ -1,16 +1,22 @@
 /// @file
-/// Online benchmark (SPEC §5, issue 3): one face-form membership test per sample against one LP
-/// per sample on the paper's face-face cone, and the latency of one reading against the nine
-/// hypotheses of examples/paper/ for each case of section 5.3. Never asserted in a unit test.
+/// Online benchmark (SPEC §5): the face-form membership kernel against one LP per sample
+/// (cddlib's and GLPK's) on the paper's face-face cone and random cones of 1, 2, 4 and 8
+/// contacts with m = 4, 8 and 16; the pieces of case none; and the latency of one reading against
+/// the nine hypotheses of examples/paper/ for each method and N. Never asserted in a unit test.
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "bench_cones.hpp"
+#include "cfid/double_description.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
 #include "cfid/lp.hpp"
+#include "glpk_membership.hpp"
 
 namespace {
 
@@ -38,38 +44,81 @@ cfid::Wrench ReadingOfForce(const cfid::Vector3& r, const cfid::Vector3& f) {
   return g;
 }
 
-// Readings of the paper's face-face experiment (Table 1) for the per-sample tests.
-cfid::MonteCarloSet FaceFaceSamples(Eigen::Index n) {
-  cfid::MonteCarloSet F(n);
-  const cfid::Wrench g = (cfid::Wrench() << -2.3763, -0.9345, -38.9998, 2.3798, 11.4358, 8.1665).finished();
-  F.Draw(PaperSensor(), g, n, 1);
-  return F;
+// Per-sample cost on one cone of the grid, for each test: readings inside the cone (every row
+// is applied, every LP feasible), the same ones `cfid bench` uses.
+struct GridCone {
+  cfid::SpanForm span;
+  cfid::FaceForm face;
+  cfid::MonteCarloSet readings;
+};
+
+const GridCone& Cone(int contacts, int sides) {
+  static std::map<std::pair<int, int>, GridCone> cones;
+  const auto key = std::make_pair(contacts, sides);
+  auto found = cones.find(key);
+  if (found == cones.end()) {
+    const cfid::ContactFormation formation = contacts == 0 ? cfid::bench::PaperFaceFace()
+                                                           : cfid::bench::RandomFormation(contacts, sides);
+    cfid::SpanForm span = cfid::MakeSpanForm(formation);
+    cfid::FaceForm face = cfid::ComputeFaceForm(formation, cfid::Arithmetic::kFloating);
+    cfid::MonteCarloSet readings = cfid::bench::InteriorReadings(span, 4096, 7);
+    found = cones.emplace(key, GridCone{std::move(span), std::move(face), std::move(readings)}).first;
+  }
+  return found->second;
 }
 
-void BM_FaceFormPerSample(benchmark::State& state) {
-  const cfid::MonteCarloSet F = FaceFaceSamples(4096);
-  const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
-  const cfid::BatchedFaceForm face(FaceFace().face, hull, kHalfWidths, 0.0);
-  for (auto _ : state) benchmark::DoNotOptimize(face.CountContained(F));
-  state.SetItemsProcessed(state.iterations() * F.size());
-  state.counters["ns_per_sample"] = benchmark::Counter(
-      static_cast<double>(state.iterations() * F.size()),
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+void PerSampleCounters(benchmark::State& state, const GridCone& cone, double samples) {
+  state.counters["rows"] = static_cast<double>(cone.face.inequalities().rows() + cone.face.equalities().rows());
+  state.counters["ns_per_sample"] =
+      benchmark::Counter(samples, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_FaceFormPerSample)->Name("BM_PerSample/face_form_batched");
 
-void BM_LpPerSample(benchmark::State& state) {
-  const cfid::MonteCarloSet F = FaceFaceSamples(256);
+// args: contacts (0: the paper's face-face cone), pyramid sides
+void BM_KernelPerSample(benchmark::State& state) {
+  const GridCone& cone = Cone(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const cfid::WeightedHull hull(cone.span.generators, cfid::Weight::Identity(), cone.face.dimension());
+  const cfid::BatchedFaceForm kernel(cone.face, hull, cfid::Wrench::Constant(1e-9), 1e-6);
+  for (auto _ : state) benchmark::DoNotOptimize(kernel.CountContained(cone.readings));
+  PerSampleCounters(state, cone, static_cast<double>(state.iterations() * cone.readings.size()));
+}
+
+void BM_CddlibLpPerSample(benchmark::State& state) {
+  const GridCone& cone = Cone(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   Eigen::Index k = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(cfid::LpSeparation(FaceFace().span, -F.sample(k)));
-    k = (k + 1) % F.size();
+    benchmark::DoNotOptimize(cfid::LpSeparation(cone.span, -cone.readings.sample(k)));
+    k = (k + 1) % cone.readings.size();
   }
-  state.SetItemsProcessed(state.iterations());
-  state.counters["ns_per_sample"] = benchmark::Counter(
-      static_cast<double>(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  PerSampleCounters(state, cone, static_cast<double>(state.iterations()));
 }
-BENCHMARK(BM_LpPerSample)->Name("BM_PerSample/lp_cddlib_farkas")->Unit(benchmark::kMicrosecond);
+
+void BM_GlpkLpPerSample(benchmark::State& state) {
+  const GridCone& cone = Cone(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cfid::bench::GlpkMembership glpk(cone.span);
+  Eigen::Index k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(glpk.Contains(-cone.readings.sample(k)));
+    k = (k + 1) % cone.readings.size();
+  }
+  PerSampleCounters(state, cone, static_cast<double>(state.iterations()));
+}
+
+// The paper's face-face cone, then 1, 2, 4 and 8 random contacts with m = 4, 8 and 16; the three
+// tests of each cone on adjacent lines.
+void RegisterPerSample() {
+  std::vector<std::pair<int, int>> grid = {{0, 8}};
+  for (int m : {4, 8, 16}) {
+    for (int c : {1, 2, 4, 8}) grid.emplace_back(c, m);
+  }
+  for (const auto& [c, m] : grid) {
+    benchmark::RegisterBenchmark("BM_PerSample/face_form_kernel", BM_KernelPerSample)
+        ->ArgNames({"contacts", "m"})->Args({c, m});
+    benchmark::RegisterBenchmark("BM_PerSample/lp_cddlib", BM_CddlibLpPerSample)
+        ->ArgNames({"contacts", "m"})->Args({c, m})->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark("BM_PerSample/lp_glpk", BM_GlpkLpPerSample)
+        ->ArgNames({"contacts", "m"})->Args({c, m})->Unit(benchmark::kMicrosecond);
+  }
+}
 
 // The pieces of case none on the face-face cone, for the paper's vertex-face reading.
 const cfid::Wrench kVertexFaceReading =
@@ -100,13 +149,14 @@ BENCHMARK_CAPTURE(BM_ConeDistance, nnls_generator_form, false)
 BENCHMARK_CAPTURE(BM_ConeDistance, ldp_face_form_with_box, true)
     ->Name("BM_CaseNone/d_min_box_ldp")->Unit(benchmark::kMicrosecond);
 
-// One reading through Identify, N = 4096, nine hypotheses: each case of the paper method, and
-// the specific method on the same readings.
+// One reading through Identify against the nine hypotheses, for N = 256, 1024, 4096 and 16384
+// Monte Carlo samples: each case of the paper method, and the specific method on the same
+// readings (which draws no samples, so N changes nothing there).
 void BM_Identify(benchmark::State& state, const cfid::Wrench& g, cfid::IdentifyMethod method,
                  double tolerance, cfid::IdentifyCase expected) {
   cfid::IdentifyOptions options;
   options.method = method;
-  options.samples = 4096;
+  options.samples = static_cast<int>(state.range(0));
   options.tolerance = tolerance;
   const cfid::Identifier identifier(PaperLibrary(), {}, PaperSensor(), options);
   cfid::Workspace workspace(identifier);
@@ -127,23 +177,30 @@ constexpr auto kPaper = cfid::IdentifyMethod::kPaper;
 constexpr auto kSpecific = cfid::IdentifyMethod::kSpecific;
 
 BENCHMARK_CAPTURE(BM_Identify, paper_unique, kCentreLoad, kPaper, 1e-6, cfid::IdentifyCase::kUnique)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, paper_several_tolerance_1, kCornerLoad, kPaper, 1.0,
                   cfid::IdentifyCase::kSeveral)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, paper_none_vertex_face, kPaperVertexFace, kPaper, 1e-6,
                   cfid::IdentifyCase::kNone)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_centre_load, kCentreLoad, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_corner_load, kCornerLoad, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kPaperVertexFace, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  RegisterPerSample();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
