@@ -7,7 +7,7 @@ packages=(
   libcdd-dev libgmp-dev libeigen3-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  gnuplot-nox libglpk-dev
+  gnuplot-nox libglpk-dev python3
 )
 
 missing=()

@@ -46,3 +46,6 @@ set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^u
 cfid_add_test(evaluate_cli_test)
 target_link_libraries(evaluate_cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(evaluate_cli_test cfid_app)
+cfid_add_test(bench_cli_test)
+target_link_libraries(bench_cli_test PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(bench_cli_test cfid_app)
