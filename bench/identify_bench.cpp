@@ -103,6 +103,23 @@ void BM_GlpkLpPerSample(benchmark::State& state) {
   PerSampleCounters(state, cone, static_cast<double>(state.iterations()));
 }
 
+// The kernel where it can stop early: the face-face cone against the Monte Carlo set of the
+// paper's vertex-face reading (Table 2 bounds), which lies outside it by 0.79 error boxes, so
+// most samples fail some row. Counter `inside`: the share that passes every row.
+void BM_KernelOutsidePerSample(benchmark::State& state) {
+  cfid::MonteCarloSet F(4096);
+  F.Draw(PaperSensor(), (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished(),
+         4096, 1);
+  const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
+  const cfid::BatchedFaceForm kernel(FaceFace().face, hull, kHalfWidths, 0.0);
+  Eigen::Index inside = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(inside = kernel.CountContained(F));
+  state.counters["inside"] = static_cast<double>(inside) / static_cast<double>(F.size());
+  state.counters["ns_per_sample"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * F.size()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_KernelOutsidePerSample)->Name("BM_PerSample/face_form_kernel_outside/paper_face_face");
+
 // The paper's face-face cone, then 1, 2, 4 and 8 random contacts with m = 4, 8 and 16; the three
 // tests of each cone on adjacent lines.
 void RegisterPerSample() {
