@@ -1,5 +1,5 @@
 // cfid identify [LIBRARY] [--hypotheses FILE.json] --sensor SENSOR.json
-//               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv)
+//               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv | --input -)
 //               [--method specific|paper] [--significance A]
 //               [--samples N] [--seed S] [--tolerance T]
 
@@ -60,6 +60,26 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
   return line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
+// `--input -`: readings from standard input, each answered (and flushed) as soon as its line
+// arrives, for a sensor driver piped into cfid. A bad line stops the stream there with exit
+// status 2, after the answers to the lines before it.
+void StreamIdentify(const Identifier& identifier) {
+  ReadingsCsvStream stream(std::cin, "standard input");
+  Workspace workspace(identifier);
+  for (std::size_t i = 0;; ++i) {
+    const std::optional<Wrench> reading = stream.Next();
+    if (!reading.has_value()) return;
+    try {
+      identifier.CheckReading(*reading);
+    } catch (const Error& e) {
+      throw Error("standard input: line " + std::to_string(stream.line()) + ": " + e.what());
+    }
+    const std::string line = ResultLine(identifier, Identify(identifier, workspace, *reading, i), i) + "\n";
+    std::fwrite(line.data(), 1, line.size(), stdout);
+    std::fflush(stdout);
+  }
+}
+
 void RunIdentify(const IdentifyArgs& args) {
   if (args.library.empty() && args.hypotheses.empty()) {
     throw Error("give a compiled LIBRARY, --hypotheses FILE.json, or both");
@@ -68,10 +88,14 @@ void RunIdentify(const IdentifyArgs& args) {
   const std::vector<ContactFormation> uncompiled =
       args.hypotheses.empty() ? std::vector<ContactFormation>() : LoadHypotheses(args.hypotheses);
   const SensorModel sensor = LoadSensorModel(args.sensor);
+  const Identifier identifier(library, uncompiled, sensor, WithMethod(args.options, args.method));
+  if (args.input == "-") {
+    StreamIdentify(identifier);
+    return;
+  }
   const std::vector<Wrench> readings = args.input.empty()
                                            ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
                                            : LoadReadingsCsv(args.input);
-  const Identifier identifier(library, uncompiled, sensor, WithMethod(args.options, args.method));
   for (std::size_t i = 0; i < readings.size(); ++i) {  // all refused before any is answered
     try {
       identifier.CheckReading(readings[i]);
@@ -107,7 +131,8 @@ void AddIdentifyCommand(CLI::App& app) {
   auto* wrench = cmd->add_option("--wrench", args->wrench,
                                  "One sensor-frame reading fx,fy,fz,mx,my,mz");
   auto* input = cmd->add_option("--input", args->input,
-                                "CSV of sensor-frame readings with header fx,fy,fz,mx,my,mz");
+                                "CSV of sensor-frame readings with header fx,fy,fz,mx,my,mz; - "
+                                "reads standard input and answers each line as it arrives");
   wrench->excludes(input);
   AddIdentifyOptions(*cmd, args->method, args->options);
   cmd->callback([args, wrench, input] {

@@ -41,32 +41,44 @@ std::string FormatNumber(double value) {
   return text;
 }
 
-CsvTable ReadCsv(const std::string& path, const std::string& expected) {
-  std::ifstream file(path);
-  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  CsvTable table;
-  table.path = path;
+CsvReader::CsvReader(std::istream& in, std::string path, const std::string& expected) : in_(in) {
+  table_.path = std::move(path);
   std::string line;
   errno = 0;
-  if (!std::getline(file, line)) {
-    // A read error (for example `path` is a directory) is not an empty file.
-    if (file.bad()) {
-      throw Error(path + ": cannot read (" + std::strerror(errno != 0 ? errno : EIO) + ")");
+  if (!std::getline(in_, line)) {
+    // A read error (for example a directory opened as a file) is not an empty file.
+    if (in_.bad()) {
+      throw Error(table_.path + ": cannot read (" + std::strerror(errno != 0 ? errno : EIO) + ")");
     }
-    throw Error(path + ": empty file (expected a header " + expected + ")");
+    throw Error(table_.path + ": empty file (expected a header " + expected + ")");
   }
   // A UTF-8 byte order mark, as spreadsheet exports write, is not part of the first column name.
   if (line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
-  table.header = SplitFields(line);
-  for (std::size_t number = 2; std::getline(file, line); ++number) {
+  table_.header = SplitFields(line);
+}
+
+bool CsvReader::Next(CsvTable::Row& row) {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    CsvTable::Row row{number, SplitFields(line)};
-    CFID_THROW_UNLESS(row.fields.size() == table.header.size(),
-                      table.Where(row) + std::to_string(row.fields.size()) +
-                          " fields, the header has " + std::to_string(table.header.size()));
-    table.rows.push_back(std::move(row));
+    row = CsvTable::Row{line_, SplitFields(line)};
+    CFID_THROW_UNLESS(row.fields.size() == table_.header.size(),
+                      table_.Where(row) + std::to_string(row.fields.size()) +
+                          " fields, the header has " + std::to_string(table_.header.size()));
+    return true;
   }
-  if (file.bad()) throw Error(path + ": read error");
+  if (in_.bad()) throw Error(table_.path + ": read error");
+  return false;
+}
+
+CsvTable ReadCsv(const std::string& path, const std::string& expected) {
+  std::ifstream file(path);
+  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  CsvReader reader(file, path, expected);
+  CsvTable table = reader.table();
+  CsvTable::Row row;
+  while (reader.Next(row)) table.rows.push_back(std::move(row));
   return table;
 }
 

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,27 @@ struct CsvTable {
                                    const std::string& expected) const;
   /// Where row `row` is, for messages: "PATH: line N: ".
   [[nodiscard]] std::string Where(const Row& row) const;
+};
+
+/// Reads a CSV stream record by record, for input that arrives while it is processed.
+class CsvReader {
+ public:
+  /// Reads the header from `in` (a UTF-8 byte order mark is skipped); `path` names the stream in
+  /// messages, `expected` describes the header (e.g. "fx,fy,fz,mx,my,mz").
+  /// @throws cfid::Error for an unreadable or empty stream.
+  CsvReader(std::istream& in, std::string path, const std::string& expected);
+
+  /// The path and header (rows stay empty).
+  [[nodiscard]] const CsvTable& table() const { return table_; }
+
+  /// Reads the next non-empty line into `row`; false at the end of the stream.
+  /// @throws cfid::Error for a read error or a line whose field count differs from the header's.
+  bool Next(CsvTable::Row& row);
+
+ private:
+  std::istream& in_;
+  CsvTable table_;
+  std::size_t line_ = 1;
 };
 
 /// Reads a CSV file; `expected` describes the header for messages (e.g. "fx,fy,fz,mx,my,mz").

@@ -1,6 +1,9 @@
 #include "cfid/readings.hpp"
 
 #include <array>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 
 #include "cfid/error.hpp"
 #include "csv.hpp"
@@ -20,14 +23,25 @@ Wrench ParseWrench(const std::string& text, const std::string& what) {
   return w;
 }
 
+ReadingsCsvStream::ReadingsCsvStream(std::istream& in, const std::string& name)
+    : reader_(std::make_unique<internal::CsvReader>(in, name, internal::kWrenchHeader)),
+      columns_(internal::WrenchColumns(reader_->table(), true)) {}
+
+ReadingsCsvStream::~ReadingsCsvStream() = default;
+
+std::optional<Wrench> ReadingsCsvStream::Next() {
+  internal::CsvTable::Row row;
+  if (!reader_->Next(row)) return std::nullopt;
+  line_ = row.line;
+  return internal::ParseWrenchColumns(reader_->table(), row, columns_);
+}
+
 std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
-  const internal::CsvTable table = internal::ReadCsv(path, internal::kWrenchHeader);
-  const std::array<std::size_t, 6> column = internal::WrenchColumns(table, true);
+  std::ifstream file(path);
+  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
+  ReadingsCsvStream stream(file, path);
   std::vector<Wrench> readings;
-  readings.reserve(table.rows.size());
-  for (const internal::CsvTable::Row& row : table.rows) {
-    readings.push_back(internal::ParseWrenchColumns(table, row, column));
-  }
+  while (const std::optional<Wrench> w = stream.Next()) readings.push_back(*w);
   return readings;
 }
 

@@ -319,6 +319,37 @@ TEST(IdentifyCliTest, CsvGivesOneLinePerReading) {
   }
 }
 
+// `--input -` answers standard input line by line with exactly what the file gives; a bad line
+// stops it there with exit status 2, after the answers to the lines before it.
+TEST(IdentifyCliTest, StandardInputGivesTheFilesAnswers) {
+  const std::string library = CompilePaper();
+  const std::vector<Example> examples = Examples();
+  const std::string csv = WriteTestFile(
+      "stream.csv", "t,fx,fy,fz,mx,my,mz\n0.000," + examples[0].wrench + "\n0.001," +
+                        examples[1].wrench + "\n\n0.002," + examples[0].wrench + "\n");
+  const std::vector<std::string> from_file = {"identify", library, "--sensor", examples[0].sensor,
+                                              "--input", csv};
+  const std::vector<std::string> from_stdin = {"identify", library, "--sensor", examples[0].sensor,
+                                               "--input", "-"};
+  const Outcome piped = RunCfid(from_stdin, csv);
+  ASSERT_TRUE(piped.exited && piped.status == 0) << Describe(from_stdin, piped);
+  EXPECT_EQ(piped.out, RunOk(from_file));
+  EXPECT_EQ(ParseLines(piped.out).size(), 3u);
+
+  const std::string bad = WriteTestFile(
+      "bad-stream.csv", "fx,fy,fz,mx,my,mz\n" + examples[0].wrench + "\n1,2,nan,4,5,6\n" +
+                            examples[0].wrench + "\n");
+  const Outcome stopped = RunCfid(from_stdin, bad);
+  EXPECT_TRUE(stopped.exited && stopped.status == 2) << Describe(from_stdin, stopped);
+  EXPECT_EQ(ParseLines(stopped.out).size(), 1u);  // the line before the bad one
+  EXPECT_NE(stopped.err.find("standard input: line 3"), std::string::npos) << stopped.err;
+  EXPECT_EQ(stopped.err.find('\n'), stopped.err.size() - 1) << stopped.err;
+
+  const Outcome empty = RunCfid(from_stdin);  // /dev/null: no header
+  EXPECT_TRUE(empty.exited && empty.status == 2) << Describe(from_stdin, empty);
+  EXPECT_NE(empty.err.find("standard input: empty"), std::string::npos) << empty.err;
+}
+
 TEST(IdentifyCliTest, WrenchGivesTheSameResultAsOneLineCsv) {
   const std::string library = CompilePaper();
   for (const Example& example : Examples()) {

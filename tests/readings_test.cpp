@@ -3,6 +3,7 @@
 // input is refused with a one-line cfid::Error naming the file (or the option) and the line.
 
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -202,6 +203,38 @@ TEST(ReadingsTest, ParseWrenchRefusesNonNumbers) {
 // The option name is the caller's: it appears as given.
 TEST(ReadingsTest, ParseWrenchNamesTheCallersContext) {
   EXPECT_TRUE(ThrowsErrorWith([] { (void)ParseWrench("1,2", "reading 3"); }, {"reading 3"}));
+}
+
+}  // namespace
+}  // namespace cfid
+
+namespace cfid {
+namespace {
+
+// The stream reader is what LoadReadingsCsv reads files with: the same readings, one at a time,
+// with the line number of each (blank lines skipped), and the same refusals.
+TEST(ReadingsCsvStreamTest, ReadsOneReadingAtATimeWithItsLine) {
+  std::istringstream in("t,fx,fy,fz,mx,my,mz\n0,1,2,3,4,5,6\n\n1,-1,-2,-3,-4,-5,-6\n");
+  ReadingsCsvStream stream(in, "sensor pipe");
+  const std::optional<Wrench> first = stream.Next();
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(*first, (Wrench() << 1, 2, 3, 4, 5, 6).finished());
+  EXPECT_EQ(stream.line(), 2u);
+  const std::optional<Wrench> second = stream.Next();
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(*second, -(Wrench() << 1, 2, 3, 4, 5, 6).finished());
+  EXPECT_EQ(stream.line(), 4u);
+  EXPECT_FALSE(stream.Next().has_value());
+}
+
+TEST(ReadingsCsvStreamTest, RefusesABadLineNamingTheStream) {
+  std::istringstream in("fx,fy,fz,mx,my,mz\n1,2,3,4,5,6\n1,2,3\n");
+  ReadingsCsvStream stream(in, "sensor pipe");
+  ASSERT_TRUE(stream.Next().has_value());
+  EXPECT_TRUE(testing::ThrowsErrorWith([&] { (void)stream.Next(); }, {"sensor pipe: line 3", "3 fields"}));
+  std::istringstream no_columns("a,b\n1,2\n");
+  EXPECT_TRUE(testing::ThrowsErrorWith([&] { ReadingsCsvStream s(no_columns, "sensor pipe"); },
+                                       {"sensor pipe: line 1", "fx"}));
 }
 
 }  // namespace

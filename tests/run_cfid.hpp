@@ -22,9 +22,10 @@ struct Outcome {
   std::string err;
 };
 
-// Runs the cfid binary with `args`, stdin from /dev/null, stdout and stderr to files in the
-// test's folder, and waits for it.
-inline Outcome RunCfid(const std::vector<std::string>& args) {
+// Runs the cfid binary with `args`, stdin from the file `stdin_path` (default /dev/null), stdout
+// and stderr to files in the test's folder, and waits for it.
+inline Outcome RunCfid(const std::vector<std::string>& args,
+                       const std::string& stdin_path = "/dev/null") {
   const std::string out_path = TestPath("stdout.txt");
   const std::string err_path = TestPath("stderr.txt");
   std::vector<std::string> argv_strings = {CFID_BINARY};
@@ -35,7 +36,7 @@ inline Outcome RunCfid(const std::vector<std::string>& args) {
 
   const pid_t pid = fork();
   if (pid == 0) {
-    const int in = open("/dev/null", O_RDONLY);
+    const int in = open(stdin_path.c_str(), O_RDONLY);
     const int out = open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int err = open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (in < 0 || out < 0 || err < 0 || dup2(in, STDIN_FILENO) < 0 ||
