@@ -40,13 +40,16 @@ nlohmann::ordered_json ToJson(const bench::MachineBench& b) {
   }
   return {{"format", "cfid-bench/1"},
           {"quick", b.quick},
+          {"repetitions", b.repetitions},
           {"fma_gflops", b.fma_gflops},
+          {"fused_multiply_add", b.fused},
           {"seconds", b.seconds},
           {"cones", std::move(cones)}};
 }
 
 void PrintText(const bench::MachineBench& b) {
-  std::printf("measured FMA throughput, one core: %.1f GFLOP/s (double precision)\n\n", b.fma_gflops);
+  std::printf("measured %s throughput, one core: %.1f GFLOP/s (double precision)\n\n",
+              b.fused ? "FMA" : "multiply-add (this build has no FMA instructions)", b.fma_gflops);
   std::printf("%-18s %4s %5s %10s %10s %10s %10s %9s %9s %8s %8s %6s\n", "cone", "rows", "dim",
               "kernel ns", "plain ns", "cddlib us", "GLPK us", "cdd/kern", "GLPK/kern", "GFLOP/s",
               "of peak", "agree");
@@ -56,8 +59,8 @@ void PrintText(const bench::MachineBench& b) {
                 c.glpk_lp_us, c.cddlib_lp_us * 1e3 / c.kernel_ns, c.glpk_lp_us * 1e3 / c.kernel_ns,
                 c.kernel_gflops, 100 * c.kernel_gflops / b.fma_gflops, c.answers_agree ? "yes" : "NO");
   }
-  std::printf("\nper sample, medians of %s repetitions; readings inside each cone, so every row is "
-              "applied (%.1f s)\n", b.quick ? "3" : "5", b.seconds);
+  std::printf("\nper sample, medians of %d repetitions; readings inside each cone, so every row is "
+              "applied (%.1f s)\n", b.repetitions, b.seconds);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // Exit status: 0 on success, 2 on any bad input or usage (with one line `cfid: error: ...` on
 // stderr), 3 on an internal error (a bug; please report it).
 
+#include <cstdio>
 #include <exception>
 #include <iostream>
 
@@ -23,6 +24,11 @@ int main(int argc, char** argv) {
   cfid::app::AddBenchCommand(app);
   try {
     app.parse(argc, argv);
+    // Output that never reached its destination (a full disk, a closed pipe) is a failure.
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::cerr << "cfid: error: cannot write the output (standard output)\n";
+      return 2;
+    }
     return 0;
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version

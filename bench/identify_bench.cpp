@@ -29,6 +29,10 @@ cfid::SensorModel PaperSensor() {
                            kHalfWidths.cwiseAbs2().cwiseInverse().asDiagonal()};
 }
 
+// The paper's vertex-face reading (Table 1).
+const cfid::Wrench kVertexFaceReading =
+    (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished();
+
 const cfid::Library& PaperLibrary() {
   static const cfid::Library library = cfid::CompileLibrary(
       cfid::LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json"));
@@ -108,8 +112,7 @@ void BM_GlpkLpPerSample(benchmark::State& state) {
 // most samples fail some row. Counter `inside`: the share that passes every row.
 void BM_KernelOutsidePerSample(benchmark::State& state) {
   cfid::MonteCarloSet F(4096);
-  F.Draw(PaperSensor(), (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished(),
-         4096, 1);
+  F.Draw(PaperSensor(), kVertexFaceReading, 4096, 1);
   const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
   const cfid::BatchedFaceForm kernel(FaceFace().face, hull, kHalfWidths, 0.0);
   Eigen::Index inside = 0;
@@ -138,9 +141,6 @@ void RegisterPerSample() {
 }
 
 // The pieces of case none on the face-face cone, for the paper's vertex-face reading.
-const cfid::Wrench kVertexFaceReading =
-    (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished();
-
 void BM_LpBoxFeasibility(benchmark::State& state) {
   const cfid::SensorModel sensor = PaperSensor();
   for (auto _ : state) {
@@ -188,8 +188,6 @@ void BM_Identify(benchmark::State& state, const cfid::Wrench& g, cfid::IdentifyM
 const cfid::Vector3 kNearCorner(1.25 - 0.04, -4.12 + 0.04, -5);
 const cfid::Wrench kCentreLoad = ReadingOfForce({0.2, -0.3, -5}, {0.5, 0, 40});
 const cfid::Wrench kCornerLoad = ReadingOfForce(kNearCorner, {0.1, 0.2, 17});
-const cfid::Wrench kPaperVertexFace =
-    (cfid::Wrench() << 0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301).finished();
 constexpr auto kPaper = cfid::IdentifyMethod::kPaper;
 constexpr auto kSpecific = cfid::IdentifyMethod::kSpecific;
 
@@ -198,7 +196,7 @@ BENCHMARK_CAPTURE(BM_Identify, paper_unique, kCentreLoad, kPaper, 1e-6, cfid::Id
 BENCHMARK_CAPTURE(BM_Identify, paper_several_tolerance_1, kCornerLoad, kPaper, 1.0,
                   cfid::IdentifyCase::kSeveral)
     ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Identify, paper_none_vertex_face, kPaperVertexFace, kPaper, 1e-6,
+BENCHMARK_CAPTURE(BM_Identify, paper_none_vertex_face, kVertexFaceReading, kPaper, 1e-6,
                   cfid::IdentifyCase::kNone)
     ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_centre_load, kCentreLoad, kSpecific,
@@ -207,7 +205,7 @@ BENCHMARK_CAPTURE(BM_Identify, specific_centre_load, kCentreLoad, kSpecific,
 BENCHMARK_CAPTURE(BM_Identify, specific_corner_load, kCornerLoad, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
     ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kPaperVertexFace, kSpecific,
+BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kVertexFaceReading, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
     ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
 

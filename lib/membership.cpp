@@ -20,36 +20,58 @@ constexpr Eigen::Index kRowsPerExitCheck = 4;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
-// kLanes samples in one vector register (AVX-512: a zmm; narrower targets split it), through
-// GCC's vector extensions so that the kernel is portable C++ with explicit vector width.
+// kLanes samples in one vector register, through GCC's vector extensions (portable C++ with an
+// explicit width), and kGroups such registers per component tested together per pass over the
+// rows: 6 kGroups sample registers and kGroups running maxima must fit the register file, or the
+// pass spills. AVX-512: 32 zmm; AVX: 16 ymm; SSE2 and others: 16 xmm.
+#if defined(__AVX512F__)
 constexpr int kLanes = 8;
-using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
-// Groups of kLanes samples tested together per pass over the rows: 4 x 6 registers of samples,
-// 4 of running maxima, and the row's coefficients fit the 32 vector registers.
 constexpr int kGroups = 4;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+constexpr int kGroups = 2;
+#else
+constexpr int kLanes = 2;
+constexpr int kGroups = 2;
+#endif
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long))));
 constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 
 // By reference: returning a vector type by value changes the ABI on targets without AVX-512.
 void Load(const double* p, Lanes& v) { std::memcpy(&v, p, sizeof v); }
 
-// Whether some lane of some group is <= 0.
+// Whether some lane of some group is <= 0 (a NaN lane is not: it has failed).
 template <int G>
 bool AnyNonPositive(const Lanes (&w)[G]) {
-  Lanes m = w[0];
-  for (int g = 1; g < G; ++g) m = w[g] < m ? w[g] : m;
-  double lowest = m[0];
-  for (int l = 1; l < kLanes; ++l) lowest = m[l] < lowest ? m[l] : lowest;
-  return lowest <= 0;
+  LaneMask any = w[0] <= 0;
+  for (int g = 1; g < G; ++g) any |= w[g] <= 0;
+  for (int l = 0; l < kLanes; ++l) {
+    if (any[l] != 0) return true;
+  }
+  return false;
 }
 
-// Per lane of G groups of samples x: the largest excess over the tests of a BatchedFaceForm (the
-// squared hull distance less τ², then every inequality row's value less its slack), <= 0 iff the
-// sample passes. Rows are kRowStride doubles: 6 coefficients, then the offset. Stops once every
-// lane has failed. The one routine behind Contains and CountContained, so both give the same
-// bits.
+// Per lane of kGroups groups of samples x: the largest excess over the tests of a BatchedFaceForm
+// (the squared hull distance less τ², then every inequality row's value plus its offset), <= 0
+// iff the sample passes; NaN (never <= 0) for a non-finite sample. Rows are kRowStride doubles:
+// 6 coefficients, then the offset. Stops once every lane has failed. The one routine behind
+// Contains (G = 1) and CountContained (G = kGroups): the same expressions on the same vector type,
+// never inlined (inlined into Contains, whose lanes all hold one sample, GCC computed the squares
+// in scalar and without fusing them, which changed answers at the tolerance's edge; a test checks
+// that the two agree there).
 template <int G>
-void Excess(const std::vector<double>& complement, const std::vector<double>& inequalities,
-            double squared_tolerance, const Lanes (&x)[G][6], Lanes (&worst)[G]) {
+__attribute__((noinline)) void Excess(const std::vector<double>& complement,
+                                      const std::vector<double>& inequalities,
+                                      double squared_tolerance, const Lanes (&samples)[G][6],
+                                      Lanes (&result)[G]) {
+  // Local copies: through the references the compiler would have to assume that storing a
+  // maximum may change a sample, and keep both in memory.
+  Lanes x[G][6];
+  for (int g = 0; g < G; ++g) {
+    for (int i = 0; i < 6; ++i) x[g][i] = samples[g][i];
+  }
+  Lanes worst[G];
   Lanes squared[G] = {};
   for (std::size_t r = 0; r < complement.size(); r += BatchedFaceForm::kRowStride) {
     const double* c = &complement[r];
@@ -59,18 +81,24 @@ void Excess(const std::vector<double>& complement, const std::vector<double>& in
       squared[g] += v * v;
     }
   }
-  for (int g = 0; g < G; ++g) worst[g] = squared[g] - squared_tolerance;
-  if (!AnyNonPositive(worst)) return;
+  // 0 x (sum of the components) is NaN exactly for a non-finite sample: such a sample starts at
+  // NaN, which no row's maximum replaces (v > NaN is false) and which is never <= 0.
+  for (int g = 0; g < G; ++g) {
+    const Lanes poison = 0.0 * (x[g][0] + x[g][1] + x[g][2] + x[g][3] + x[g][4] + x[g][5]);
+    worst[g] = squared[g] - squared_tolerance + poison;
+  }
   const std::size_t check = kRowsPerExitCheck * BatchedFaceForm::kRowStride;
-  for (std::size_t r = 0; r < inequalities.size(); r += BatchedFaceForm::kRowStride) {
+  bool alive = AnyNonPositive(worst);
+  for (std::size_t r = 0; alive && r < inequalities.size(); r += BatchedFaceForm::kRowStride) {
     const double* c = &inequalities[r];
     for (int g = 0; g < G; ++g) {
       const Lanes v = c[6] + c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
                       c[4] * x[g][4] + c[5] * x[g][5];
-      worst[g] = v > worst[g] ? v : worst[g];
+      worst[g] = v > worst[g] ? v : worst[g];  // not std::max: a select GCC turns into vmaxpd
     }
-    if ((r + BatchedFaceForm::kRowStride) % check == 0 && !AnyNonPositive(worst)) return;
+    if ((r + BatchedFaceForm::kRowStride) % check == 0) alive = AnyNonPositive(worst);
   }
+  for (int g = 0; g < G; ++g) result[g] = worst[g];
 }
 
 }  // namespace
@@ -117,7 +145,7 @@ bool BatchedFaceForm::Contains(const Wrench& g) const {
   Lanes x[1][6];
   for (int i = 0; i < 6; ++i) x[0][i] = g[i] - Lanes{};
   Lanes worst[1];
-  Excess(complement_, inequalities_, squared_tolerance_, x, worst);
+  Excess<1>(complement_, inequalities_, squared_tolerance_, x, worst);
   return worst[0][0] <= 0;
 }
 
@@ -141,7 +169,7 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F) const {
       }
     }
     Lanes worst[kGroups];
-    Excess(complement_, inequalities_, squared_tolerance_, x, worst);
+    Excess<kGroups>(complement_, inequalities_, squared_tolerance_, x, worst);
     for (int g = 0; g < kGroups; ++g) {
       for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) count += worst[g][l] <= 0;
     }

@@ -1,6 +1,7 @@
 // Batched face-form membership: the blocked kernel against a direct count, and the meaning of the
 // tolerance.
 
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -131,6 +132,78 @@ TEST(BatchedFaceFormTest, ZeroToleranceIsExactMembership) {
 TEST(BatchedFaceFormTest, RejectsANegativeTolerance) {
   EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), kHalfWidths, -0.1), Error);
   EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), kHalfWidths, std::nan("")), Error);
+}
+
+}  // namespace
+}  // namespace cfid
+
+namespace cfid {
+namespace {
+
+// Contains and CountContained run one compiled routine, so they agree bit for bit even for
+// readings on the edge of the tolerance: a 1-contact cone (3 complement rows) and readings at
+// hull distance τ (1 ± 1e-15), where a different rounding of the squared distance would flip
+// answers (it did while Contains was a specialised copy).
+TEST(BatchedFaceFormTest, ContainsAndTheBatchedCountAgreeAtTheToleranceEdge) {
+  std::mt19937_64 rng(11);
+  const ContactFormation formation = RandomFormation({1, 8, 0.3, M_PI / 3}, rng);
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation, Arithmetic::kFloating);
+  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+  const double tolerance = 0.5;
+  const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
+  std::mt19937_64 engine(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::Index n = 20000;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, n);
+  for (Eigen::Index s = 0; s < n; ++s) {
+    Eigen::VectorXd c(span.generators.cols());
+    for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = unit(engine);
+    const Wrench inside = span.generators * c;
+    // A direction off the hull with weighted length 1, then scaled to τ (1 ± 1e-15).
+    Wrench off = Wrench::NullaryExpr([&](Eigen::Index) { return unit(engine) - 0.5; });
+    off -= hull.Project(off);
+    off /= hull.Distance(off);
+    samples.col(s) = -(inside + tolerance * (1 + (unit(engine) - 0.5) * 4e-15) * off);
+  }
+  const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
+  Eigen::Index single = 0;
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const bool in = batched.Contains(F.sample(s));
+    single += in;
+    const MonteCarloSet one = MonteCarloSet::FromSamples(samples.col(s));
+    ASSERT_EQ(batched.CountContained(one), in ? 1 : 0) << "sample " << s;
+  }
+  EXPECT_EQ(batched.CountContained(F), single);
+  EXPECT_GT(single, 0);  // the edge is really straddled
+  EXPECT_LT(single, n);
+}
+
+// A non-finite sample is never in a cone, and does not stop the others from being counted or
+// rejected correctly (a NaN in the first lane once disabled the early exit and let 31 outside
+// samples count).
+TEST(BatchedFaceFormTest, NonFiniteSamplesAreNeverContained) {
+  std::mt19937_64 rng(12);
+  const ContactFormation formation = RandomFormation({4, 8, 0.3, M_PI / 3}, rng);
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation, Arithmetic::kFloating);
+  ASSERT_EQ(face.dimension(), 6);
+  const WeightedHull hull(span.generators, DefaultWeight(), 6);
+  const BatchedFaceForm batched(face, hull, kHalfWidths, 0.0);
+  const Wrench h0 = span.generators.col(0);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> outside(6, 64);
+  for (Eigen::Index s = 0; s < outside.cols(); ++s) outside.col(s) = h0;  // g = h0: -g not in K
+  ASSERT_FALSE(batched.Contains(h0));
+  outside(2, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(outside)), 0);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> inside(6, 64);
+  for (Eigen::Index s = 0; s < inside.cols(); ++s) inside.col(s) = -h0;
+  inside(0, 5) = std::numeric_limits<double>::infinity();
+  inside(3, 40) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(inside)), 62);
+  EXPECT_FALSE(batched.Contains(Wrench::Constant(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_FALSE(batched.Contains(Wrench::Constant(std::numeric_limits<double>::infinity())));
+  EXPECT_FALSE(batched.Contains(-Wrench::Constant(std::numeric_limits<double>::infinity())));
 }
 
 }  // namespace

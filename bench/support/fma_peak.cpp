@@ -6,9 +6,19 @@
 namespace cfid::bench {
 namespace {
 
-using Lanes = double __attribute__((vector_size(64)));
-// Independent accumulators: more than FMA latency x FMA units, so the units never wait.
+// The target's widest vector and enough independent accumulators to cover FMA latency x units
+// while staying in registers (32 zmm with AVX-512, 16 ymm or xmm otherwise).
+#if defined(__AVX512F__)
+constexpr int kLanes = 8;
 constexpr int kChains = 16;
+#elif defined(__AVX__)
+constexpr int kLanes = 4;
+constexpr int kChains = 10;
+#else
+constexpr int kLanes = 2;
+constexpr int kChains = 10;
+#endif
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 constexpr long kInner = 1000;
 
 // Runs `rounds` x kInner x kChains vector FMAs; returns a value that depends on all of them.
@@ -25,11 +35,19 @@ __attribute__((noinline)) double FmaRounds(long rounds, double seed) {
   Lanes sum = acc[0];
   for (int c = 1; c < kChains; ++c) sum += acc[c];
   double total = 0;
-  for (int l = 0; l < 8; ++l) total += sum[l];
+  for (int l = 0; l < kLanes; ++l) total += sum[l];
   return total;
 }
 
 }  // namespace
+
+bool HasFusedMultiplyAdd() {
+#if defined(__FMA__) || defined(__AVX512F__)
+  return true;
+#else
+  return false;
+#endif
+}
 
 double MeasureFmaGflops(double seconds) {
   using Clock = std::chrono::steady_clock;
@@ -42,7 +60,7 @@ double MeasureFmaGflops(double seconds) {
       sink = sink + FmaRounds(rounds, 1.0 + attempt);
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       if (elapsed >= seconds / 5 || rounds > (1L << 40)) {
-        const double flops = 2.0 * 8 * kChains * kInner * static_cast<double>(rounds);
+        const double flops = 2.0 * kLanes * kChains * kInner * static_cast<double>(rounds);
         best = std::max(best, flops / elapsed / 1e9);
         break;
       }

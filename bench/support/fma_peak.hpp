@@ -4,9 +4,14 @@
 
 namespace cfid::bench {
 
-/// GFLOP/s (an FMA counts two flops) of independent fused multiply-adds on 8-double vectors,
-/// enough chains to cover the FMA latency, for about `seconds` of wall time; the best of five
-/// tries.
+/// GFLOP/s (an FMA counts two flops) of independent multiply-adds on the target's widest double
+/// vectors (8 with AVX-512, 4 with AVX, 2 otherwise), enough chains to cover the latency, for
+/// about `seconds` of wall time; the best of five tries. Fused when HasFusedMultiplyAdd, else a
+/// multiply and an add.
 [[nodiscard]] double MeasureFmaGflops(double seconds);
+
+/// Whether the build targets fused multiply-add instructions (else the kernel, too, multiplies
+/// and adds separately).
+[[nodiscard]] bool HasFusedMultiplyAdd();
 
 }  // namespace cfid::bench

@@ -50,6 +50,28 @@ double PerCall(const Timing& t, Run run) {
   return Median(per_call);
 }
 
+// Reading by reading, the four tests on readings inside the cone (-H c) and outside it (+H c:
+// the cones are pointed), away from the boundary so that rounding cannot split them.
+bool AnswersAgree(const BatchedFaceForm& kernel, const SpanForm& span, GlpkMembership& glpk,
+                  double lp_tolerance) {
+  const MonteCarloSet inside = InteriorReadings(span, 50, 11);
+  for (const double side : {1.0, -1.0}) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> readings(6, inside.size());
+    for (Eigen::Index s = 0; s < inside.size(); ++s) readings.col(s) = side * inside.sample(s);
+    const MonteCarloSet F = MonteCarloSet::FromSamples(readings);
+    const bool expected = side > 0;
+    for (Eigen::Index s = 0; s < F.size(); ++s) {
+      const Wrench g = F.sample(s);
+      const MonteCarloSet one = MonteCarloSet::FromSamples(readings.col(s));
+      if (kernel.Contains(g) != expected || (kernel.CountContained(one) == 1) != expected ||
+          LpContains(span, -g, lp_tolerance) != expected || glpk.Contains(-g) != expected) {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
 ConeBench Measure(const ContactFormation& formation, int contacts, int sides, const Timing& t) {
   const SpanForm span = MakeSpanForm(formation);
   const FaceForm face = ComputeFaceForm(formation, Arithmetic::kFloating);
@@ -75,8 +97,6 @@ ConeBench Measure(const ContactFormation& formation, int contacts, int sides, co
 
   // The LPs on the first lp_samples samples, as contact wrenches w = -g.
   const double lp_tolerance = 1e-9 * (1 + span.generators.cwiseAbs().maxCoeff());
-  Eigen::Index kernel_on_lp_samples = 0;
-  for (Eigen::Index s = 0; s < t.lp_samples; ++s) kernel_on_lp_samples += kernel.Contains(F.sample(s));
   Eigen::Index cddlib_count = 0;
   b.cddlib_lp_us = PerCall({t.repetitions, 0.0, 0}, [&] {
                      cddlib_count = 0;
@@ -91,8 +111,8 @@ ConeBench Measure(const ContactFormation& formation, int contacts, int sides, co
                    for (Eigen::Index s = 0; s < t.lp_samples; ++s) glpk_count += glpk.Contains(-F.sample(s));
                  }) / t.lp_samples * 1e6;
   b.kernel_gflops = kFlopsPerRow * b.rows / b.kernel_ns;
-  b.answers_agree = kernel_count == plain_count && cddlib_count == kernel_on_lp_samples &&
-                    glpk_count == kernel_on_lp_samples;
+  b.answers_agree = kernel_count == plain_count && cddlib_count == t.lp_samples &&
+                    glpk_count == t.lp_samples && AnswersAgree(kernel, span, glpk, lp_tolerance);
   return b;
 }
 
@@ -103,8 +123,10 @@ MachineBench RunMachineBench(bool quick, const std::function<void(const std::str
   const Timing t = quick ? Timing{3, 0.01, 40} : Timing{5, 0.05, 200};
   MachineBench result;
   result.quick = quick;
+  result.repetitions = t.repetitions;
   if (progress) progress("FMA throughput");
   result.fma_gflops = MeasureFmaGflops(quick ? 0.1 : 0.5);
+  result.fused = HasFusedMultiplyAdd();
   std::vector<std::pair<int, int>> grid;  // (contacts, sides)
   if (quick) {
     grid = {{2, 8}, {4, 8}, {8, 8}};

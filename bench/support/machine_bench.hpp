@@ -22,13 +22,17 @@ struct ConeBench {
   double cddlib_lp_us = 0;      ///< cddlib's LP (cfid::LpContains), per sample
   double glpk_lp_us = 0;        ///< GLPK's dual simplex on a reused problem, per sample
   double kernel_gflops = 0;     ///< 12 flops per row per sample over kernel_ns
-  bool answers_agree = false;   ///< all four gave the same answer on every sample they tested
+  /// The timed readings (all inside) were found inside by all four, and reading by reading the
+  /// four agree on 50 readings inside and 50 outside the cone.
+  bool answers_agree = false;
 };
 
 /// The whole comparison.
 struct MachineBench {
   bool quick = false;
+  int repetitions = 0;          ///< timing repetitions per measurement (the median is kept)
   double fma_gflops = 0;        ///< measured double-precision FMA throughput, one core
+  bool fused = true;            ///< whether the build has FMA instructions (else multiply + add)
   std::vector<ConeBench> cones;
   double seconds = 0;           ///< wall time of the run
 };

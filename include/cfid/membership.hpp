@@ -70,13 +70,14 @@ class BatchedFaceForm {
   BatchedFaceForm(const FaceForm& face, const WeightedHull& hull, const Wrench& half_widths,
                   double tolerance);
 
-  /// Whether `-g` is in K within the tolerance.
+  /// Whether `-g` is in K within the tolerance (false for a non-finite g).
   [[nodiscard]] bool Contains(const Wrench& g) const;
 
   /// The number of samples g of F with `-g` in K within the tolerance: exactly the count of
-  /// Contains over the samples (the same routine computes both). Samples are taken 32 at a time
-  /// into vector registers (4 groups of 8), each row is applied to all of them, and a pass stops
-  /// as soon as every sample in it has failed a row. Allocates nothing.
+  /// Contains over the samples (one compiled routine computes both). Samples are taken into
+  /// vector registers, 32 at a time with AVX-512 (4 groups of 8; 8 with AVX, 4 otherwise), each
+  /// row is applied to all of them, and a pass stops as soon as every sample in it has failed a
+  /// row. A non-finite sample is never contained. Allocates nothing.
   [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F) const;
 
  private:
