@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include "cfid/error.hpp"
+#include "vector_lanes.hpp"
 
 namespace cfid {
 namespace {
@@ -20,22 +21,12 @@ constexpr Eigen::Index kRowsPerExitCheck = 4;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
-// kLanes samples in one vector register, through GCC's vector extensions (portable C++ with an
-// explicit width), and kGroups such registers per component tested together per pass over the
-// rows: 6 kGroups sample registers and kGroups running maxima must fit the register file, or the
-// pass spills. AVX-512: 32 zmm; AVX: 16 ymm; SSE2 and others: 16 xmm.
-#if defined(__AVX512F__)
-constexpr int kLanes = 8;
-constexpr int kGroups = 4;
-#elif defined(__AVX__)
-constexpr int kLanes = 4;
-constexpr int kGroups = 2;
-#else
-constexpr int kLanes = 2;
-constexpr int kGroups = 2;
-#endif
-using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
-using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long))));
+using internal::kLanes;
+using internal::LaneMask;
+using internal::Lanes;
+// Groups of kLanes samples tested together per pass over the rows: 6 kGroups sample registers
+// and kGroups running maxima must fit the register file, or the pass spills.
+constexpr int kGroups = internal::kVectorRegisters >= 32 ? 4 : 2;
 constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 
 // By reference: returning a vector type by value changes the ABI on targets without AVX-512.

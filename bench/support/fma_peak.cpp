@@ -3,22 +3,15 @@
 #include <algorithm>
 #include <chrono>
 
+#include "vector_lanes.hpp"
+
 namespace cfid::bench {
 namespace {
 
-// The target's widest vector and enough independent accumulators to cover FMA latency x units
-// while staying in registers (32 zmm with AVX-512, 16 ymm or xmm otherwise).
-#if defined(__AVX512F__)
-constexpr int kLanes = 8;
-constexpr int kChains = 16;
-#elif defined(__AVX__)
-constexpr int kLanes = 4;
-constexpr int kChains = 10;
-#else
-constexpr int kLanes = 2;
-constexpr int kChains = 10;
-#endif
-using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+using internal::kLanes;
+using internal::Lanes;
+// Independent accumulators: enough to cover FMA latency x units, few enough to stay in registers.
+constexpr int kChains = internal::kVectorRegisters >= 32 ? 16 : 10;
 constexpr long kInner = 1000;
 
 // Runs `rounds` x kInner x kChains vector FMAs; returns a value that depends on all of them.

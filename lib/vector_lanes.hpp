@@ -1,0 +1,22 @@
+#pragma once
+// The build target's widest vector of doubles, through GCC's vector extensions (portable C++ with
+// an explicit width: on a narrower target GCC splits it), and the size of its register file,
+// which bounds how much a kernel can keep in registers.
+
+namespace cfid::internal {
+
+#if defined(__AVX512F__)
+inline constexpr int kLanes = 8;             // a zmm register
+inline constexpr int kVectorRegisters = 32;
+#elif defined(__AVX__)
+inline constexpr int kLanes = 4;             // a ymm register
+inline constexpr int kVectorRegisters = 16;
+#else
+inline constexpr int kLanes = 2;             // an xmm register
+inline constexpr int kVectorRegisters = 16;
+#endif
+
+using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
+using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long))));
+
+}  // namespace cfid::internal
