@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, never libcdd
+find_package(Qhull CONFIG REQUIRED)  # Qhull::qhull_r, the reentrant C library
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)

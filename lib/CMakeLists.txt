@@ -18,6 +18,7 @@ add_library(cfid
   membership.cpp
   monte_carlo.cpp
   nnls.cpp
+  polyhedron.cpp
   readings.cpp
   simulate.cpp
   sensor.cpp
@@ -30,7 +31,7 @@ target_include_directories(cfid PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(cfid
   PUBLIC Eigen3::Eigen
-  PRIVATE Cddgmp::Cddgmp nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+  PRIVATE Cddgmp::Cddgmp Qhull::qhull_r nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 if(CFID_NATIVE)
   target_compile_options(cfid PUBLIC -march=native)
 endif()
