@@ -4,6 +4,7 @@ add_executable(cfid_app
   compile_command.cpp
   confusion_plot.cpp
   evaluate_command.cpp
+  hypothesize_command.cpp
   identify_command.cpp
   identify_options.cpp
   inspect_command.cpp

@@ -16,6 +16,7 @@ void AddIdentifyCommand(CLI::App& app);
 void AddSimulateCommand(CLI::App& app);
 void AddEvaluateCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddHypothesizeCommand(CLI::App& app);
 
 /// The identification options identify and evaluate share: --method (into `method`, parsed by
 /// WithMethod), --significance, --samples, --seed, --tolerance.

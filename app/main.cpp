@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"cfid: identify contact formations from force/torque readings", "cfid"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "cfid 0.1.0");
+  cfid::app::AddHypothesizeCommand(app);
   cfid::app::AddCompileCommand(app);
   cfid::app::AddInspectCommand(app);
   cfid::app::AddIdentifyCommand(app);

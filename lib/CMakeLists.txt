@@ -11,6 +11,7 @@ add_library(cfid
   evidence.cpp
   file_io.cpp
   hypotheses.cpp
+  hypothesize.cpp
   identify.cpp
   json_reader.cpp
   library.cpp
@@ -21,6 +22,7 @@ add_library(cfid
   polyhedron.cpp
   readings.cpp
   simulate.cpp
+  scene.cpp
   sensor.cpp
   sensor_error.cpp
   wrench.cpp

@@ -4,7 +4,6 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <sstream>
 
 #include "cfid/error.hpp"
 #include "json_reader.hpp"
@@ -28,23 +27,14 @@ ContactType ReadType(const JsonField& field) {
   field.Fail("must be \"A\", \"B\" or \"C\" (got " + Quoted(type) + ")");
 }
 
-int ReadPyramidSides(const JsonField& field) {
-  const long long sides = field.Integer();
-  if (sides < kMinPyramidSides || sides > kMaxPyramidSides) {
-    field.Fail("must be an integer in [" + std::to_string(kMinPyramidSides) + ", " +
-               std::to_string(kMaxPyramidSides) + "] (got " + std::to_string(sides) + ")");
-  }
-  return static_cast<int>(sides);
-}
-
-double ReadMu(const JsonField& field) {
-  const double mu = field.Number();
-  if (mu < 0) {
-    std::ostringstream out;  // not std::to_string, which shows -1e-9 as "-0.000000"
-    out << "must be >= 0 (got " << mu << ")";
-    field.Fail(out.str());
-  }
-  return mu;
+// A hypothesis's pose is where the hypothesis phase found it (docs/file-formats.md): a record for
+// the reader, checked so that a malformed one is not carried along, and not used by compile.
+void CheckPose(const JsonField& pose) {
+  pose.RequireObject({"orientation", "rotation_offset", "rotation", "translation"});
+  if (pose["orientation"].Integer() < 0) pose["orientation"].Fail("must be >= 0");
+  (void)pose["rotation_offset"].Vector3Value();
+  (void)pose["rotation"].Matrix3Value();
+  (void)pose["translation"].Vector3Value();
 }
 
 Contact ReadContact(const JsonField& field, const Defaults& defaults) {
@@ -54,21 +44,18 @@ Contact ReadContact(const JsonField& field, const Defaults& defaults) {
   contact.point = field["point"].Vector3Value();
   contact.normal = field["normal"].Vector3Value();
   if (const auto mu = field.Optional("mu")) {
-    contact.mu = ReadMu(*mu);
+    contact.mu = internal::ReadFriction(*mu);
   } else if (defaults.mu.has_value()) {
     contact.mu = *defaults.mu;
   } else {
     field.FailAt("mu", "missing (and the file has no defaults.mu)");
   }
   const auto sides = field.Optional("pyramid_sides");
-  contact.pyramid_sides = sides ? ReadPyramidSides(*sides) : defaults.pyramid_sides;
+  contact.pyramid_sides = sides ? internal::ReadPyramidSides(*sides) : defaults.pyramid_sides;
   if (const auto tangent = field.Optional("tangent")) contact.tangent = tangent->Vector3Value();
 
   const std::string problem = ContactProblem(contact);
-  if (!problem.empty()) {
-    const std::size_t colon = problem.find(": ");  // ContactProblem says "field: problem"
-    field.FailAt(problem.substr(0, colon), problem.substr(colon + 2));
-  }
+  if (!problem.empty()) field.FailAtNamedField(problem);
   return contact;
 }
 
@@ -87,8 +74,8 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
   Defaults defaults;
   if (const auto d = root.Optional("defaults")) {
     d->RequireObject({"mu", "pyramid_sides"});
-    if (const auto mu = d->Optional("mu")) defaults.mu = ReadMu(*mu);
-    if (const auto sides = d->Optional("pyramid_sides")) defaults.pyramid_sides = ReadPyramidSides(*sides);
+    if (const auto mu = d->Optional("mu")) defaults.mu = internal::ReadFriction(*mu);
+    if (const auto sides = d->Optional("pyramid_sides")) defaults.pyramid_sides = internal::ReadPyramidSides(*sides);
   }
 
   const JsonField list = root["hypotheses"];
@@ -98,7 +85,8 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
   std::map<std::string, std::size_t> first_index;
   for (std::size_t i = 0; i < count; ++i) {
     const JsonField item = list[i];
-    item.RequireObject({"name", "contacts"});
+    item.RequireObject({"name", "pose", "contacts"});
+    if (const auto pose = item.Optional("pose")) CheckPose(*pose);
     const std::string name = item["name"].String();
     if (name.empty()) item["name"].Fail("must not be empty");
     // Names appear in messages and in the one-line-per-hypothesis text output.

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "cfid/contact.hpp"
 #include "cfid/error.hpp"
 #include "file_io.hpp"
 
@@ -154,6 +155,12 @@ void JsonField::FailAt(const std::string& key, const std::string& problem) const
   throw Error(source_ + ": " + (path_.empty() ? key : path_ + "." + key) + ": " + problem);
 }
 
+void JsonField::FailAtNamedField(const std::string& field_problem) const {
+  const std::size_t colon = field_problem.find(": ");
+  if (colon == std::string::npos) Fail(field_problem);
+  FailAt(field_problem.substr(0, colon), field_problem.substr(colon + 2));
+}
+
 void JsonField::RequireObject(std::initializer_list<const char*> allowed) const {
   if (!value_.is_object()) Fail(std::string("must be an object, not ") + TypeName(value_));
   for (const auto& item : value_.items()) {
@@ -240,6 +247,25 @@ Eigen::Matrix<double, 6, 6> JsonField::Matrix6Value() const { return FixedMatrix
 
 bool JsonField::IsArrayOfArrays() const {
   return value_.is_array() && !value_.empty() && value_.front().is_array();
+}
+
+int ReadPyramidSides(const JsonField& field) {
+  const long long sides = field.Integer();
+  if (sides < kMinPyramidSides || sides > kMaxPyramidSides) {
+    field.Fail("must be an integer in [" + std::to_string(kMinPyramidSides) + ", " +
+               std::to_string(kMaxPyramidSides) + "] (got " + std::to_string(sides) + ")");
+  }
+  return static_cast<int>(sides);
+}
+
+double ReadFriction(const JsonField& field) {
+  const double mu = field.Number();
+  if (mu < 0) {
+    std::ostringstream out;  // not std::to_string, which shows -1e-9 as "-0.000000"
+    out << "must be >= 0 (got " << mu << ")";
+    field.Fail(out.str());
+  }
+  return mu;
 }
 
 }  // namespace cfid::internal

@@ -51,6 +51,9 @@ class JsonField {
   [[noreturn]] void Fail(const std::string& problem) const;
   /// Fails at the member `key` of this object, whether or not it exists.
   [[noreturn]] void FailAt(const std::string& key, const std::string& problem) const;
+  /// Fails with a checker's `FIELD: problem` message at FIELD below this value, or here when the
+  /// message names no field.
+  [[noreturn]] void FailAtNamedField(const std::string& field_problem) const;
   const std::string& path() const { return path_; }
   const std::string& source() const { return source_; }
 
@@ -64,5 +67,11 @@ class JsonField {
   std::string source_;
   std::string path_;
 };
+
+/// A pyramid side count `m_j`: an integer in [kMinPyramidSides, kMaxPyramidSides].
+[[nodiscard]] int ReadPyramidSides(const JsonField& field);
+
+/// A friction coefficient `mu_j`: a finite number >= 0.
+[[nodiscard]] double ReadFriction(const JsonField& field);
 
 }  // namespace cfid::internal

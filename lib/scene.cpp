@@ -1,0 +1,175 @@
+#include "cfid/scene.hpp"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
+
+#include "cfid/contact.hpp"
+#include "cfid/error.hpp"
+#include "cfid/wrench.hpp"
+#include "json_reader.hpp"
+
+namespace cfid {
+namespace {
+
+using internal::JsonField;
+using internal::Quoted;
+
+// Runs `make`, turning its cfid::Error (`FIELD: problem`, FIELD relative to `field`, or just a
+// problem) into one at `field`.
+template <typename Make>
+auto AtField(const JsonField& field, Make&& make) {
+  try {
+    return make();
+  } catch (const Error& e) {
+    field.FailAtNamedField(e.what());
+  }
+}
+
+std::vector<Vector3> ReadPoints(const JsonField& field) {
+  const std::size_t n = field.RequireArray(/*non_empty=*/true);
+  std::vector<Vector3> points;
+  for (std::size_t i = 0; i < n; ++i) points.push_back(field[i].Vector3Value());
+  return points;
+}
+
+// A polyhedron is either `box` (lower and upper corners) or `vertices` with optional `faces`.
+ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<const char*> keys) {
+  field.RequireObject(keys);
+  if (field.Has("box")) {
+    if (field.Has("vertices") || field.Has("faces")) field.FailAt("box", "give either box or vertices, not both");
+    const JsonField box = field["box"];
+    box.RequireObject({"lower", "upper"});
+    const Vector3 lower = box["lower"].Vector3Value();
+    const Vector3 upper = box["upper"].Vector3Value();
+    return AtField(box, [&] { return ConvexPolyhedron::Box(lower, upper); });
+  }
+  if (!field.Has("vertices")) field.FailAt("vertices", "missing (give vertices, or a box)");
+  std::vector<Vector3> vertices = ReadPoints(field["vertices"]);
+  const auto faces_field = field.Optional("faces");
+  if (!faces_field) return AtField(field, [&] { return ConvexPolyhedron::FromVertices(std::move(vertices)); });
+  const std::size_t n = faces_field->RequireArray(/*non_empty=*/true);
+  std::vector<std::vector<int>> faces;
+  for (std::size_t j = 0; j < n; ++j) {
+    const JsonField face = (*faces_field)[j];
+    const std::size_t m = face.RequireArray(/*non_empty=*/true);
+    std::vector<int> indices;
+    for (std::size_t k = 0; k < m; ++k) {
+      const long long index = face[k].Integer();
+      if (index < 0 || index >= static_cast<long long>(vertices.size())) {
+        face[k].Fail("vertex index " + std::to_string(index) + " out of range (" +
+                     std::to_string(vertices.size()) + " vertices)");
+      }
+      indices.push_back(static_cast<int>(index));
+    }
+    faces.push_back(std::move(indices));
+  }
+  return AtField(field, [&] { return ConvexPolyhedron::FromFaces(std::move(vertices), faces); });
+}
+
+Vector3 ReadBounds(const JsonField& field) {
+  const Vector3 bounds = field.Vector3Value();
+  if ((bounds.array() < 0).any()) field.Fail("bounds must be >= 0");
+  return bounds;
+}
+
+int ReadLevels(const JsonField& field, bool odd) {
+  const long long levels = field.Integer();
+  if (levels < 1 || levels > kMaxResolution || (odd && levels % 2 == 0)) {
+    field.Fail(std::string("must be ") + (odd ? "an odd integer" : "an integer") + " in [1, " +
+               std::to_string(kMaxResolution) + "] (got " + std::to_string(levels) + ")");
+  }
+  return static_cast<int>(levels);
+}
+
+// Part names appear in feature labels `NAME.f3`, joined by `~`, `+` and `@`.
+bool ValidPartName(const std::string& name) {
+  return !name.empty() && name != "W" && std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
+Scene LoadScene(const std::string& path) {
+  const nlohmann::json json = JsonField::ParseFile(path);
+  const JsonField root(json, path);
+  root.RequireObject(
+      {"format", "defaults", "object", "environment", "pose", "uncertainty", "tolerance", "resolution"});
+  const std::string format = root["format"].String();
+  if (format != kSceneFormat) {
+    root["format"].Fail("must be \"" + std::string(kSceneFormat) + "\" (got " + Quoted(format) + ")");
+  }
+  Scene scene{ReadPolyhedron(root["object"], {"vertices", "faces", "box", "center_of_gravity"})};
+
+  const JsonField defaults = root["defaults"];
+  defaults.RequireObject({"mu", "pyramid_sides"});
+  scene.mu = internal::ReadFriction(defaults["mu"]);
+  if (const auto sides = defaults.Optional("pyramid_sides")) scene.pyramid_sides = internal::ReadPyramidSides(*sides);
+  {
+    // Every generated contact gets these, so the contact's rules (mu at most kMaxFriction, a
+    // pyramid with some depth) are checked here, at defaults, not at a contact the file lacks.
+    Contact contact;
+    contact.mu = scene.mu;
+    contact.pyramid_sides = scene.pyramid_sides;
+    const std::string problem = ContactProblem(contact);  // "mu: too large ..."
+    if (!problem.empty()) defaults.FailAtNamedField(problem);
+  }
+
+  const JsonField object = root["object"];
+  scene.center_of_gravity = object["center_of_gravity"].Vector3Value();
+
+  const JsonField environment = root["environment"];
+  const std::size_t parts = environment.RequireArray(/*non_empty=*/true);
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < parts; ++k) {
+    const JsonField part = environment[k];
+    ConvexPolyhedron shape = ReadPolyhedron(part, {"name", "vertices", "faces", "box"});
+    std::string name = parts == 1 ? "E" : "E" + std::to_string(k + 1);
+    if (const auto given = part.Optional("name")) {
+      name = given->String();
+      if (!ValidPartName(name)) {
+        given->Fail("must be letters, digits, '_' or '-', and not \"W\" (got " + Quoted(name) + ")");
+      }
+    }
+    if (!names.insert(name).second) part.FailAt("name", "duplicate part name " + Quoted(name));
+    scene.environment.push_back({name, std::move(shape)});
+  }
+
+  const JsonField pose = root["pose"];
+  pose.RequireObject({"rotation", "translation"});
+  scene.nominal.translation = pose["translation"].Vector3Value();
+  if (const auto rotation = pose.Optional("rotation")) {
+    scene.nominal.rotation = rotation->Matrix3Value();
+    // The one check of a rotation matrix, shared with the sensor frame.
+    (void)AtField(*rotation, [&] { return SensorFrame(scene.nominal.rotation, Vector3::Zero()); });
+  }
+
+  if (const auto uncertainty = root.Optional("uncertainty")) {
+    uncertainty->RequireObject({"translation", "rotation"});
+    if (const auto t = uncertainty->Optional("translation")) scene.uncertainty.translation = ReadBounds(*t);
+    if (const auto r = uncertainty->Optional("rotation")) {
+      scene.uncertainty.rotation = ReadBounds(*r);
+      if (scene.uncertainty.rotation.maxCoeff() > kMaxRotationBound) {
+        std::ostringstream out;
+        out << "rotation bounds must be at most " << kMaxRotationBound << " rad (got "
+            << scene.uncertainty.rotation.maxCoeff() << ")";
+        r->Fail(out.str());
+      }
+    }
+  }
+  if (const auto tolerance = root.Optional("tolerance")) {
+    scene.tolerance = tolerance->Number();
+    if (!(scene.tolerance > 0)) tolerance->Fail("must be > 0");
+  }
+  if (const auto resolution = root.Optional("resolution")) {
+    resolution->RequireObject({"rotation", "translation"});
+    if (const auto r = resolution->Optional("rotation")) scene.resolution.rotation_levels = ReadLevels(*r, true);
+    if (const auto t = resolution->Optional("translation")) {
+      scene.resolution.translation_samples = ReadLevels(*t, false);
+    }
+  }
+  return scene;
+}
+
+}  // namespace cfid
