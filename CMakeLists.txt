@@ -25,6 +25,7 @@ find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, never libcdd
 find_package(Qhull CONFIG REQUIRED)  # Qhull::qhull_r, the reentrant C library
+find_package(assimp CONFIG REQUIRED)  # assimp::assimp, mesh files for convex parts
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)

@@ -1,6 +1,8 @@
 #include "cfid/scene.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -8,6 +10,7 @@
 #include "cfid/error.hpp"
 #include "cfid/wrench.hpp"
 #include "json_reader.hpp"
+#include "mesh_file.hpp"
 
 namespace cfid {
 namespace {
@@ -33,18 +36,42 @@ std::vector<Vector3> ReadPoints(const JsonField& field) {
   return points;
 }
 
-// A polyhedron is either `box` (lower and upper corners) or `vertices` with optional `faces`.
-ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<const char*> keys) {
+// A polyhedron is a `box` (lower and upper corners), a `mesh` file (the hull of its vertices, path
+// relative to the scene file's folder), or `vertices` with optional `faces`.
+ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<const char*> keys,
+                                const std::filesystem::path& folder) {
   field.RequireObject(keys);
+  const int ways = field.Has("box") + field.Has("mesh") + field.Has("vertices");
+  if (ways > 1) field.Fail("give one of box, mesh or vertices");
+  if (field.Has("faces") && !field.Has("vertices")) field.FailAt("faces", "only with vertices");
   if (field.Has("box")) {
-    if (field.Has("vertices") || field.Has("faces")) field.FailAt("box", "give either box or vertices, not both");
     const JsonField box = field["box"];
     box.RequireObject({"lower", "upper"});
     const Vector3 lower = box["lower"].Vector3Value();
     const Vector3 upper = box["upper"].Vector3Value();
     return AtField(box, [&] { return ConvexPolyhedron::Box(lower, upper); });
   }
-  if (!field.Has("vertices")) field.FailAt("vertices", "missing (give vertices, or a box)");
+  if (field.Has("mesh")) {
+    const JsonField mesh = field["mesh"];
+    const std::string file = (folder / mesh.String()).string();
+    std::vector<Vector3> vertices;
+    try {
+      vertices = internal::LoadMeshVertices(file);
+      return ConvexPolyhedron::FromVertices(vertices);
+    } catch (const Error& e) {
+      // assimp numbers a mesh's vertices its own way, so name the vertex by where it is.
+      std::string problem = e.what();
+      std::size_t index = 0;
+      if (std::sscanf(problem.c_str(), "vertices[%zu]", &index) == 1 && index < vertices.size()) {
+        std::ostringstream at;
+        at << "vertex (" << vertices[index].x() << ", " << vertices[index].y() << ", " << vertices[index].z()
+           << ")";
+        problem = at.str() + problem.substr(problem.find(']') + 1);
+      }
+      mesh.Fail(file + ": " + problem + (vertices.empty() ? "" : " (a part must be convex)"));
+    }
+  }
+  if (!field.Has("vertices")) field.FailAt("vertices", "missing (give box, mesh or vertices)");
   std::vector<Vector3> vertices = ReadPoints(field["vertices"]);
   const auto faces_field = field.Optional("faces");
   if (!faces_field) return AtField(field, [&] { return ConvexPolyhedron::FromVertices(std::move(vertices)); });
@@ -100,7 +127,8 @@ Scene LoadScene(const std::string& path) {
   if (format != kSceneFormat) {
     root["format"].Fail("must be \"" + std::string(kSceneFormat) + "\" (got " + Quoted(format) + ")");
   }
-  Scene scene{ReadPolyhedron(root["object"], {"vertices", "faces", "box", "center_of_gravity"})};
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  Scene scene{ReadPolyhedron(root["object"], {"vertices", "faces", "box", "mesh", "center_of_gravity"}, folder)};
 
   const JsonField defaults = root["defaults"];
   defaults.RequireObject({"mu", "pyramid_sides"});
@@ -124,7 +152,7 @@ Scene LoadScene(const std::string& path) {
   std::set<std::string> names;
   for (std::size_t k = 0; k < parts; ++k) {
     const JsonField part = environment[k];
-    ConvexPolyhedron shape = ReadPolyhedron(part, {"name", "vertices", "faces", "box"});
+    ConvexPolyhedron shape = ReadPolyhedron(part, {"name", "vertices", "faces", "box", "mesh"}, folder);
     std::string name = parts == 1 ? "E" : "E" + std::to_string(k + 1);
     if (const auto given = part.Optional("name")) {
       name = given->String();

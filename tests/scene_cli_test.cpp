@@ -4,6 +4,8 @@
 // that names the file, the field and the problem. Every bad scene is the bundled example with one
 // change, so that each test fails for the reason it names.
 
+#include <array>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <string>
@@ -272,7 +274,72 @@ TEST(SceneCli, NegativeFaceIndex) {
 
 TEST(SceneCli, BothBoxAndVertices) {
   const std::string scene = SceneWithObject(std::string(kObjectBox) + " " + kTetrahedron);
-  EXPECT_TRUE(HypothesizeFails(scene, "object.box", {"not both"}));
+  EXPECT_TRUE(HypothesizeFails(scene, "object", {"one of box, mesh or vertices"}));
+}
+
+// The paper's block as an ASCII STL file: two triangles per face, every vertex repeated.
+std::string BlockStl() {
+  const double x = 1.25, y = 4.12, z = 5;
+  const std::vector<std::vector<std::array<double, 3>>> quads = {
+      {{-x, -y, -z}, {-x, y, -z}, {x, y, -z}, {x, -y, -z}}, {{-x, -y, z}, {x, -y, z}, {x, y, z}, {-x, y, z}},
+      {{-x, -y, -z}, {x, -y, -z}, {x, -y, z}, {-x, -y, z}}, {{-x, y, -z}, {-x, y, z}, {x, y, z}, {x, y, -z}},
+      {{-x, -y, -z}, {-x, -y, z}, {-x, y, z}, {-x, y, -z}}, {{x, -y, -z}, {x, y, -z}, {x, y, z}, {x, -y, z}}};
+  std::ostringstream out;
+  out << "solid block\n";
+  for (const auto& q : quads) {
+    for (const std::array<int, 3>& t : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+      out << " facet normal 0 0 0\n  outer loop\n";
+      for (int i : t) out << "   vertex " << q[i][0] << " " << q[i][1] << " " << q[i][2] << "\n";
+      out << "  endloop\n endfacet\n";
+    }
+  }
+  out << "endsolid block\n";
+  return out.str();
+}
+
+TEST(SceneCli, MeshFileGivesTheSameFormationsAsTheBox) {
+  WriteTestFile("block.stl", BlockStl());
+  WriteTestFile("plate.obj",
+                "v -20 -20 -1\nv 20 -20 -1\nv -20 20 -1\nv 20 20 -1\nv -20 -20 0\nv 20 -20 0\nv -20 20 0\n"
+                "v 20 20 0\nf 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n");
+  std::string text = testing::ReplacedOnce(ExampleText(), kObjectBox, R"("mesh": "block.stl",)");
+  text = testing::ReplacedOnce(text, R"("box": { "lower": [-20, -20, -1], "upper": [20, 20, 0] })",
+                               R"("mesh": "plate.obj")");
+  const std::string scene = WriteTestFile("scene.json", text);
+  const Outcome o = RunCfid({"hypothesize", scene, "-o", OutputPath()});
+  ASSERT_TRUE(o.exited && o.status == 0) << Describe({"hypothesize", scene}, o);
+  EXPECT_EQ(o.err, "");
+  const json h = json::parse(ReadTestFile(OutputPath()));
+  ASSERT_EQ(h["hypotheses"].size(), 9u);
+  // Face-face first, its four contacts at the block's bottom corners (STL is single precision).
+  const json& face_face = h["hypotheses"][0];
+  ASSERT_EQ(face_face["contacts"].size(), 4u) << face_face.dump();
+  for (const json& c : face_face["contacts"]) {
+    EXPECT_NEAR(std::abs(c["point"][0].get<double>()), 1.25, 1e-6) << c.dump();
+    EXPECT_NEAR(std::abs(c["point"][1].get<double>()), 4.12, 1e-6) << c.dump();
+    EXPECT_NEAR(c["point"][2].get<double>(), -5, 1e-6) << c.dump();
+    EXPECT_EQ(c["normal"], json::array({0.0, 0.0, 1.0})) << c.dump();
+  }
+}
+
+TEST(SceneCli, MissingMeshFile) {
+  const std::string scene = SceneWithObject(R"("mesh": "no-such.stl",)");
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"no-such.stl: cannot read the mesh"}));
+}
+
+TEST(SceneCli, CorruptMeshFile) {
+  WriteTestFile("corrupt.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 1 2\n");
+  const std::string scene = SceneWithObject(R"("mesh": "corrupt.stl",)");
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"corrupt.stl: cannot read the mesh"}));
+}
+
+// A tetrahedron with a fifth vertex pushed inside: the mesh is not convex.
+TEST(SceneCli, NonConvexMesh) {
+  WriteTestFile("dent.obj",
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nv 0.2 0.2 0.2\n"
+                "f 1 3 2\nf 1 2 5\nf 2 4 5\nf 4 1 5\nf 1 4 3\nf 2 3 4\n");
+  const std::string scene = SceneWithObject(R"("mesh": "dent.obj",)");
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"dent.obj: vertex (0.2, 0.2, 0.2): not a vertex of the convex hull", "must be convex"}));
 }
 
 TEST(SceneCli, NeitherBoxNorVertices) {

@@ -1,0 +1,18 @@
+#pragma once
+// Reading the vertices of a triangle mesh file (OBJ, STL and the other formats assimp reads), for a
+// convex part given as a mesh. Private to lib/; assimp stays inside mesh_file.cpp.
+
+#include <string>
+#include <vector>
+
+#include "cfid/wrench.hpp"
+
+namespace cfid::internal {
+
+/// The distinct vertices of every mesh in the file at `path`, in file order, after assimp joins
+/// identical vertices and applies the file's node transforms.
+/// @throws cfid::Error with assimp's reason if the file is missing, unreadable or not a mesh
+///   assimp knows, or if it holds no vertices; the message does not name the file (the caller does).
+[[nodiscard]] std::vector<Vector3> LoadMeshVertices(const std::string& path);
+
+}  // namespace cfid::internal
