@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "cfid/error.hpp"
@@ -28,7 +29,15 @@ void RunHypothesize(const HypothesizeArgs& args) {
   Scene scene = LoadScene(args.scene);
   if (args.rotation_levels) scene.resolution.rotation_levels = *args.rotation_levels;
   if (args.translation_samples) scene.resolution.translation_samples = *args.translation_samples;
-  if (args.tolerance) scene.tolerance = *args.tolerance;
+  if (args.tolerance) {
+    if (!(*args.tolerance < LargestTolerance(scene))) {
+      std::ostringstream out;
+      out << "--tolerance: must be below " << kMaxToleranceFraction << " times the shortest edge of W and E, "
+          << LargestTolerance(scene) << " in " << args.scene;
+      throw Error(out.str());
+    }
+    scene.tolerance = *args.tolerance;
+  }
   HypothesisSet set;
   try {
     set = Hypothesize(scene);

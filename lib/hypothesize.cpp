@@ -192,30 +192,32 @@ class OrientedScene {
           }
         }
       }
+      part_begin_.push_back(facets_.size());
       for (const Vector3& a : normals) {
-        const bool seen = std::any_of(facets_.begin(), facets_.end(), [&](const Facet& f) {
-          return f.part == static_cast<int>(k) && (f.a - a).norm() < kDirectionEpsilon;
-        });
+        const bool seen = std::any_of(facets_.begin() + part_begin_.back(), facets_.end(),
+                                      [&](const Facet& f) { return (f.a - a).norm() < kDirectionEpsilon; });
         if (!seen) facets_.push_back(MakeFacet(a, static_cast<int>(k), object_edges, environment_edges));
       }
     }
+    part_begin_.push_back(facets_.size());
   }
 
   const std::vector<Facet>& facets() const { return facets_; }
-  const std::vector<Vector3>& object() const { return object_; }
 
   // How deep C's origin at t lies inside part k's obstacle: negative when W is clear of it, and
   // then minus a lower bound of the clearance (the separating axis theorem over all facets).
   double Penetration(const Vector3& t, int part) const {
     double separation = -std::numeric_limits<double>::infinity();
-    for (const Facet& f : facets_) {
-      if (f.part == part) separation = std::max(separation, f.a.dot(t) - f.h);
+    for (std::size_t i = part_begin_[part]; i < part_begin_[part + 1]; ++i) {
+      separation = std::max(separation, facets_[i].a.dot(t) - facets_[i].h);
     }
     return -separation;
   }
 
   // The contacts at translation t, or nothing if W interpenetrates a part deeper than the
-  // tolerance. Empty when W touches nothing.
+  // tolerance. Empty when W touches nothing. A contact that two facets of one part both hold
+  // (facets whose normals differ by less than the tolerance allows) is kept once: its normal is
+  // the one its features give, whichever facet found it.
   std::optional<std::vector<ElementaryContact>> ContactsAt(const Vector3& t) const {
     const double tol = scene_.tolerance;
     std::vector<ElementaryContact> contacts;
@@ -223,12 +225,17 @@ class OrientedScene {
       const double depth = Penetration(t, static_cast<int>(k));
       if (depth > tol) return std::nullopt;
       if (depth < -tol) continue;
-      for (const Facet& f : facets_) {
-        if (f.part == static_cast<int>(k) && f.a.dot(t) - f.h >= -tol) AddFacetContacts(f, t, contacts);
+      for (std::size_t i = part_begin_[k]; i < part_begin_[k + 1]; ++i) {
+        if (facets_[i].a.dot(t) - facets_[i].h >= -tol) AddFacetContacts(facets_[i], t, contacts);
       }
     }
     std::sort(contacts.begin(), contacts.end(),
               [](const ElementaryContact& x, const ElementaryContact& y) { return x.label < y.label; });
+    const auto same = [&](const ElementaryContact& x, const ElementaryContact& y) {
+      return x.label == y.label && (x.contact.point - y.contact.point).norm() <= tol &&
+             (x.contact.normal - y.contact.normal).norm() <= kDirectionEpsilon;
+    };
+    contacts.erase(std::unique(contacts.begin(), contacts.end(), same), contacts.end());
     return contacts;
   }
 
@@ -272,6 +279,28 @@ class OrientedScene {
     return f;
   }
 
+  // SPEC §2's normal for a contact of these features: E's face normal (B), minus W's rotated face
+  // normal (A), the edges' common perpendicular (C). The facet's own normal equals it unless the
+  // facet was merged with a nearby one; for a degenerate touch (a vertex on an edge) it is the
+  // facet's normal, which lies between the faces' normals there.
+  Vector3 SpecNormal(const Facet& f, const ContactFeatures& features) const {
+    using Kind = Feature::Kind;
+    const ConvexPolyhedron& e = scene_.environment[f.part].shape;
+    if (features.object.kind == Kind::kVertex && features.environment.kind == Kind::kFace) {
+      return e.faces()[features.environment.index].normal;
+    }
+    if (features.object.kind == Kind::kFace && features.environment.kind == Kind::kVertex) {
+      return -(rotation_ * scene_.object.faces()[features.object.index].normal);
+    }
+    if (features.object.kind == Kind::kEdge && features.environment.kind == Kind::kEdge) {
+      const PolyhedronEdge& we = scene_.object.edges()[features.object.index];
+      const PolyhedronEdge& ee = e.edges()[features.environment.index];
+      const Vector3 m = (object_[we.to] - object_[we.from]).cross(e.vertices()[ee.to] - e.vertices()[ee.from]);
+      return (m.dot(f.a) < 0 ? -m : m).normalized();
+    }
+    return f.a;
+  }
+
   void AddFacetContacts(const Facet& f, const Vector3& t, std::vector<ElementaryContact>& out) const {
     const double tol = scene_.tolerance;
     const Vector2 shift(f.u.dot(t), f.v.dot(t));
@@ -285,7 +314,7 @@ class OrientedScene {
       ElementaryContact c;
       c.contact.type = type;
       c.contact.point = point;
-      c.contact.normal = f.a;
+      c.contact.normal = SpecNormal(f, features);
       c.contact.mu = scene_.mu;
       c.contact.pyramid_sides = scene_.pyramid_sides;
       c.features = features;
@@ -334,7 +363,8 @@ class OrientedScene {
   const Scene& scene_;
   Matrix3 rotation_;
   std::vector<Vector3> object_;  // R (v - cog): W's vertices in frame C
-  std::vector<Facet> facets_;
+  std::vector<Facet> facets_;    // part by part
+  std::vector<std::size_t> part_begin_;  // part k's facets are [part_begin_[k], part_begin_[k + 1])
 };
 
 // The translations of C's origin to test at one orientation: on every contact surface (a facet
@@ -345,6 +375,12 @@ class TranslationSampler {
   TranslationSampler(const Vector3& nominal, const Vector3& bound, int samples, double tolerance)
       : nominal_(nominal), bound_(bound), tolerance_(tolerance) {
     for (int i = 0; i < 3; ++i) {
+      for (double side : bound[i] == 0 ? std::vector<double>{0.0} : std::vector<double>{-1.0, 1.0}) {
+        Facet face;
+        face.a = Vector3::Unit(i);
+        face.h = nominal[i] + side * bound[i];
+        box_faces_.push_back(face);
+      }
       if (bound[i] == 0 || samples == 1) {
         values_[i] = {nominal[i]};
         continue;
@@ -355,6 +391,9 @@ class TranslationSampler {
     }
   }
 
+  // The planes of the box's faces, one per axis whose bound is 0.
+  const std::vector<Facet>& BoxFaces() const { return box_faces_; }
+
   // Whether the plane a . t = h passes through the box.
   bool Meets(const Facet& f) const {
     return std::abs(f.a.dot(nominal_) - f.h) <= f.a.cwiseAbs().dot(bound_) + tolerance_;
@@ -362,8 +401,7 @@ class TranslationSampler {
 
   template <typename Visit>
   void Plane(const Facet& f, Visit&& visit) const {
-    int k;
-    f.a.cwiseAbs().maxCoeff(&k);
+    const int k = FreestAxis(f.a);
     const int i1 = (k + 1) % 3, i2 = (k + 2) % 3;
     for (double x : values_[i1]) {
       for (double y : values_[i2]) {
@@ -381,8 +419,7 @@ class TranslationSampler {
   void Line(const Facet& f, const Facet& g, Visit&& visit) const {
     const Vector3 d = f.a.cross(g.a);
     if (d.norm() <= kIntersectionEpsilon) return;
-    int k;
-    d.cwiseAbs().maxCoeff(&k);
+    const int k = FreestAxis(d);
     const int i1 = (k + 1) % 3, i2 = (k + 2) % 3;
     Eigen::Matrix2d m;
     m << f.a[i1], f.a[i2], g.a[i1], g.a[i2];
@@ -413,6 +450,18 @@ class TranslationSampler {
   }
 
  private:
+  // The axis along which to solve (a plane's normal) or step (a line's direction): the largest
+  // component among the axes the box is not flat in, so that solutions stay in the box.
+  int FreestAxis(const Vector3& v) const {
+    Vector3 weight = v.cwiseAbs();
+    for (int i = 0; i < 3; ++i) {
+      if (bound_[i] == 0) weight[i] *= kIntersectionEpsilon;
+    }
+    int k;
+    weight.maxCoeff(&k);
+    return k;
+  }
+
   template <typename Visit>
   void Offer(const Vector3& t, Visit&& visit) const {
     if (((t - nominal_).cwiseAbs() - bound_).maxCoeff() <= tolerance_) visit(t);
@@ -422,6 +471,7 @@ class TranslationSampler {
   Vector3 bound_;
   double tolerance_;
   std::array<std::vector<double>, 3> values_;
+  std::vector<Facet> box_faces_;
 };
 
 // A formation found at one orientation, at the sampled translation nearest the nominal one.
@@ -454,6 +504,21 @@ bool SameContacts(const std::vector<Contact>& x, const std::vector<Contact>& y, 
   };
   return std::all_of(x.begin(), x.end(), [&](const Contact& c) { return has(y, c); }) &&
          std::all_of(y.begin(), y.end(), [&](const Contact& c) { return has(x, c); });
+}
+
+// A key equal for contact sets that SameContacts may find equal: the count and the sorted normals
+// rounded to 1e-6 (two normals within kDirectionEpsilon straddle a rounding boundary only
+// rarely, and then a duplicate is kept, never a distinct formation dropped).
+std::vector<long long> ShapeKey(const std::vector<Contact>& contacts) {
+  std::vector<std::array<long long, 3>> normals;
+  for (const Contact& c : contacts) {
+    normals.push_back({std::llround(c.normal.x() * 1e6), std::llround(c.normal.y() * 1e6),
+                       std::llround(c.normal.z() * 1e6)});
+  }
+  std::sort(normals.begin(), normals.end());
+  std::vector<long long> key = {static_cast<long long>(contacts.size())};
+  for (const auto& n : normals) key.insert(key.end(), n.begin(), n.end());
+  return key;
 }
 
 nlohmann::json Json(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
@@ -501,12 +566,21 @@ std::vector<Vector3> OrientationGrid(const Scene& scene) {
 
 HypothesisSet Hypothesize(const Scene& scene) {
   HypothesisSet set;
+  long long orientations = 1;
+  for (int i = 0; i < 3; ++i) {
+    if (scene.uncertainty.rotation[i] > 0) orientations *= scene.resolution.rotation_levels;
+  }
+  CFID_THROW_UNLESS(orientations <= kMaxOrientations,
+                    "the orientation grid would have " + std::to_string(orientations) + " orientations (at most " +
+                        std::to_string(kMaxOrientations) + "): lower the rotation resolution");
   const std::vector<Vector3> grid = OrientationGrid(scene);
   set.orientations = static_cast<int>(grid.size());
   // C's origin at the nominal pose; rotations turn W about it, so it stays put.
   const Vector3 origin = scene.nominal.rotation * scene.center_of_gravity + scene.nominal.translation;
   const TranslationSampler sampler(origin, scene.uncertainty.translation, scene.resolution.translation_samples,
                                    scene.tolerance);
+  // Formations that may be duplicates share a key, so each is compared with few others.
+  std::map<std::vector<long long>, std::vector<std::size_t>> by_shape;
   for (std::size_t o = 0; o < grid.size(); ++o) {
     const Matrix3 rotation = EulerXyz(grid[o]) * scene.nominal.rotation;
     const OrientedScene oriented(scene, rotation);
@@ -530,12 +604,16 @@ HypothesisSet Hypothesize(const Scene& scene) {
       const auto it = found.find(key);
       if (it == found.end() || offset < it->second.offset) found[key] = {std::move(*contacts), t, offset};
     };
+    // The box's faces join the contact surfaces' lines and points, so that contact regions cut by
+    // the box (or lying in a flat box, where a bound is 0) are sampled where they are.
+    std::vector<const Facet*> planes = reachable;
+    for (const Facet& f : sampler.BoxFaces()) planes.push_back(&f);
     for (std::size_t i = 0; i < reachable.size(); ++i) {
-      sampler.Plane(*reachable[i], visit);
-      for (std::size_t j = i + 1; j < reachable.size(); ++j) {
-        sampler.Line(*reachable[i], *reachable[j], visit);
-        for (std::size_t k = j + 1; k < reachable.size(); ++k) {
-          sampler.Point(*reachable[i], *reachable[j], *reachable[k], visit);
+      sampler.Plane(*planes[i], visit);
+      for (std::size_t j = i + 1; j < planes.size(); ++j) {
+        sampler.Line(*planes[i], *planes[j], visit);
+        for (std::size_t k = j + 1; k < planes.size(); ++k) {
+          sampler.Point(*planes[i], *planes[j], *planes[k], visit);
         }
       }
     }
@@ -550,8 +628,9 @@ HypothesisSet Hypothesize(const Scene& scene) {
         contacts.push_back(c.contact);
         features.push_back(c.features);
       }
-      const bool duplicate = std::any_of(set.formations.begin(), set.formations.end(), [&](const GeneratedFormation& g) {
-        return SameContacts(g.formation.contacts(), contacts, scene.tolerance);
+      std::vector<std::size_t>& bucket = by_shape[ShapeKey(contacts)];
+      const bool duplicate = std::any_of(bucket.begin(), bucket.end(), [&](std::size_t g) {
+        return SameContacts(set.formations[g].formation.contacts(), contacts, scene.tolerance);
       });
       if (duplicate) {
         ++set.duplicates;
@@ -562,6 +641,7 @@ HypothesisSet Hypothesize(const Scene& scene) {
       pose.rotation_offset = grid[o];
       pose.pose.rotation = rotation;
       pose.pose.translation = candidate.translation - rotation * scene.center_of_gravity;
+      bucket.push_back(set.formations.size());
       set.formations.push_back(
           {ContactFormation(key + "@o" + std::to_string(o), std::move(contacts)), std::move(features), pose});
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -29,11 +30,29 @@ auto AtField(const JsonField& field, Make&& make) {
   }
 }
 
+Vector3 ReadPoint(const JsonField& field) {
+  const Vector3 p = field.Vector3Value();
+  if (p.cwiseAbs().maxCoeff() > kMaxSceneCoordinate) {
+    std::ostringstream out;
+    out << "coordinates must be at most " << kMaxSceneCoordinate << " in magnitude";
+    field.Fail(out.str());
+  }
+  return p;
+}
+
 std::vector<Vector3> ReadPoints(const JsonField& field) {
   const std::size_t n = field.RequireArray(/*non_empty=*/true);
   std::vector<Vector3> points;
-  for (std::size_t i = 0; i < n; ++i) points.push_back(field[i].Vector3Value());
+  for (std::size_t i = 0; i < n; ++i) points.push_back(ReadPoint(field[i]));
   return points;
+}
+
+double ShortestEdge(const ConvexPolyhedron& shape) {
+  double shortest = std::numeric_limits<double>::infinity();
+  for (const PolyhedronEdge& e : shape.edges()) {
+    shortest = std::min(shortest, (shape.vertices()[e.to] - shape.vertices()[e.from]).norm());
+  }
+  return shortest;
 }
 
 // A polyhedron is a `box` (lower and upper corners), a `mesh` file (the hull of its vertices, path
@@ -47,8 +66,8 @@ ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<co
   if (field.Has("box")) {
     const JsonField box = field["box"];
     box.RequireObject({"lower", "upper"});
-    const Vector3 lower = box["lower"].Vector3Value();
-    const Vector3 upper = box["upper"].Vector3Value();
+    const Vector3 lower = ReadPoint(box["lower"]);
+    const Vector3 upper = ReadPoint(box["upper"]);
     return AtField(box, [&] { return ConvexPolyhedron::Box(lower, upper); });
   }
   if (field.Has("mesh")) {
@@ -118,6 +137,12 @@ bool ValidPartName(const std::string& name) {
 
 }  // namespace
 
+double LargestTolerance(const Scene& scene) {
+  double shortest = ShortestEdge(scene.object);
+  for (const EnvironmentPart& part : scene.environment) shortest = std::min(shortest, ShortestEdge(part.shape));
+  return kMaxToleranceFraction * shortest;
+}
+
 Scene LoadScene(const std::string& path) {
   const nlohmann::json json = JsonField::ParseFile(path);
   const JsonField root(json, path);
@@ -145,7 +170,7 @@ Scene LoadScene(const std::string& path) {
   }
 
   const JsonField object = root["object"];
-  scene.center_of_gravity = object["center_of_gravity"].Vector3Value();
+  scene.center_of_gravity = ReadPoint(object["center_of_gravity"]);
 
   const JsonField environment = root["environment"];
   const std::size_t parts = environment.RequireArray(/*non_empty=*/true);
@@ -166,7 +191,7 @@ Scene LoadScene(const std::string& path) {
 
   const JsonField pose = root["pose"];
   pose.RequireObject({"rotation", "translation"});
-  scene.nominal.translation = pose["translation"].Vector3Value();
+  scene.nominal.translation = ReadPoint(pose["translation"]);
   if (const auto rotation = pose.Optional("rotation")) {
     scene.nominal.rotation = rotation->Matrix3Value();
     // The one check of a rotation matrix, shared with the sensor frame.
@@ -186,9 +211,16 @@ Scene LoadScene(const std::string& path) {
       }
     }
   }
+  const double largest = LargestTolerance(scene);
   if (const auto tolerance = root.Optional("tolerance")) {
     scene.tolerance = tolerance->Number();
     if (!(scene.tolerance > 0)) tolerance->Fail("must be > 0");
+  }
+  if (!(scene.tolerance < largest)) {
+    std::ostringstream out;
+    out << "must be below " << kMaxToleranceFraction << " times the shortest edge of W and E, " << largest
+        << " here (got " << scene.tolerance << ")";
+    root.FailAt("tolerance", out.str());
   }
   if (const auto resolution = root.Optional("resolution")) {
     resolution->RequireObject({"rotation", "translation"});

@@ -345,6 +345,63 @@ TEST(Hypothesize, DropsTheSameContactsFoundAtAnotherOrientation) {
   EXPECT_EQ(set.formations[0].pose.orientation, 0);
 }
 
+// A cube that may slide along x only (the other bounds 0) toward a ramp rising 4 in 10, which its
+// lower +x edge meets at x = 5.5: the contact line is found although it lies in the flat box's one free direction.
+TEST(Hypothesize, FindsContactsInAFlatTranslationBox) {
+  Scene scene(ConvexPolyhedron::Box(Vector3(-1, -1, -1), Vector3(1, 1, 1)));
+  scene.environment.push_back({"ramp", ConvexPolyhedron::FromVertices({Vector3(1.5, -5, -3), Vector3(1.5, 5, -3),
+                                                                       Vector3(11.5, -5, -3), Vector3(11.5, 5, -3),
+                                                                       Vector3(11.5, -5, 1), Vector3(11.5, 5, 1)})});
+  scene.nominal.translation = Vector3(5.1, 0, 0);
+  scene.uncertainty.translation = Vector3(1, 0, 0);
+  scene.mu = 0.3;
+  for (int samples : {1, 2, 5}) {
+    scene.resolution.translation_samples = samples;
+    const HypothesisSet set = Hypothesize(scene);
+    ASSERT_EQ(set.formations.size(), 1u) << samples;
+    const GeneratedFormation& g = set.formations[0];
+    ASSERT_EQ(g.formation.contacts().size(), 2u) << g.formation.name();
+    for (const Contact& c : g.formation.contacts()) {
+      EXPECT_EQ(c.type, ContactType::kB);
+      EXPECT_NEAR(c.point.x(), 1, 1e-12);
+      EXPECT_NEAR(c.point.z(), -1, 1e-12);
+      EXPECT_LT((c.normal - Vector3(-4, 0, 10).normalized()).norm(), 1e-12);
+    }
+    EXPECT_NEAR(g.pose.pose.translation.x(), 5.5, 1e-9);
+  }
+}
+
+// One translation sample per axis still finds every formation of the bundled peg-in-hole scene:
+// the regions cut by the box are sampled on the box's faces.
+TEST(Hypothesize, OneTranslationSampleFindsThePegInHoleFormations) {
+  Scene scene = LoadScene(kScenes + "peg-in-hole.json");
+  const std::size_t expected = Hypothesize(scene).formations.size();
+  scene.resolution.translation_samples = 1;
+  EXPECT_EQ(Hypothesize(scene).formations.size(), expected);
+}
+
+// A block tilted by less than the tolerance allows, on a small post: the facets of the post's top
+// face and of the block's bottom face are nearly parallel, and each post corner is still one type
+// A contact with minus the block's face normal.
+TEST(Hypothesize, NearlyParallelFacetsGiveEachContactOnce) {
+  Scene scene(ConvexPolyhedron::Box(Vector3(-5, -5, -5), Vector3(5, 5, 5)));
+  scene.environment.push_back({"post", ConvexPolyhedron::Box(Vector3(-0.25, -0.25, -10), Vector3(0.25, 0.25, 0))});
+  scene.nominal.translation = Vector3(0, 0, 5);
+  scene.uncertainty.rotation = Vector3(1e-4, 0, 0);
+  scene.uncertainty.translation = Vector3(0, 0, 0.01);
+  scene.tolerance = 1e-3;
+  scene.mu = 0.3;
+  const HypothesisSet set = Hypothesize(scene);
+  ASSERT_EQ(set.formations.size(), 3u);
+  for (const GeneratedFormation& g : set.formations) {
+    ASSERT_EQ(g.formation.contacts().size(), 4u) << g.formation.name();
+    for (const Contact& c : g.formation.contacts()) {
+      EXPECT_EQ(c.type, ContactType::kA) << g.formation.name();
+      EXPECT_LT((c.normal - g.pose.pose.rotation * Vector3::UnitZ()).norm(), 1e-15) << g.formation.name();
+    }
+  }
+}
+
 TEST(Hypothesize, NoTouchingPoseIsAnError) {
   Scene scene = BlockOnPlate(Vector3::Zero(), Vector3(0.1, 0.1, 0.1));
   scene.nominal.translation = Vector3(0, 0, 7);  // 2 above the plate, beyond the 0.1 bound

@@ -516,6 +516,29 @@ TEST(SceneCli, TranslationSamplesOptionOutOfRange) {
   EXPECT_TRUE(ArgumentsFail({"--translation-samples", "0"}, "--translation-samples", "range"));
 }
 
+TEST(SceneCli, ToleranceNotWellBelowTheShortestEdge) {
+  // The plate is 1 thick: its shortest edge is 1, so the tolerance must be below 0.01.
+  const std::string scene = SceneWith(R"("tolerance": 1e-6)", R"("tolerance": 0.5)");
+  EXPECT_TRUE(HypothesizeFails(scene, "tolerance", {"shortest edge", "0.01"}));
+}
+
+TEST(SceneCli, ToleranceOptionNotWellBelowTheShortestEdge) {
+  EXPECT_TRUE(FailsWith({"hypothesize", kExampleScene, "-o", OutputPath(), "--tolerance", "0.02"},
+                        {"--tolerance", "shortest edge"}));
+}
+
+TEST(SceneCli, CoordinateTooLarge) {
+  const std::string scene = SceneWith(R"("translation": [0, 0, 5])", R"("translation": [0, 0, 5e12])");
+  EXPECT_TRUE(HypothesizeFails(scene, "pose.translation", {"at most 1e+12"}));
+}
+
+TEST(SceneCli, OrientationGridTooLarge) {
+  // 51 levels on each of three axes: 132,651 orientations.
+  const std::string scene = SceneWith(R"("rotation": [0.01, 0.01, 0])", R"("rotation": [0.01, 0.01, 0.01])");
+  EXPECT_TRUE(FailsWith({"hypothesize", scene, "-o", OutputPath(), "--resolution", "51"},
+                        {scene, "132651 orientations", "at most 100000"}));
+}
+
 TEST(SceneCli, ToleranceOptionNotPositive) {
   EXPECT_TRUE(ArgumentsFail({"--tolerance", "0"}, "--tolerance", "> 0"));
   EXPECT_TRUE(ArgumentsFail({"--tolerance", "-1e-6"}, "--tolerance", "> 0"));

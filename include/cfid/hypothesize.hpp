@@ -19,9 +19,9 @@ struct Feature {
 };
 
 /// Which features touch in one generated contact. The contact's type follows from them: a vertex
-/// of W gives type B, a vertex of E type A, and the crossing of an edge of W with an edge of E
-/// type C. On a face the other feature is a face; a W vertex on an E edge or vertex (a degenerate
-/// touch) is still type B, an E vertex on a W edge type A.
+/// of W on a face of E is type B, a face of W on a vertex of E type A, and an edge of W crossing
+/// an edge of E type C. A degenerate touch, a W vertex on an E edge or vertex, is type B, and an
+/// E vertex on a W edge or vertex is type A.
 struct ContactFeatures {
   Feature object;
   /// Index into Scene::environment.
@@ -45,7 +45,8 @@ struct PoseElement {
 /// One hypothesis the phase generates.
 ///
 /// Invariant: `features` is parallel to `formation.contacts()`; every contact has the normal that
-/// SPEC §2 gives its type, points and normals in frame C.
+/// SPEC §2 gives its features (a degenerate touch has the normal of the obstacle facet it was
+/// found on); points and normals are in frame C.
 struct GeneratedFormation {
   /// Named by its sorted feature labels joined with `+`, then `@o` and the orientation index:
   /// `W.v0~plate.f5+W.v1~plate.f5@o0`.
@@ -58,7 +59,7 @@ struct GeneratedFormation {
 
 /// The output of the hypothesis phase, with counts that show how D_s was sampled.
 struct HypothesisSet {
-  /// Ordered by orientation, then by contact count (most first), then by name.
+  /// Ordered by orientation, then by contact count (most first), then by the feature labels.
   std::vector<GeneratedFormation> formations;
   /// The number of orientations in the grid.
   int orientations = 0;
@@ -68,8 +69,9 @@ struct HypothesisSet {
   long long poses_interpenetrating = 0;
   /// Of those, the ones where W touches E: the elements of D_s.
   long long poses_in_contact = 0;
-  /// Formations dropped because another orientation already gave the same contacts (points and
-  /// normals within the tolerance).
+  /// Formations dropped because an earlier one has the same contacts (points within the tolerance,
+  /// normals within 1e-9, in any order): at another orientation, or on another part at the same
+  /// places.
   int duplicates = 0;
 };
 
@@ -82,7 +84,8 @@ struct HypothesisSet {
 [[nodiscard]] Matrix3 EulerXyz(const Vector3& offset);
 
 /// Runs the hypothesis phase on `scene` (docs/hypothesis.md describes the method).
-/// @throws cfid::Error if no pose within the uncertainty touches E without interpenetrating it.
+/// @throws cfid::Error if the orientation grid would exceed kMaxOrientations, or if no pose within
+///   the uncertainty touches E without interpenetrating it.
 [[nodiscard]] HypothesisSet Hypothesize(const Scene& scene);
 
 /// Writes `set` as a `cfid-hypotheses/1` file, atomically; each hypothesis carries its pose.

@@ -43,6 +43,14 @@ struct SceneResolution {
 inline constexpr double kMaxRotationBound = 0.5;
 /// The most rotation levels or translation samples accepted per axis.
 inline constexpr int kMaxResolution = 101;
+/// The most orientations the grid may have (levels to the power of the uncertain axes).
+inline constexpr long long kMaxOrientations = 100000;
+/// The largest coordinate accepted in a scene (vertices, centre of gravity, pose): beyond it the
+/// geometry's products lose the precision the tolerance needs.
+inline constexpr double kMaxSceneCoordinate = 1e12;
+/// The tolerance must be below this fraction of the shortest edge of W and of every part, so that
+/// distinct features never merge.
+inline constexpr double kMaxToleranceFraction = 0.01;
 
 /// One convex part of the environment E, in world coordinates.
 struct EnvironmentPart {
@@ -53,8 +61,9 @@ struct EnvironmentPart {
 
 /// Everything the hypothesis phase needs.
 ///
-/// Invariants (LoadScene checks them): at least one environment part; the bounds are
-/// non-negative and the rotation bounds at most kMaxRotationBound; `nominal.rotation` is a rotation
+/// Invariants (LoadScene checks them): at least one environment part; every coordinate at most
+/// kMaxSceneCoordinate in magnitude; the bounds are non-negative and the rotation bounds at most
+/// kMaxRotationBound; `nominal.rotation` is a rotation
 /// (orthonormal with determinant +1 within 1e-6, as SensorFrame checks); `tolerance > 0`; `mu >= 0`; `pyramid_sides` within
 /// the contact's range; resolution levels odd and within kMaxResolution.
 struct Scene {
@@ -75,6 +84,9 @@ struct Scene {
   int pyramid_sides = 8;
   SceneResolution resolution;
 };
+
+/// The bound on the tolerance: kMaxToleranceFraction times the shortest edge of W and the parts.
+[[nodiscard]] double LargestTolerance(const Scene& scene);
 
 /// Reads and validates a scene file.
 /// @throws cfid::Error as `PATH: FIELD: problem` for a missing or unreadable file, malformed JSON,
