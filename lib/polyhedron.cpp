@@ -214,9 +214,12 @@ PolyhedronFace MakeFace(const std::vector<Vector3>& points, std::vector<int> ccw
     newell += Vector3((p.y() - q.y()) * (p.z() + q.z()), (p.z() - q.z()) * (p.x() + q.x()),
                       (p.x() - q.x()) * (p.y() + q.y()));
   }
-  CFID_DEMAND(newell.norm() > 0.0);
+  // Only a face far smaller than the polyhedron (sizes 1e160 apart) loses its normal to underflow.
+  const double length = newell.stableNorm();
+  CFID_THROW_UNLESS(length > 0.0, "vertices: a face is too small beside the polyhedron's size for its "
+                                  "normal to be computed in double precision");
   PolyhedronFace face;
-  face.normal = newell.normalized();
+  face.normal = newell / length;
   face.offset = 0.0;
   for (int v : ccw) face.offset += face.normal.dot(points[v]) / static_cast<double>(ccw.size());
   face.vertices = std::move(ccw);
