@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cfid/error.hpp"
 #include "cfid/wrench.hpp"
 
 namespace cfid::internal {
@@ -67,6 +68,17 @@ class JsonField {
   std::string source_;
   std::string path_;
 };
+
+/// Runs `make`, reporting a cfid::Error it throws at `field`: a message `FIELD: problem` at FIELD
+/// below `field` (JsonField::FailAtNamedField), any other message at `field` itself.
+template <typename Make>
+auto AtField(const JsonField& field, Make&& make) -> decltype(make()) {
+  try {
+    return make();
+  } catch (const Error& e) {
+    field.FailAtNamedField(e.what());
+  }
+}
 
 /// A pyramid side count `m_j`: an integer in [kMinPyramidSides, kMaxPyramidSides].
 [[nodiscard]] int ReadPyramidSides(const JsonField& field);

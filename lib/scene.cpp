@@ -16,19 +16,9 @@
 namespace cfid {
 namespace {
 
+using internal::AtField;
 using internal::JsonField;
 using internal::Quoted;
-
-// Runs `make`, turning its cfid::Error (`FIELD: problem`, FIELD relative to `field`, or just a
-// problem) into one at `field`.
-template <typename Make>
-auto AtField(const JsonField& field, Make&& make) {
-  try {
-    return make();
-  } catch (const Error& e) {
-    field.FailAtNamedField(e.what());
-  }
-}
 
 Vector3 ReadPoint(const JsonField& field) {
   const Vector3 p = field.Vector3Value();

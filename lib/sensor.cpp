@@ -8,17 +8,8 @@
 namespace cfid {
 namespace {
 
+using internal::AtField;
 using internal::JsonField;
-
-// Runs `make` and reports a cfid::Error it throws at `field`.
-template <typename Make>
-auto AtField(const JsonField& field, Make make) -> decltype(make()) {
-  try {
-    return make();
-  } catch (const Error& e) {
-    field.Fail(e.what());
-  }
-}
 
 Wrench ReadPositive6(const JsonField& field) {
   const Wrench v = field.Vector6Value();

@@ -29,6 +29,7 @@ using testing::FailsWith;
 using testing::Outcome;
 using testing::ReadTestFile;
 using testing::RunCfid;
+using testing::RunOk;
 using testing::TestPath;
 using testing::WriteTestFile;
 
@@ -42,14 +43,6 @@ const std::string kPegGaussian = kExamples + "evaluation/peg-in-hole/sensor-gaus
 
 constexpr const char* kReadingsHeader = "fx,fy,fz,mx,my,mz";
 constexpr const char* kTruthHeader = "index,name,fx,fy,fz,mx,my,mz";
-
-// Runs `cfid args`, expecting success with nothing on stderr but compile progress; returns stdout.
-std::string RunOk(const std::vector<std::string>& args) {
-  const Outcome o = RunCfid(args);
-  EXPECT_TRUE(o.exited && o.status == 0) << Describe(args, o);
-  EXPECT_EQ(testing::WithoutProgress(o.err), "") << Describe(args, o);
-  return o.out;
-}
 
 // The lines of `text`, which must end with a newline.
 std::vector<std::string> Lines(const std::string& text) {

@@ -21,16 +21,10 @@ using testing::Describe;
 using testing::Outcome;
 using testing::ReadTestFile;
 using testing::RunCfid;
+using testing::RunOk;
 using testing::TestPath;
 
 const std::string kExamples = std::string(CFID_SOURCE_DIR) + "/examples/";
-
-std::string RunOk(const std::vector<std::string>& args) {
-  const Outcome o = RunCfid(args);
-  EXPECT_TRUE(o.exited && o.status == 0) << Describe(args, o);
-  EXPECT_EQ(testing::WithoutProgress(o.err), "") << Describe(args, o);
-  return o.out;
-}
 
 json ReadJson(const std::string& path) { return json::parse(ReadTestFile(path)); }
 

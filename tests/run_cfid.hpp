@@ -82,6 +82,14 @@ inline std::string WithoutProgress(const std::string& err) {
   return kept;
 }
 
+// Runs `cfid args`, expecting success with nothing on stderr but compile progress; returns stdout.
+inline std::string RunOk(const std::vector<std::string>& args) {
+  const Outcome o = RunCfid(args);
+  EXPECT_TRUE(o.exited && o.status == 0) << Describe(args, o);
+  EXPECT_EQ(WithoutProgress(o.err), "") << Describe(args, o);
+  return o.out;
+}
+
 inline ::testing::AssertionResult FailsWith(const std::vector<std::string>& args,
                                      const std::vector<std::string>& parts) {
   const Outcome o = RunCfid(args);
