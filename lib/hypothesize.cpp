@@ -368,8 +368,9 @@ class OrientedScene {
 };
 
 // The translations of C's origin to test at one orientation: on every contact surface (a facet
-// plane that meets the translation box), every line where two meet, and every point where three
-// meet, each sampled on a grid of the box's free axes, plus the point of each nearest the nominal.
+// plane that meets the translation box), every line where two meet or one meets a face of the box,
+// and every point where three of these planes meet; surfaces and lines are sampled on a grid of
+// the box's free axes, plus the point of each nearest the nominal.
 class TranslationSampler {
  public:
   TranslationSampler(const Vector3& nominal, const Vector3& bound, int samples, double tolerance)
