@@ -2,7 +2,7 @@ add_executable(cfid_app
   main.cpp
   bench_command.cpp
   compile_command.cpp
-  confusion_plot.cpp
+  evaluation_plots.cpp
   evaluate_command.cpp
   hypothesize_command.cpp
   identify_command.cpp

@@ -16,7 +16,7 @@
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
 #include "commands.hpp"
-#include "confusion_plot.hpp"
+#include "evaluation_plots.hpp"
 
 namespace cfid::app {
 namespace {
@@ -36,26 +36,45 @@ double Share(std::size_t part, std::size_t whole) {
   return whole == 0 ? 0.0 : static_cast<double>(part) / static_cast<double>(whole);
 }
 
-nlohmann::ordered_json CalibrationJson(const std::vector<CalibrationBin>& bins) {
-  nlohmann::ordered_json out = nlohmann::ordered_json::array();
-  for (const CalibrationBin& b : bins) {
+nlohmann::ordered_json ScoresJson(const Scores& s) {
+  nlohmann::ordered_json bins = nlohmann::ordered_json::array();
+  for (const CalibrationBin& b : s.bins) {
     if (b.readings == 0) continue;
-    out.push_back({{"min", b.min},
-                   {"max", b.max},
-                   {"readings", b.readings},
-                   {"mean_confidence", b.confidence_sum / static_cast<double>(b.readings)},
-                   {"accuracy", Share(b.correct, b.readings)}});
+    bins.push_back({{"min", b.min},
+                    {"max", b.max},
+                    {"readings", b.readings},
+                    {"mean_confidence", b.confidence_sum / static_cast<double>(b.readings)},
+                    {"accuracy", Share(b.correct, b.readings)}});
   }
+  return {{"readings", s.readings},
+          {"correct", s.correct},
+          {"accuracy", s.accuracy()},
+          {"expected_calibration_error", s.expected_calibration_error},
+          {"calibrated_readings", s.binned()},
+          {"log_loss", s.log_loss},
+          {"log_loss_readings", s.log_loss_readings},
+          {"unique", s.unique},
+          {"unique_correct", s.unique_correct},
+          {"unique_precision", s.unique_precision()},
+          {"calibration", std::move(bins)}};
+}
+
+nlohmann::ordered_json LevelJson(const LevelScores& level, bool has_ambiguity) {
+  nlohmann::ordered_json out = {{"all", ScoresJson(level.all)}};
+  if (has_ambiguity) out["unambiguous"] = ScoresJson(level.unambiguous);
   return out;
 }
 
-void PrintCalibration(const std::vector<CalibrationBin>& bins, const char* title) {
-  bool any = false;
-  for (const CalibrationBin& b : bins) any = any || b.readings > 0;
-  if (!any) return;
+void PrintScoreRow(const char* title, const Scores& s) {
+  std::printf("%-24s  %8zu  %6.4f  %6.4f  %8.4f  %7zu  %9.4f\n", title, s.readings, s.accuracy(),
+              s.expected_calibration_error, s.log_loss, s.unique, s.unique_precision());
+}
+
+void PrintReliability(const Scores& s, const char* title) {
+  if (s.binned() == 0) return;
   std::printf("\n%s\n", title);
   std::printf("%-15s  %8s  %15s  %8s\n", "confidence", "readings", "mean confidence", "accuracy");
-  for (const CalibrationBin& b : bins) {
+  for (const CalibrationBin& b : s.bins) {
     if (b.readings == 0) continue;
     std::printf("[%5.3f, %5.3f%c  %8zu  %15.4f  %8.4f\n", b.min, b.max, b.max == 1.0 ? ']' : ')',
                 b.readings, b.confidence_sum / static_cast<double>(b.readings),
@@ -97,8 +116,9 @@ nlohmann::ordered_json ToJson(const Evaluation& e, const EvaluationOptions& opti
   out["names"] = e.names;
   out["confusion"] = e.confusion;
   out["formations"] = std::move(formations);
-  out["calibration"] = CalibrationJson(e.calibration);
-  if (has_ambiguity) out["unambiguous_calibration"] = CalibrationJson(e.unambiguous_calibration);
+  out["feature_sets"] = e.feature_sets;
+  out["scores"] = {{"pose", LevelJson(e.pose, has_ambiguity)},
+                   {"formation", LevelJson(e.formation, has_ambiguity)}};
   return out;
 }
 
@@ -120,6 +140,16 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
   } else {
     std::printf("(truth has no noise-free wrenches: ambiguity not assessed)\n");
   }
+  std::printf("\n%-24s  %8s  %6s  %6s  %8s  %7s  %9s\n", "scores", "readings", "top-1", "ECE",
+              "log loss", "unique", "precision");
+  PrintScoreRow("pose, all readings", e.pose.all);
+  if (has_ambiguity) PrintScoreRow("pose, the rest", e.pose.unambiguous);
+  PrintScoreRow("formation, all readings", e.formation.all);
+  if (has_ambiguity) PrintScoreRow("formation, the rest", e.formation.unambiguous);
+  std::printf("(formation: the feature set, %zu of them, confidences summed over poses; ECE over %d "
+              "equal-width bins of the answer's confidence; log loss -ln P(true); precision of the "
+              "answers of case unique)\n",
+              e.feature_sets.size(), kCalibrationBins);
   std::size_t width = 4;
   for (const std::string& name : e.names) width = std::max(width, name.size());
   const int w = static_cast<int>(width);
@@ -144,10 +174,9 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
     for (std::size_t p = 0; p < e.names.size(); ++p) std::printf(" %5zu", e.confusion[t][p]);
     std::printf("\n");
   }
-  PrintCalibration(e.calibration, "calibration: all readings by the confidence of their answer");
+  PrintReliability(e.pose.all, "reliability: all readings by the confidence of their answer");
   if (has_ambiguity) {
-    PrintCalibration(e.unambiguous_calibration,
-                     "calibration: readings that are not inherently ambiguous");
+    PrintReliability(e.pose.unambiguous, "reliability: readings that are not inherently ambiguous");
   }
 }
 
@@ -167,8 +196,9 @@ void RunEvaluate(EvaluateArgs args) {
     }
   }();
   if (!args.plot.empty()) {
-    PlotConfusionMatrix(evaluation,
-                        "cfid evaluate, method " + args.method + ": " + args.input, args.plot);
+    const std::string title = "cfid evaluate, method " + args.method + ": " + args.input;
+    PlotConfusionMatrix(evaluation, title, args.plot);
+    PlotReliabilityDiagram(evaluation, title, ReliabilityPlotPath(args.plot));
   }
   if (args.json) {
     std::cout << ToJson(evaluation, args.options).dump(2, ' ', false,
@@ -193,7 +223,8 @@ void AddEvaluateCommand(CLI::App& app) {
   cmd->add_option("--truth", args->truth, "CSV of true formations, index,name[,fx,...,mz] "
                   "(cfid simulate's truth.csv)")->required();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
-  cmd->add_option("--plot", args->plot, "Draw the confusion matrix into FILE.svg or FILE.png (gnuplot)");
+  cmd->add_option("--plot", args->plot, "Draw the confusion matrix into FILE.svg or FILE.png and the reliability "
+                  "diagram into FILE-reliability.svg or .png (gnuplot)");
   cmd->add_option("--ambiguity-radius", args->options.ambiguity_radius,
                   "Error-box units within which a reading is inherently ambiguous")
       ->default_val(args->options.ambiguity_radius);

@@ -1,5 +1,6 @@
 #include "cfid/evaluate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -10,9 +11,6 @@
 
 namespace cfid {
 namespace {
-
-// Confidence bins: the lower edges; the last bin ends at 1 inclusive.
-constexpr double kBinEdges[] = {0.0, 0.5, 0.9, 0.99, 0.999};
 
 // Whether the noise-free wrench of each reading lies within `radius` of the cone of another
 // formation of the same or lower dimension.
@@ -41,28 +39,71 @@ std::vector<bool> Ambiguity(const Library& library, const SensorModel& sensor,
   return ambiguous;
 }
 
-std::vector<CalibrationBin> Calibration(const Evaluation& e, const std::vector<std::size_t>& true_index,
-                                        bool unambiguous_only) {
-  std::vector<CalibrationBin> bins;
-  for (std::size_t b = 0; b < std::size(kBinEdges); ++b) {
-    const double max = b + 1 < std::size(kBinEdges) ? kBinEdges[b + 1] : 1.0;
-    bins.push_back(CalibrationBin{kBinEdges[b], max, 0, 0, 0});
-  }
-  for (std::size_t k = 0; k < e.readings(); ++k) {
-    if (!e.confidence[k].has_value() || (unambiguous_only && (e.ambiguous.empty() || e.ambiguous[k]))) {
-      continue;
-    }
-    const double c = *e.confidence[k];
-    std::size_t b = bins.size() - 1;
-    while (b > 0 && c < kBinEdges[b]) --b;
-    ++bins[b].readings;
-    bins[b].correct += e.predicted[k] == true_index[k];
-    bins[b].confidence_sum += c;
-  }
-  return bins;
+}  // namespace
+
+double Scores::accuracy() const {
+  return readings == 0 ? 0.0 : static_cast<double>(correct) / static_cast<double>(readings);
 }
 
-}  // namespace
+double Scores::unique_precision() const {
+  return unique == 0 ? 1.0 : static_cast<double>(unique_correct) / static_cast<double>(unique);
+}
+
+std::size_t Scores::binned() const {
+  std::size_t n = 0;
+  for (const CalibrationBin& b : bins) n += b.readings;
+  return n;
+}
+
+Scores Score(const std::vector<std::size_t>& predicted,
+             const std::vector<std::optional<double>>& confidence,
+             const std::vector<std::size_t>& truth,
+             const std::vector<std::optional<double>>& true_confidence,
+             const std::vector<bool>& unique, const std::vector<bool>& include) {
+  const std::size_t n = predicted.size();
+  CFID_THROW_UNLESS(confidence.size() == n && truth.size() == n && true_confidence.size() == n &&
+                        unique.size() == n && include.size() == n,
+                    "the answers, confidences, truth and flags to score differ in number");
+  auto check = [](const std::optional<double>& c) {
+    CFID_THROW_UNLESS(!c.has_value() || (*c >= 0 && *c <= 1),
+                      "a confidence to score is outside [0, 1]");
+  };
+  Scores s;
+  for (int b = 0; b < kCalibrationBins; ++b) {
+    s.bins.push_back(CalibrationBin{static_cast<double>(b) / kCalibrationBins,
+                                    static_cast<double>(b + 1) / kCalibrationBins, 0, 0, 0});
+  }
+  double log_loss_sum = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    check(confidence[k]);
+    check(true_confidence[k]);
+    if (!include[k]) continue;
+    const bool right = predicted[k] == truth[k];
+    ++s.readings;
+    s.correct += right;
+    s.unique += unique[k];
+    s.unique_correct += unique[k] && right;
+    if (confidence[k].has_value()) {
+      const int b = std::min(kCalibrationBins - 1, static_cast<int>(*confidence[k] * kCalibrationBins));
+      ++s.bins[b].readings;
+      s.bins[b].correct += right;
+      s.bins[b].confidence_sum += *confidence[k];
+    }
+    if (true_confidence[k].has_value()) {
+      ++s.log_loss_readings;
+      log_loss_sum -= std::log(std::max(*true_confidence[k], kLogLossFloor));
+    }
+  }
+  const std::size_t binned = s.binned();
+  for (const CalibrationBin& b : s.bins) {
+    if (b.readings == 0) continue;
+    const double count = static_cast<double>(b.readings);
+    s.expected_calibration_error += count / static_cast<double>(binned) *
+                                    std::abs(static_cast<double>(b.correct) / count - b.confidence_sum / count);
+  }
+  if (s.log_loss_readings > 0) s.log_loss = log_loss_sum / static_cast<double>(s.log_loss_readings);
+  return s;
+}
 
 std::size_t Evaluation::correct() const {
   std::size_t n = 0;
@@ -135,14 +176,31 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   }
 
   Workspace workspace(identifier);
+  std::vector<std::size_t> true_set(truth.size());
+  std::vector<std::optional<double>> true_set_confidence(truth.size());
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t k = 0; k < readings_S.size(); ++k) {
     const IdentifyResult& r = Identify(identifier, workspace, readings_S[k], k);
     const HypothesisResult& best = r.ranked.front();
     result.predicted.push_back(best.hypothesis);
     result.confidence.push_back(best.confidence);
+    result.cases.push_back(r.identify_case);
+    std::optional<double> true_confidence;
+    for (const HypothesisResult& h : r.ranked) {
+      if (h.hypothesis == true_index[k]) true_confidence = h.confidence;
+    }
+    result.true_confidence.push_back(true_confidence);
+    result.predicted_feature_set.push_back(r.feature_sets.front().feature_set);
+    result.feature_set_confidence.push_back(r.feature_sets.front().confidence);
+    true_set[k] = identifier.feature_set(true_index[k]);
+    for (const FeatureSetResult& f : r.feature_sets) {
+      if (f.feature_set == true_set[k]) true_set_confidence[k] = f.confidence;
+    }
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (std::size_t k = 0; k < identifier.feature_set_count(); ++k) {
+    result.feature_sets.push_back(identifier.feature_set_name(k));
+  }
 
   for (std::size_t k = 0; k < readings_S.size(); ++k) {
     const std::size_t t = true_index[k];
@@ -155,8 +213,22 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
     score.ambiguous += ambiguous;
     score.unambiguous_correct += right && !ambiguous;
   }
-  result.calibration = Calibration(result, true_index, false);
-  result.unambiguous_calibration = Calibration(result, true_index, true);
+  std::vector<bool> unique(readings_S.size());
+  for (std::size_t k = 0; k < unique.size(); ++k) unique[k] = result.cases[k] == IdentifyCase::kUnique;
+  const std::vector<bool> all(readings_S.size(), true);
+  std::vector<bool> unambiguous(readings_S.size(), false);
+  if (has_noise_free) {
+    for (std::size_t k = 0; k < unambiguous.size(); ++k) unambiguous[k] = !result.ambiguous[k];
+  }
+  auto pose = [&](const std::vector<bool>& include) {
+    return Score(result.predicted, result.confidence, true_index, result.true_confidence, unique, include);
+  };
+  auto formation = [&](const std::vector<bool>& include) {
+    return Score(result.predicted_feature_set, result.feature_set_confidence, true_set,
+                 true_set_confidence, unique, include);
+  };
+  result.pose = LevelScores{pose(all), pose(unambiguous)};
+  result.formation = LevelScores{formation(all), formation(unambiguous)};
   return result;
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -19,10 +20,10 @@ constexpr int kMaxSamples = 1 << 24;
 constexpr double kLpRelativeTolerance = 1e-9;
 
 // A stable insertion sort: no allocation (std::stable_sort may allocate), and the lists are short.
-template <typename Less>
-void StableSort(std::vector<HypothesisResult>& items, Less less) {
+template <typename Item, typename Less>
+void StableSort(std::vector<Item>& items, Less less) {
   for (std::size_t i = 1; i < items.size(); ++i) {
-    HypothesisResult item = items[i];
+    Item item = items[i];
     std::size_t j = i;
     for (; j > 0 && less(item, items[j - 1]); --j) items[j] = items[j - 1];
     items[j] = item;
@@ -30,6 +31,10 @@ void StableSort(std::vector<HypothesisResult>& items, Less less) {
 }
 
 }  // namespace
+
+std::string FeatureSetName(const std::string& formation_name) {
+  return formation_name.substr(0, formation_name.rfind('@'));
+}
 
 const char* to_string(IdentifyMethod method) {
   switch (method) {
@@ -77,6 +82,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   CFID_THROW_UNLESS(noise_weight_.allFinite(),
                     "the sensor's noise covariance has no finite inverse (sigma or bounds out of range)");
   std::set<std::string> names;
+  std::map<std::string, std::size_t> feature_sets;
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
                       "duplicate hypothesis name '" + formation.name() + "'");
@@ -87,7 +93,9 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
     BatchedFaceForm batched =
         face != nullptr ? BatchedFaceForm(*face, hull, sensor.box.half_widths(), options.tolerance) : BatchedFaceForm();
-    hypotheses_.push_back(Hypothesis{formation.name(), compiled != nullptr, std::move(span),
+    const auto [set, is_new] = feature_sets.emplace(FeatureSetName(formation.name()), feature_sets.size());
+    if (is_new) feature_set_names_.push_back(set->first);
+    hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr, std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull), std::move(batched)});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
@@ -103,7 +111,9 @@ Workspace::Workspace(const Identifier& identifier)
     max_face_rows = std::max(max_face_rows, h.cone.face_row_count());
   }
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
+  feature_set_position_.resize(identifier.feature_set_count());
   result_.ranked.resize(identifier.size());
+  result_.feature_sets.resize(identifier.feature_set_count());
 }
 
 void Identifier::CheckReading(const Wrench& g_hat_S) const {
@@ -235,6 +245,28 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
           : IdentifyCase::kSeveral;
 }
 
+void Identifier::RankFeatureSets(Workspace& workspace) const {
+  // Sets in the order of their best formation, then a stable sort by summed confidence.
+  std::vector<FeatureSetResult>& sets = workspace.result_.feature_sets;
+  std::vector<std::size_t>& position = workspace.feature_set_position_;
+  std::fill(position.begin(), position.end(), sets.size());  // not seen yet
+  std::size_t seen = 0;
+  for (const HypothesisResult& r : workspace.result_.ranked) {
+    const std::size_t k = hypotheses_[r.hypothesis].feature_set;
+    if (position[k] == sets.size()) {
+      position[k] = seen;
+      sets[seen++] = FeatureSetResult{k, std::nullopt};
+    }
+    if (r.confidence.has_value()) {
+      std::optional<double>& sum = sets[position[k]].confidence;
+      sum = sum.value_or(0.0) + *r.confidence;
+    }
+  }
+  StableSort(sets, [](const FeatureSetResult& a, const FeatureSetResult& b) {
+    return a.confidence.value_or(-1.0) > b.confidence.value_or(-1.0);
+  });
+}
+
 const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
                                const Wrench& g_hat_S, std::uint64_t index) {
   identifier.CheckReading(g_hat_S);
@@ -243,6 +275,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
   } else {
     identifier.IdentifySpecific(workspace, g_hat_S);
   }
+  identifier.RankFeatureSets(workspace);
   return workspace.result_;
 }
 

@@ -303,7 +303,7 @@ TEST(EvaluateCli, JsonIsConsistent) {
     for (const char* key : {"method", "readings", "correct", "accuracy", "ambiguity_radius",
                             "ambiguous", "ambiguous_share", "unambiguous_correct",
                             "unambiguous_accuracy", "seconds", "readings_per_second", "names",
-                            "confusion", "formations", "calibration", "unambiguous_calibration"}) {
+                            "confusion", "formations", "feature_sets", "scores"}) {
       ASSERT_TRUE(e.contains(key)) << key;
     }
     const std::size_t readings = e["readings"].get<std::size_t>();
@@ -345,15 +345,34 @@ TEST(EvaluateCli, JsonIsConsistent) {
     }
     EXPECT_EQ(formation_ambiguous, ambiguous);
 
-    // The calibration bins hold each reading at most once.
-    std::size_t binned = 0;
-    for (const json& bin : e["calibration"]) binned += bin["readings"].get<std::size_t>();
-    EXPECT_LE(binned, readings);
-    std::size_t unambiguous_binned = 0;
-    for (const json& bin : e["unambiguous_calibration"]) {
-      unambiguous_binned += bin["readings"].get<std::size_t>();
+    // The scores: at both levels, over all readings and the unambiguous ones, each reading in
+    // at most one bin; the pose level's all-readings top-1 is the confusion matrix's.
+    for (const char* level : {"pose", "formation"}) {
+      for (const char* set : {"all", "unambiguous"}) {
+        SCOPED_TRACE(std::string(level) + " " + set);
+        const json& scores = e["scores"][level][set];
+        for (const char* key : {"readings", "correct", "accuracy", "expected_calibration_error",
+                                "calibrated_readings", "log_loss", "log_loss_readings", "unique",
+                                "unique_correct", "unique_precision", "calibration"}) {
+          ASSERT_TRUE(scores.contains(key)) << key;
+        }
+        const std::size_t scored = scores["readings"].get<std::size_t>();
+        EXPECT_EQ(scored, std::string(set) == "all" ? readings : readings - ambiguous);
+        std::size_t binned = 0;
+        for (const json& bin : scores["calibration"]) binned += bin["readings"].get<std::size_t>();
+        EXPECT_EQ(binned, scores["calibrated_readings"].get<std::size_t>());
+        EXPECT_LE(binned, scored);
+        const double ece = scores["expected_calibration_error"].get<double>();
+        EXPECT_GE(ece, 0.0);
+        EXPECT_LE(ece, 1.0);
+        EXPECT_LE(scores["unique_correct"].get<std::size_t>(), scores["unique"].get<std::size_t>());
+      }
     }
-    EXPECT_LE(unambiguous_binned, readings - ambiguous);
+    EXPECT_EQ(e["scores"]["pose"]["all"]["correct"].get<std::size_t>(), correct);
+    EXPECT_EQ(e["scores"]["pose"]["unambiguous"]["correct"].get<std::size_t>(), unambiguous_correct);
+    // The plate's names have no pose: every formation is its own feature set.
+    EXPECT_EQ(e["feature_sets"].get<std::vector<std::string>>(), names);
+    EXPECT_EQ(e["scores"]["formation"]["all"]["correct"], e["scores"]["pose"]["all"]["correct"]);
   }
 }
 
@@ -376,6 +395,13 @@ TEST(EvaluateCli, PlotSvg) {
   const std::string svg = ReadTestFile(plot);
   EXPECT_NE(svg.find("<svg"), std::string::npos) << svg.substr(0, 200);
   EXPECT_NE(svg.find("face-face"), std::string::npos);
+  // The reliability diagram beside it.
+  const std::string reliability = TestPath("out-reliability.svg");
+  ASSERT_TRUE(std::filesystem::is_regular_file(reliability));
+  const std::string diagram = ReadTestFile(reliability);
+  EXPECT_NE(diagram.find("<svg"), std::string::npos) << diagram.substr(0, 200);
+  EXPECT_NE(diagram.find("ECE"), std::string::npos);
+  EXPECT_NE(diagram.find("calibrated"), std::string::npos);
 }
 
 TEST(EvaluateCli, PlotPng) {
@@ -385,6 +411,8 @@ TEST(EvaluateCli, PlotPng) {
   RunOk(PlotArgs(library, dir, plot));
   ASSERT_TRUE(std::filesystem::is_regular_file(plot));
   EXPECT_EQ(ReadTestFile(plot).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(ReadTestFile(TestPath("out-reliability.png")).substr(0, 8),
+            std::string("\x89PNG\r\n\x1a\n", 8));
 }
 
 TEST(EvaluateCli, PlotWithAnotherExtensionIsRefused) {

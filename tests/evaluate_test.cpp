@@ -96,8 +96,9 @@ void ExpectConsistent(const Evaluation& e, const std::vector<TruthRecord>& truth
   // The bins tile [0, 1] and hold every reading with a confidence.
   std::size_t with_confidence = 0;
   for (const auto& c : e.confidence) with_confidence += c.has_value();
-  for (const std::vector<CalibrationBin>* bins : {&e.calibration, &e.unambiguous_calibration}) {
-    ASSERT_FALSE(bins->empty());
+  for (const std::vector<CalibrationBin>* bins : {&e.pose.all.bins, &e.pose.unambiguous.bins,
+                                                  &e.formation.all.bins}) {
+    ASSERT_EQ(bins->size(), static_cast<std::size_t>(kCalibrationBins));
     EXPECT_EQ(bins->front().min, 0.0);
     EXPECT_EQ(bins->back().max, 1.0);
     for (std::size_t b = 0; b < bins->size(); ++b) {
@@ -115,7 +116,7 @@ void ExpectConsistent(const Evaluation& e, const std::vector<TruthRecord>& truth
     }
   }
   std::size_t binned = 0, binned_correct = 0;
-  for (const CalibrationBin& bin : e.calibration) {
+  for (const CalibrationBin& bin : e.pose.all.bins) {
     binned += bin.readings;
     binned_correct += bin.correct;
   }
@@ -124,12 +125,23 @@ void ExpectConsistent(const Evaluation& e, const std::vector<TruthRecord>& truth
     EXPECT_EQ(binned_correct, e.correct());
   }
   std::size_t unambiguous_binned = 0;
-  for (const CalibrationBin& bin : e.unambiguous_calibration) unambiguous_binned += bin.readings;
+  for (const CalibrationBin& bin : e.pose.unambiguous.bins) unambiguous_binned += bin.readings;
   if (!e.ambiguous.empty()) {
     std::size_t expected = 0;
     for (std::size_t k = 0; k < truth.size(); ++k) expected += e.confidence[k].has_value() && !e.ambiguous[k];
     EXPECT_EQ(unambiguous_binned, expected);
   }
+  // The levels: all readings, and the pose level's count is the confusion matrix's.
+  EXPECT_EQ(e.pose.all.readings, truth.size());
+  EXPECT_EQ(e.pose.all.correct, e.correct());
+  EXPECT_EQ(e.formation.all.readings, truth.size());
+  EXPECT_GE(e.formation.all.correct, e.correct());  // a right pose has the right features
+  EXPECT_GE(e.pose.all.expected_calibration_error, 0.0);
+  EXPECT_LE(e.pose.all.expected_calibration_error, 1.0);
+  ASSERT_EQ(e.cases.size(), truth.size());
+  std::size_t unique = 0;
+  for (IdentifyCase c : e.cases) unique += c == IdentifyCase::kUnique;
+  EXPECT_EQ(e.pose.all.unique, unique);
 }
 
 TEST(EvaluateTest, SpecificMethodIsRightOnNearlyEveryUnambiguousReading) {
@@ -198,9 +210,9 @@ TEST(EvaluateTest, TruthWithoutNoiseFreeWrenchesHasNoAmbiguity) {
   EXPECT_TRUE(e.ambiguous.empty());
   EXPECT_EQ(e.ambiguous_count(), 0u);
   EXPECT_EQ(e.unambiguous_correct(), e.correct());
-  for (const CalibrationBin& bin : e.unambiguous_calibration) EXPECT_EQ(bin.readings, 0u);
+  EXPECT_EQ(e.pose.unambiguous.readings, 0u);
   std::size_t binned = 0;
-  for (const CalibrationBin& bin : e.calibration) binned += bin.readings;
+  for (const CalibrationBin& bin : e.pose.all.bins) binned += bin.readings;
   EXPECT_EQ(binned, data.readings.size());
   // The predictions are those of the evaluation with the noise-free wrenches.
   const Evaluation full = Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth);
@@ -292,6 +304,50 @@ TEST(EvaluateTest, RefusesBadIdentifyOptions) {
 TEST(EvaluateTest, RefusesAnEmptySetOfReadings) {
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)Evaluate(PlateLibrary(), PlateSensor(), {}, {}); },
                               {"no readings"}));
+}
+
+// Scores on answers made by hand, against values computed by hand.
+TEST(ScoreTest, CalibrationErrorLogLossAndUniquePrecisionByHand) {
+  // Five readings of truth 0. Answers: right at 0.95 (unique), right at 0.95, wrong at 0.91
+  // (unique, the truth then had 0.05), right at 0.55, and one left out.
+  const std::vector<std::size_t> predicted = {0, 0, 1, 0, 1};
+  const std::vector<std::optional<double>> confidence = {0.95, 0.95, 0.91, 0.55, 0.9};
+  const std::vector<std::size_t> truth(5, 0);
+  const std::vector<std::optional<double>> true_confidence = {0.95, 0.95, 0.05, 0.55, 0.1};
+  const std::vector<bool> unique = {true, false, true, false, true};
+  const std::vector<bool> include = {true, true, true, true, false};
+  const Scores s = Score(predicted, confidence, truth, true_confidence, unique, include);
+  EXPECT_EQ(s.readings, 4u);
+  EXPECT_EQ(s.correct, 3u);
+  EXPECT_EQ(s.binned(), 4u);
+  // Bin [0.9, 1): three readings, mean confidence 0.27/... = (0.95 + 0.95 + 0.91) / 3, accuracy
+  // 2/3; bin [0.5, 0.6): one, confidence 0.55, accuracy 1.
+  EXPECT_EQ(s.bins[9].readings, 3u);
+  EXPECT_EQ(s.bins[5].readings, 1u);
+  const double ece = 3.0 / 4 * std::abs(2.0 / 3 - 2.81 / 3) + 1.0 / 4 * std::abs(1 - 0.55);
+  EXPECT_NEAR(s.expected_calibration_error, ece, 1e-12);
+  EXPECT_NEAR(s.log_loss, -(2 * std::log(0.95) + std::log(0.05) + std::log(0.55)) / 4, 1e-12);
+  EXPECT_EQ(s.unique, 2u);
+  EXPECT_EQ(s.unique_correct, 1u);
+  EXPECT_DOUBLE_EQ(s.unique_precision(), 0.5);
+  EXPECT_DOUBLE_EQ(s.accuracy(), 0.75);
+}
+
+TEST(ScoreTest, ZeroProbabilityOfTheTruthCostsTheFloorAndConfidenceOneIsInTheLastBin) {
+  const Scores s = Score({1, 0}, {1.0, 1.0}, {0, 0}, {0.0, 1.0}, {true, true}, {true, true});
+  EXPECT_EQ(s.bins[9].readings, 2u);
+  EXPECT_NEAR(s.expected_calibration_error, 0.5, 1e-12);
+  EXPECT_NEAR(s.log_loss, -std::log(kLogLossFloor) / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(s.unique_precision(), 0.5);
+  // No unique answer claims nothing, so none is wrong.
+  EXPECT_DOUBLE_EQ(Score({0}, {0.5}, {0}, {0.5}, {false}, {true}).unique_precision(), 1.0);
+}
+
+TEST(ScoreTest, RefusesMismatchedLengthsAndConfidencesOutsideTheUnitInterval) {
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)Score({0, 1}, {0.5}, {0, 1}, {0.5, 0.5}, {false, false}, {true, true}); },
+                              {"differ in number"}));
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)Score({0}, {1.5}, {0}, {0.5}, {false}, {true}); },
+                              {"outside [0, 1]"}));
 }
 
 // Hand-built noise-free readings: a face-face load with 98% of its normal force on one corner is,

@@ -38,13 +38,56 @@ struct FormationScore {
   std::size_t unambiguous_correct = 0;  ///< correct and not ambiguous
 };
 
-/// Readings whose best formation's confidence fell in [min, max) (the last bin includes 1).
+/// Readings whose best answer's confidence fell in [min, max) (the last bin includes 1).
 struct CalibrationBin {
   double min = 0;             ///< lower edge
   double max = 0;             ///< upper edge
   std::size_t readings = 0;   ///< readings in the bin
   std::size_t correct = 0;    ///< of those, identified correctly
   double confidence_sum = 0;  ///< sum of their confidences (mean = confidence_sum / readings)
+};
+
+/// The number of equal-width confidence bins of the expected calibration error.
+inline constexpr int kCalibrationBins = 10;
+
+/// Confidences below this count as this in the log loss, so that one reading the model rules out
+/// costs -ln(1e-15) ≈ 34.5 instead of infinity.
+inline constexpr double kLogLossFloor = 1e-15;
+
+/// How right and how calibrated a set of answers is, at one level (a formation at its pose, or
+/// its feature set, FeatureSetName).
+struct Scores {
+  /// Readings scored.
+  std::size_t readings = 0;
+  /// Readings whose best answer is the true one.
+  std::size_t correct = 0;
+  /// The readings by their best answer's confidence in kCalibrationBins equal-width bins; a
+  /// reading whose answer has no confidence (the paper method's `unique` and `none`) is in none.
+  std::vector<CalibrationBin> bins;
+  /// `Σ_b (n_b / n) |accuracy_b - mean confidence_b|` over the bins, n the readings in them; 0
+  /// when no reading has a confidence.
+  double expected_calibration_error = 0;
+  /// Readings whose true answer has a confidence, and the mean of `-ln max(P(true), 1e-15)` over
+  /// them (0 when there are none).
+  std::size_t log_loss_readings = 0;
+  double log_loss = 0;
+  /// Readings answered with case `unique`, and how many of those are right.
+  std::size_t unique = 0;
+  std::size_t unique_correct = 0;
+
+  /// correct / readings (0 for no reading).
+  [[nodiscard]] double accuracy() const;
+  /// unique_correct / unique (1 when nothing was `unique`: no claim, no wrong claim).
+  [[nodiscard]] double unique_precision() const;
+  /// The readings with a confidence.
+  [[nodiscard]] std::size_t binned() const;
+};
+
+/// One level's scores over all readings and over those that are not inherently ambiguous.
+struct LevelScores {
+  Scores all;
+  /// Empty (zero readings) when the truth has no noise-free wrenches.
+  Scores unambiguous;
 };
 
 /// The result of an evaluation. Formation indices are the library's.
@@ -62,11 +105,18 @@ struct Evaluation {
   std::vector<bool> ambiguous;
   /// Per reading: the best formation's confidence, when the result has one.
   std::vector<std::optional<double>> confidence;
-  /// Readings binned by the best formation's confidence (those that have one): all of them, and
-  /// those that are not inherently ambiguous. Calibrated confidences have accuracy near the
-  /// mean confidence in every bin.
-  std::vector<CalibrationBin> calibration;
-  std::vector<CalibrationBin> unambiguous_calibration;
+  /// Per reading: the true formation's confidence, when the result has one.
+  std::vector<std::optional<double>> true_confidence;
+  /// Per reading: the case.
+  std::vector<IdentifyCase> cases;
+  /// The feature sets (FeatureSetName), numbered as Identifier::feature_set_name numbers them.
+  std::vector<std::string> feature_sets;
+  /// Per reading: the best feature set (by summed confidence), and its summed confidence.
+  std::vector<std::size_t> predicted_feature_set;
+  std::vector<std::optional<double>> feature_set_confidence;
+  /// Scores of the formation at its pose (the name as given) and of the feature set.
+  LevelScores pose;
+  LevelScores formation;
   /// Wall time spent identifying, seconds.
   double seconds = 0;
 
@@ -79,6 +129,16 @@ struct Evaluation {
   /// Readings that are correct and not ambiguous.
   [[nodiscard]] std::size_t unambiguous_correct() const;
 };
+
+/// The scores of answers `predicted` (with `confidence` each, when they have one) against
+/// `truth`, with `true_confidence` the confidence each answer gives the truth and `unique`
+/// whether the case was `unique`; readings with `include[k]` false are left out.
+/// @throws cfid::Error if the lengths differ or a confidence is outside [0, 1].
+[[nodiscard]] Scores Score(const std::vector<std::size_t>& predicted,
+                           const std::vector<std::optional<double>>& confidence,
+                           const std::vector<std::size_t>& truth,
+                           const std::vector<std::optional<double>>& true_confidence,
+                           const std::vector<bool>& unique, const std::vector<bool>& include);
 
 /// Identifies every reading with `library` and scores it against `truth`.
 /// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the

@@ -53,6 +53,12 @@ enum class IdentifyMethod {
 /// @throws cfid::Error for any other name.
 [[nodiscard]] IdentifyMethod ParseIdentifyMethod(const std::string& name);
 
+/// The name of a formation without its pose: the part of `formation_name` before its last '@'
+/// (`hypothesize` names a formation by the features in contact, then `@` and its pose in D_s), or
+/// the whole name when it has no '@'. Formations with the same feature set are one contact
+/// formation at different poses.
+[[nodiscard]] std::string FeatureSetName(const std::string& formation_name);
+
 /// The specific method's case `unique` needs this posterior probability for the best formation.
 inline constexpr double kDecisiveConfidence = 0.99;
 
@@ -115,12 +121,23 @@ struct HypothesisResult {
   std::optional<double> confidence;
 };
 
+/// A feature set's share of the answer: the formations that differ only in their pose, together.
+struct FeatureSetResult {
+  /// Index of the feature set in Identifier::feature_set_name().
+  std::size_t feature_set = 0;
+  /// The sum of its formations' confidences (those that have one); empty when none has.
+  std::optional<double> confidence;
+};
+
 /// The answer for one reading: the case and every hypothesis, best first. With the specific
 /// method the case is `none` when no formation fits, `unique` when the best formation fits and
 /// its confidence is at least kDecisiveConfidence, `several` otherwise.
 struct IdentifyResult {
   IdentifyCase identify_case = IdentifyCase::kNone;
   std::vector<HypothesisResult> ranked;
+  /// Every feature set (FeatureSetName), by summed confidence, best first; ties (and sets with
+  /// no confidence) in the order of their best formation in `ranked`.
+  std::vector<FeatureSetResult> feature_sets;
 };
 
 class Workspace;
@@ -143,6 +160,12 @@ class Identifier {
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
   /// The dimension of hypothesis i's cone.
   [[nodiscard]] int dimension(std::size_t i) const { return hypotheses_[i].hull.dimension(); }
+  /// The number of distinct feature sets (FeatureSetName) among the hypotheses.
+  [[nodiscard]] std::size_t feature_set_count() const { return feature_set_names_.size(); }
+  /// Feature set k's name, numbered in the order their first hypothesis appears.
+  [[nodiscard]] const std::string& feature_set_name(std::size_t k) const { return feature_set_names_[k]; }
+  /// The feature set of hypothesis i.
+  [[nodiscard]] std::size_t feature_set(std::size_t i) const { return hypotheses_[i].feature_set; }
 
   /// Checks that Identify accepts a sensor-frame reading: every component finite, and in C
   /// within kMaxReadingBoxes error-box half widths of zero (beyond that no sensor reads, and the
@@ -163,9 +186,12 @@ class Identifier {
   [[nodiscard]] bool Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const;
   void IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S, std::uint64_t index) const;
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
+  // Fills the result's feature sets from its ranked hypotheses.
+  void RankFeatureSets(Workspace& workspace) const;
 
   struct Hypothesis {
     std::string name;
+    std::size_t feature_set;
     bool compiled;
     SpanForm span;
     WeightedCone cone;        // in the error-box weight Q (d_min)
@@ -174,6 +200,7 @@ class Identifier {
     BatchedFaceForm face;  // empty unless compiled
   };
   std::vector<Hypothesis> hypotheses_;
+  std::vector<std::string> feature_set_names_;
   SensorModel sensor_;
   Eigen::Matrix<double, 6, 6> noise_weight_;  // NoiseCovariance(sensor_)^-1
   IdentifyOptions options_;
@@ -191,6 +218,7 @@ class Workspace {
                                         std::uint64_t);
   MonteCarloSet samples_;
   DistanceWorkspace distance_;
+  std::vector<std::size_t> feature_set_position_;  // a set's place in result_.feature_sets
   IdentifyResult result_;
 };
 

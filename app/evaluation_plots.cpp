@@ -1,4 +1,4 @@
-#include "confusion_plot.hpp"
+#include "evaluation_plots.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,7 +44,7 @@ bool EndsWith(const std::string& text, const std::string& suffix) {
          text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-std::string Script(const Evaluation& e, const std::string& title, const std::string& terminal) {
+std::string ConfusionScript(const Evaluation& e, const std::string& title, const std::string& terminal) {
   const std::size_t n = e.names.size();
   const int pixels = static_cast<int>(std::max<std::size_t>(480, 160 + 56 * n));
   std::ostringstream s;
@@ -79,17 +79,46 @@ std::string Script(const Evaluation& e, const std::string& title, const std::str
   return s.str();
 }
 
-}  // namespace
-
-void CheckPlotPath(const std::string& path) {
-  CFID_THROW_UNLESS(EndsWith(path, ".svg") || EndsWith(path, ".png"),
-                    path + ": --plot: the file name must end in .svg or .png");
+// Accuracy against mean confidence per bin (calibrated answers lie on the diagonal), for all
+// readings and for the unambiguous ones, with the share of readings per bin as bars.
+std::string ReliabilityScript(const Evaluation& e, const std::string& title, const std::string& terminal) {
+  std::ostringstream s;
+  s << "set terminal " << terminal << " size 640,560 font 'sans,10'\n"
+    << "set termoption noenhanced\n"
+    << "set title " << Quoted(title) << "\n"
+    << "set xlabel 'confidence of the answer'\nset ylabel 'accuracy'\n"
+    << "set y2label 'share of the readings'\nset y2tics\nset ytics nomirror\n"
+    << "set xrange [0:1]\nset yrange [0:1]\nset y2range [0:1]\nset size ratio -1\n"
+    << "set key top left\nset grid\nset style fill transparent solid 0.25 noborder\n";
+  auto block = [&](const char* name, const Scores& scores) {
+    s << "$" << name << " << EOD\n";
+    const double binned = static_cast<double>(std::max<std::size_t>(1, scores.binned()));
+    for (const CalibrationBin& b : scores.bins) {
+      if (b.readings == 0) continue;
+      const double n = static_cast<double>(b.readings);
+      s << 0.5 * (b.min + b.max) << " " << b.confidence_sum / n << " "
+        << static_cast<double>(b.correct) / n << " " << n / binned << " " << b.max - b.min << "\n";
+    }
+    s << "EOD\n";
+  };
+  block("all", e.pose.all);
+  const bool rest = !e.ambiguous.empty();
+  if (rest) block("rest", e.pose.unambiguous);
+  char ece[128];
+  std::snprintf(ece, sizeof ece, "all readings (ECE %.3f)", e.pose.all.expected_calibration_error);
+  s << "plot $all using 1:4:5 axes x1y2 with boxes lc rgb '#999999' title 'share of the readings', "
+    << "x with lines dt 2 lc rgb 'black' title 'calibrated', "
+    << "$all using 2:3 with linespoints pt 7 lc rgb '#2166ac' title " << Quoted(ece);
+  if (rest) {
+    std::snprintf(ece, sizeof ece, "not ambiguous (ECE %.3f)", e.pose.unambiguous.expected_calibration_error);
+    s << ", $rest using 2:3 with linespoints pt 5 lc rgb '#b2182b' title " << Quoted(ece);
+  }
+  s << "\n";
+  return s.str();
 }
 
-void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
-                         const std::string& path) {
-  CheckPlotPath(path);
-  const bool svg = EndsWith(path, ".svg");
+// Runs gnuplot on `script` and writes what it draws to `path`, atomically.
+void RunGnuplot(const std::string& script, const std::string& path, const std::string& what) {
   const char* tmpdir = std::getenv("TMPDIR");
   const std::string folder = tmpdir != nullptr && *tmpdir ? tmpdir : "/tmp";
   std::string script_path = folder + "/cfid-plot-XXXXXX";
@@ -98,7 +127,6 @@ void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
   std::string errors_path = folder + "/cfid-plot-errors-XXXXXX";
   const int errors_fd = mkstemp(errors_path.data());
   if (errors_fd >= 0) close(errors_fd);
-  const std::string script = Script(evaluation, title, svg ? "svg" : "pngcairo");
   const bool written = write(fd, script.data(), script.size()) == static_cast<ssize_t>(script.size());
   close(fd);
   std::string image;
@@ -127,9 +155,35 @@ void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
   CFID_THROW_UNLESS(!(WIFEXITED(status) && WEXITSTATUS(status) == 127),
                     "--plot: gnuplot is not installed (Debian: apt-get install gnuplot-nox)");
   CFID_THROW_UNLESS(WIFEXITED(status) && WEXITSTATUS(status) == 0 && !image.empty(),
-                    "--plot: gnuplot failed to draw the confusion matrix" +
+                    "--plot: gnuplot failed to draw the " + what +
                         (diagnosis.empty() ? std::string() : " (gnuplot: " + diagnosis + ")"));
   internal::WriteFileAtomically(path, image, "plot");
+}
+
+std::string Terminal(const std::string& path) { return EndsWith(path, ".svg") ? "svg" : "pngcairo"; }
+
+}  // namespace
+
+void CheckPlotPath(const std::string& path) {
+  CFID_THROW_UNLESS(EndsWith(path, ".svg") || EndsWith(path, ".png"),
+                    path + ": --plot: the file name must end in .svg or .png");
+}
+
+std::string ReliabilityPlotPath(const std::string& path) {
+  CheckPlotPath(path);
+  return path.substr(0, path.size() - 4) + "-reliability" + path.substr(path.size() - 4);
+}
+
+void PlotConfusionMatrix(const Evaluation& evaluation, const std::string& title,
+                         const std::string& path) {
+  CheckPlotPath(path);
+  RunGnuplot(ConfusionScript(evaluation, title, Terminal(path)), path, "confusion matrix");
+}
+
+void PlotReliabilityDiagram(const Evaluation& evaluation, const std::string& title,
+                            const std::string& path) {
+  CheckPlotPath(path);
+  RunGnuplot(ReliabilityScript(evaluation, title, Terminal(path)), path, "reliability diagram");
 }
 
 }  // namespace cfid::app
