@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -39,9 +40,17 @@ nlohmann::ordered_json ContactJson(const Contact& c) {
   return out;
 }
 
+// The names of the formations with the given indices.
+std::vector<std::string> Names(const Library& library, const std::vector<std::uint32_t>& indices) {
+  std::vector<std::string> names;
+  for (std::uint32_t j : indices) names.push_back(library.formations()[j].formation.name());
+  return names;
+}
+
 void PrintJson(const Library& library) {
   nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
-  for (const CompiledFormation& f : library.formations()) {
+  for (std::size_t i = 0; i < library.size(); ++i) {
+    const CompiledFormation& f = library.formations()[i];
     nlohmann::ordered_json contacts = nlohmann::ordered_json::array();
     for (const Contact& c : f.formation.contacts()) contacts.push_back(ContactJson(c));
     hypotheses.push_back({{"name", f.formation.name()},
@@ -50,9 +59,13 @@ void PrintJson(const Library& library) {
                           {"contacts", std::move(contacts)},
                           {"generators", RowsJson(f.span.generators.transpose())},
                           {"inequalities", RowsJson(f.face.inequalities())},
-                          {"equalities", RowsJson(f.face.equalities())}});
+                          {"equalities", RowsJson(f.face.equalities())},
+                          {"inside", Names(library, library.nesting().containers(i))},
+                          {"contains", Names(library, library.nesting().nested(i))}});
   }
-  nlohmann::ordered_json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone"},
+  nlohmann::ordered_json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone; "
+                                            "inside: the formations whose cones contain this one's, "
+                                            "contains: those whose cones this one contains"},
                         {"hypotheses", std::move(hypotheses)}};
   std::cout << out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
 }
@@ -67,11 +80,17 @@ void PrintRows(const char* title, const Rows& rows) {
   }
 }
 
+void PrintNames(const char* title, const std::vector<std::string>& names) {
+  std::cout << "  " << title << " (" << names.size() << ")" << (names.empty() ? "" : ":") << "\n";
+  for (const std::string& name : names) std::cout << "    " << name << "\n";
+}
+
 void PrintText(const Library& library) {
   std::cout << std::setprecision(5);
   std::cout << library.size() << " hypotheses; face form A w <= 0, E w = 0 for contact wrenches w"
             << " = [fx fy fz mx my mz]\n";
-  for (const CompiledFormation& f : library.formations()) {
+  for (std::size_t i = 0; i < library.size(); ++i) {
+    const CompiledFormation& f = library.formations()[i];
     std::cout << "\n" << f.formation.name() << ": " << f.formation.contacts().size()
               << " contacts, dimension " << f.face.dimension() << ", "
               << f.span.generators.cols() << " generators, " << f.face.inequalities().rows()
@@ -80,6 +99,8 @@ void PrintText(const Library& library) {
     PrintRows("generators h = [d ; r x d]", f.span.generators.transpose());
     PrintRows("inequalities A", f.face.inequalities());
     PrintRows("equalities E", f.face.equalities());
+    PrintNames("inside (cones that contain this one)", Names(library, library.nesting().containers(i)));
+    PrintNames("contains (cones inside this one)", Names(library, library.nesting().nested(i)));
   }
 }
 

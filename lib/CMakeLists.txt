@@ -17,6 +17,7 @@ add_library(cfid
   library.cpp
   lp.cpp
   membership.cpp
+  nesting.cpp
   mesh_file.cpp
   monte_carlo.cpp
   nnls.cpp

@@ -15,13 +15,7 @@
 #include "cfid/error.hpp"
 
 namespace cfid {
-namespace {
-
-using internal::RationalFaceRows;
-using internal::RationalVector6;
-
-// Tolerance of the floating path's check, on unit rows and unit generators: cddlib's own zero.
-constexpr double kFloatingTolerance = 1e-7;
+namespace internal {
 
 mpq_class Dot(const RationalVector6& a, const RationalVector6& b) {
   mpq_class sum = 0;
@@ -31,7 +25,7 @@ mpq_class Dot(const RationalVector6& a, const RationalVector6& b) {
 
 // Scales v by a positive rational so that it becomes a primitive integer vector: the same ray,
 // with the smallest numbers cddlib can work on.
-void MakePrimitive(RationalVector6& v) {
+static void MakePrimitive(RationalVector6& v) {
   mpz_class denominators = 1;
   for (const mpq_class& x : v) mpz_lcm(denominators.get_mpz_t(), denominators.get_mpz_t(), x.get_den_mpz_t());
   mpz_class numerators = 0;
@@ -95,6 +89,19 @@ std::vector<RationalVector6> NullSpace(std::vector<RationalVector6> vectors) {
   }
   return basis;
 }
+
+}  // namespace internal
+
+namespace {
+
+using internal::Dot;
+using internal::ExactGenerators;
+using internal::NullSpace;
+using internal::RationalFaceRows;
+using internal::RationalVector6;
+
+// Tolerance of the floating path's check, on unit rows and unit generators: cddlib's own zero.
+constexpr double kFloatingTolerance = 1e-7;
 
 int ExactRank(std::vector<RationalVector6> vectors) {
   return 6 - static_cast<int>(NullSpace(std::move(vectors)).size());
@@ -385,7 +392,7 @@ FaceForm FloatingFaceForm(const ContactFormation& formation) {
 
 namespace internal {
 
-std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMethod method) {
+std::optional<RationalFaceRows> ExactFaceRows(const ContactFormation& formation, ExactMethod method) {
   const std::vector<RationalVector6> generators = ExactGenerators(formation);
   std::optional<RationalFaceRows> certified;
   if (method != ExactMethod::kDoubleDescription) {
@@ -400,7 +407,17 @@ std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMe
     VerifyExact(formation.name(), generators, face);
   }
   Orthogonalise(face);
-  return FaceForm(ToUnitRows(face.inequalities), ToUnitRows(face.equalities));
+  return face;
+}
+
+FaceForm ToFaceForm(const RationalFaceRows& rows) {
+  return FaceForm(ToUnitRows(rows.inequalities), ToUnitRows(rows.equalities));
+}
+
+std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMethod method) {
+  const std::optional<RationalFaceRows> rows = ExactFaceRows(formation, method);
+  if (!rows.has_value()) return std::nullopt;
+  return ToFaceForm(*rows);
 }
 
 }  // namespace internal

@@ -3,11 +3,24 @@
 // Private to lib/ (and its tests, which compare the two).
 
 #include <optional>
+#include <vector>
 
+#include "cdd_adapter.hpp"
 #include "cfid/cone.hpp"
 #include "cfid/contact.hpp"
 
 namespace cfid::internal {
+
+/// `a . b` in exact arithmetic.
+[[nodiscard]] mpq_class Dot(const RationalVector6& a, const RationalVector6& b);
+
+/// The generators `[d ; r x d]` of `formation` in exact arithmetic, from its exact points and
+/// (dyadic) pyramid edges, each scaled by a positive rational to a primitive integer vector (the
+/// same rays as MakeSpanForm's columns, in the same order).
+[[nodiscard]] std::vector<RationalVector6> ExactGenerators(const ContactFormation& formation);
+
+/// A basis of `{ y : v . y = 0 for every v in vectors }`, exactly.
+[[nodiscard]] std::vector<RationalVector6> NullSpace(std::vector<RationalVector6> vectors);
 
 enum class ExactMethod {
   /// cddlib's double description in GMP rationals, then the exact check.
@@ -22,8 +35,17 @@ enum class ExactMethod {
   kAuto,
 };
 
-/// The exact, verified face form of `formation` by `method`; nullopt only for
-/// kCertifiedFloating when its certificate fails.
+/// The exact, verified face form of `formation` by `method` with its rational rows, made
+/// canonical (equalities orthogonal, inequalities orthogonal to them, as FaceForm documents);
+/// nullopt only for kCertifiedFloating when its certificate fails.
+[[nodiscard]] std::optional<RationalFaceRows> ExactFaceRows(const ContactFormation& formation,
+                                                            ExactMethod method);
+
+/// The FaceForm of canonical exact rows: each row rounded once to doubles and scaled to unit
+/// norm, in the same order.
+[[nodiscard]] FaceForm ToFaceForm(const RationalFaceRows& rows);
+
+/// `ToFaceForm(ExactFaceRows(formation, method))`.
 [[nodiscard]] std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation,
                                                     ExactMethod method);
 

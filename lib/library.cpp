@@ -11,14 +11,18 @@
 #include <zlib.h>
 
 #include "cfid/error.hpp"
+#include "exact_face_form.hpp"
 #include "file_io.hpp"
+#include "nesting_exact.hpp"
 
 namespace cfid {
 namespace {
 
 // File layout (docs/library-format.md): a 32-byte header, then the payload.
 constexpr char kMagic[8] = {'C', 'F', 'I', 'D', 'L', 'I', 'B', '\0'};
-constexpr std::uint32_t kFormatVersion = 1;
+constexpr std::uint32_t kFormatVersion = 2;
+// Version 1 had no nesting relation.
+constexpr std::uint32_t kVersionBeforeNesting = 1;
 constexpr std::size_t kHeaderSize = 32;
 
 // A hypothesis name as messages quote it: control characters (possible in a damaged file) become
@@ -193,15 +197,24 @@ void RequireNewName(std::set<std::string>& seen, const std::string& name) {
 
 }  // namespace
 
-Library::Library(std::vector<CompiledFormation> formations) : formations_(std::move(formations)) {
+Library::Library(std::vector<CompiledFormation> formations, Nesting nesting)
+    : formations_(std::move(formations)), nesting_(std::move(nesting)) {
   std::set<std::string> names;
   for (const CompiledFormation& f : formations_) RequireNewName(names, f.formation.name());
+  CFID_THROW_UNLESS(nesting_.size() == formations_.size(),
+                    "the nesting relation is of " + std::to_string(nesting_.size()) +
+                        " cones, the library has " + std::to_string(formations_.size()));
 }
 
 void Library::Save(const std::string& path) const {
   ByteWriter payload;
   payload.U32(static_cast<std::uint32_t>(formations_.size()));
   for (const CompiledFormation& f : formations_) WriteFormation(payload, f);
+  for (std::size_t i = 0; i < formations_.size(); ++i) {
+    const std::vector<std::uint32_t>& containers = nesting_.containers(i);
+    payload.U32(static_cast<std::uint32_t>(containers.size()));
+    for (std::uint32_t j : containers) payload.U32(j);
+  }
 
   ByteWriter file;
   file.bytes().append(kMagic, sizeof kMagic);
@@ -225,6 +238,11 @@ Library Library::Load(const std::string& path) {
   ByteReader head(header, path);
   head.U64();  // magic, checked above
   const std::uint32_t version = head.U32();
+  if (version == kVersionBeforeNesting) {
+    throw Error(path + ": library format version 1 has no nesting relation, which this cfid "
+                "needs (it reads version " + std::to_string(kFormatVersion) +
+                "); recompile the hypotheses with cfid compile");
+  }
   if (version != kFormatVersion) {
     throw Error(path + ": library format version " + std::to_string(version) +
                 " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
@@ -248,9 +266,14 @@ Library Library::Load(const std::string& path) {
   const std::uint32_t count = in.Count(1);
   formations.reserve(count);
   for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
-  if (!in.AtEnd()) in.Fail("trailing bytes after the last hypothesis");
+  std::vector<std::vector<std::uint32_t>> containers(count);
+  for (std::vector<std::uint32_t>& list : containers) {
+    list.resize(in.Count(4));
+    for (std::uint32_t& j : list) j = in.U32();
+  }
+  if (!in.AtEnd()) in.Fail("trailing bytes after the nesting relation");
   try {
-    return Library(std::move(formations));
+    return Library(std::move(formations), Nesting(std::move(containers)));
   } catch (const Error& e) {
     in.Fail(e.what());
   }
@@ -262,14 +285,22 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
   compiled.reserve(hypotheses.size());
   std::set<std::string> names;  // checked before the first conversion, not after the last
   for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
+  // The exact rows, kept for the nesting test.
+  std::vector<std::optional<internal::RationalFaceRows>> rows;
   for (const ContactFormation& formation : hypotheses) {
     SpanForm span = MakeSpanForm(formation);
-    compiled.push_back(CompiledFormation{formation, std::move(span),
-                                         ComputeFaceForm(formation, options.arithmetic),
-                                         options.arithmetic});
+    if (options.arithmetic == Arithmetic::kExact) {
+      rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
+    } else {
+      rows.emplace_back();
+    }
+    FaceForm face = rows.back().has_value() ? internal::ToFaceForm(*rows.back())
+                                            : ComputeFaceForm(formation, options.arithmetic);
+    compiled.push_back(CompiledFormation{formation, std::move(span), std::move(face), options.arithmetic});
     if (options.progress) options.progress(compiled.size(), hypotheses.size(), formation.name());
   }
-  return Library(std::move(compiled));
+  Nesting nesting = internal::ComputeNesting(compiled, std::move(rows));
+  return Library(std::move(compiled), std::move(nesting));
 }
 
 }  // namespace cfid

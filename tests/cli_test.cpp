@@ -114,6 +114,15 @@ TEST(CliTest, InspectJsonPrintsNineHypothesesWithUnitRows) {
     }
   }
   EXPECT_EQ(hypotheses[0]["name"], "face-face");
+  // The nesting: face-face contains the eight others, each vertex-face lies in face-face and the
+  // two edge-faces at its corner.
+  EXPECT_EQ(hypotheses[0]["contains"].size(), 8u);
+  EXPECT_TRUE(hypotheses[0]["inside"].empty());
+  for (const nlohmann::json& h : hypotheses) {
+    if (h["name"] != "vertex-face-x+y-") continue;
+    EXPECT_EQ(h["inside"], nlohmann::json({"face-face", "edge-face-x+", "edge-face-y-"}));
+    EXPECT_TRUE(h["contains"].empty());
+  }
 }
 
 TEST(CliTest, InspectTextSucceeds) {
@@ -122,6 +131,8 @@ TEST(CliTest, InspectTextSucceeds) {
   ASSERT_TRUE(o.exited && o.status == 0) << Describe({"inspect", library}, o);
   EXPECT_NE(o.out.find("9 hypotheses"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("face-face"), std::string::npos);
+  EXPECT_NE(o.out.find("contains (cones inside this one) (8):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("inside (cones that contain this one) (3):"), std::string::npos) << o.out;
 }
 
 TEST(CliTest, HelpExitsZero) {

@@ -221,8 +221,48 @@ TEST(LibraryTest, RejectsForeignFile) {
 
 TEST(LibraryTest, RejectsOtherFormatVersion) {
   std::string bytes = SavedBytes();
-  PutU32(bytes, kVersionOffset, 2);
-  EXPECT_TRUE(Refused(bytes, {"version 2", "not supported", "version 1"}));
+  PutU32(bytes, kVersionOffset, 3);
+  EXPECT_TRUE(Refused(bytes, {"version 3", "not supported", "version 2"}));
+}
+
+// The small library's nesting: vertex-face's corner is edge-face's second contact.
+TEST(LibraryTest, NestingIsComputedAndRoundTrips) {
+  const Nesting& nesting = SmallLibrary().nesting();
+  ASSERT_EQ(nesting.size(), 3u);
+  EXPECT_EQ(nesting.containers(1), std::vector<std::uint32_t>{0});
+  EXPECT_TRUE(nesting.containers(0).empty());
+  EXPECT_TRUE(nesting.containers(2).empty());
+  EXPECT_EQ(nesting.nested(0), std::vector<std::uint32_t>{1});
+  const std::string path = TestPath("nesting.cfidlib");
+  SmallLibrary().Save(path);
+  EXPECT_EQ(Library::Load(path).nesting(), nesting);
+}
+
+// A file of format version 1 (before the nesting relation): the same payload without it.
+TEST(LibraryTest, RefusesVersionOneAskingForARecompile) {
+  std::string bytes = SavedBytes();
+  // The nesting section ends the payload: a count per formation, 0, 1 (then index 0) and 0.
+  const std::size_t nesting_bytes = 4 + (4 + 4) + 4;
+  std::string v1 = bytes.substr(0, bytes.size() - nesting_bytes);
+  ASSERT_EQ(bytes.substr(bytes.size() - nesting_bytes), std::string("\0\0\0\0\1\0\0\0\0\0\0\0\0\0\0\0", 16));
+  PutU32(v1, kVersionOffset, 1);
+  for (int i = 0; i < 8; ++i) v1[16 + i] = 0;
+  PutU32(v1, 16, static_cast<std::uint32_t>(v1.size() - kHeaderSize));
+  PutU32(v1, kChecksumOffset, Crc32(v1.substr(kHeaderSize)));
+  EXPECT_TRUE(Refused(v1, {"version 1", "nesting", "recompile"}));
+}
+
+TEST(LibraryTest, RejectsADamagedNestingWithValidChecksum) {
+  const std::string bytes = SavedBytes();
+  // The second formation's container (the last 8 bytes but 4): point it out of range, at itself.
+  const std::size_t index_offset = bytes.size() - 8;
+  for (const auto& [value, message] : {std::pair<std::uint32_t, const char*>{7, "beyond"},
+                                       std::pair<std::uint32_t, const char*>{1, "itself"}}) {
+    std::string damaged = bytes;
+    PutU32(damaged, index_offset, value);
+    PutU32(damaged, kChecksumOffset, Crc32(damaged.substr(kHeaderSize)));
+    EXPECT_TRUE(Refused(damaged, {"corrupt", "nesting", message}));
+  }
 }
 
 TEST(LibraryTest, RejectsMissingFile) {

@@ -11,6 +11,7 @@
 #include "cfid/cone.hpp"
 #include "cfid/contact.hpp"
 #include "cfid/double_description.hpp"
+#include "cfid/nesting.hpp"
 
 namespace cfid {
 
@@ -25,16 +26,21 @@ struct CompiledFormation {
   Arithmetic arithmetic;
 };
 
-/// A set of compiled hypotheses with unique names, in the order they were given. Immutable once
-/// built, so one library can serve several threads.
+/// A set of compiled hypotheses with unique names, in the order they were given, and the nesting
+/// of their cones. Immutable once built, so one library can serve several threads.
+///
+/// Invariant: `nesting().size() == size()`.
 class Library {
  public:
   Library() = default;
-  /// @throws cfid::Error if two formations share a name.
-  explicit Library(std::vector<CompiledFormation> formations);
+  /// @param nesting the nesting of the formations' cones (ComputeNesting)
+  /// @throws cfid::Error if two formations share a name or the nesting is of another size.
+  Library(std::vector<CompiledFormation> formations, Nesting nesting);
 
   const std::vector<CompiledFormation>& formations() const { return formations_; }
   [[nodiscard]] std::size_t size() const { return formations_.size(); }
+  /// Which cones lie inside which, decided exactly (nesting.hpp).
+  [[nodiscard]] const Nesting& nesting() const { return nesting_; }
 
   /// Writes the library to `path` atomically (a temporary file in the same folder, flushed, then
   /// renamed over `path`): an interrupted or failed save leaves any existing file untouched.
@@ -43,11 +49,13 @@ class Library {
 
   /// Reads a library written by Save.
   /// @throws cfid::Error naming `path` if the file is missing, foreign (wrong magic), of another
-  ///   format version, truncated, corrupt (checksum mismatch) or inconsistent.
+  ///   format version (version 1, before the nesting relation, included: recompile it),
+  ///   truncated, corrupt (checksum mismatch) or inconsistent.
   [[nodiscard]] static Library Load(const std::string& path);
 
  private:
   std::vector<CompiledFormation> formations_;
+  Nesting nesting_;
 };
 
 /// How to compile a set of hypotheses.
@@ -59,7 +67,8 @@ struct CompileOptions {
   std::function<void(std::size_t, std::size_t, const std::string&)> progress;
 };
 
-/// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm).
+/// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm), then the nesting of their
+/// cones (ComputeNesting).
 /// @throws cfid::Error if two hypotheses share a name or a floating conversion fails its check;
 ///   the message names the hypothesis.
 [[nodiscard]] Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
