@@ -1,9 +1,11 @@
 // cfid simulate HYPOTHESES.json --sensor SENSOR.json --trials N --seed S -o DIR
 //               [--min-normal-force F] [--max-normal-force F] [--max-friction-use U]
+//               [--load-sharing SPEC] [--formation NAME]...
 
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cfid/error.hpp"
 #include "cfid/hypotheses.hpp"
@@ -18,11 +20,26 @@ struct SimulateArgs {
   std::string hypotheses;
   std::string sensor;
   std::string output;
+  std::string load_sharing;
+  std::vector<std::string> only;
   SimulationOptions options;
 };
 
-void RunSimulate(const SimulateArgs& args) {
+void RunSimulate(SimulateArgs args) {
+  try {
+    args.options.load_sharing = ParseLoadSharing(args.load_sharing);
+  } catch (const Error& e) {
+    throw Error(std::string("--load-sharing: ") + e.what());
+  }
   const std::vector<ContactFormation> formations = LoadHypotheses(args.hypotheses);
+  for (const std::string& name : args.only) {
+    std::size_t i = 0;
+    while (i < formations.size() && formations[i].name() != name) ++i;
+    if (i == formations.size()) {
+      throw Error("--formation: '" + name + "' is not a hypothesis of " + args.hypotheses);
+    }
+    args.options.formations.push_back(i);
+  }
   for (std::size_t i = 0; i < formations.size(); ++i) {
     const std::string problem = TruthNameProblem(formations[i].name());
     if (!problem.empty()) {
@@ -57,6 +74,13 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--max-friction-use", o.max_friction_use,
                   "Largest friction use, 0 (normal force only) to 1 (pyramid boundary)")
       ->default_val(o.max_friction_use);
+  args->load_sharing = to_string(o.load_sharing);
+  cmd->add_option("--load-sharing", args->load_sharing,
+                  "How the normal force is shared among the contacts: a comma-separated list of "
+                  "dominant and dirichlet:A, one drawn per trial (docs/evaluation.md)")
+      ->default_val(args->load_sharing);
+  cmd->add_option("--formation", args->only,
+                  "Draw only this formation (repeat for several); default: all of them");
   cmd->callback([args] { RunSimulate(*args); });
 }
 

@@ -1,6 +1,8 @@
 #include "cfid/simulate.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <system_error>
@@ -19,12 +21,37 @@ namespace {
 constexpr int kMaxTrials = 100'000'000;
 constexpr std::uint64_t kSimulationStream = 0x53494d554c415445ULL;  // "SIMULATE"
 
-// Shares of the total normal force, summing to 1, drawn one of three ways.
-std::vector<double> DrawShares(std::size_t n, internal::RandomStream& random) {
+constexpr double kMaxConcentration = 1000;
+// The largest whole shape drawn as a sum of exponentials.
+constexpr double kMaxExponentialSum = 16;
+
+// A Gamma(shape, 1) variate: for a whole shape up to 16 the sum of that many exponentials, else
+// Marsaglia and Tsang's method (boosted by U^(1/shape) for a shape below 1).
+double Gamma(double shape, internal::RandomStream& random) {
+  if (shape == std::floor(shape) && shape <= kMaxExponentialSum) {
+    double sum = 0;
+    for (int k = 0; k < static_cast<int>(shape); ++k) sum -= std::log(random.Uniform());
+    return sum;
+  }
+  const double boost = shape < 1 ? std::pow(random.Uniform(), 1 / shape) : 1.0;
+  const double d = (shape < 1 ? shape + 1 : shape) - 1.0 / 3;
+  const double c = 1 / std::sqrt(9 * d);
+  for (;;) {
+    const double x = random.Gaussian();
+    const double v = std::pow(1 + c * x, 3);
+    if (v > 0 && std::log(random.Uniform()) < 0.5 * x * x + d - d * v + d * std::log(v)) {
+      return boost * d * v;
+    }
+  }
+}
+
+// Shares of the total normal force, summing to 1, drawn one of the ways of `sharing`.
+std::vector<double> DrawShares(std::size_t n, const std::vector<LoadSharing>& sharing,
+                               internal::RandomStream& random) {
   std::vector<double> shares(n, 1.0);
   if (n == 1) return shares;
-  const std::size_t mode = random.Index(3);
-  if (mode == 0) {
+  const LoadSharing& way = sharing[random.Index(sharing.size())];
+  if (way.kind == LoadSharing::Kind::kDominant) {
     // Nearly all on one contact: the rest share at most 5%.
     const double rest = random.Uniform(0.0, 0.05);
     double sum = 0;
@@ -36,14 +63,12 @@ std::vector<double> DrawShares(std::size_t n, internal::RandomStream& random) {
     }
     return shares;
   }
-  // Dirichlet(1) (uniform on the simplex) or Dirichlet(4) (near-even), from Gamma variates of
-  // integer shape: sums of exponentials.
-  const int shape = mode == 1 ? 1 : 4;
   double sum = 0;
-  for (double& s : shares) {
-    s = 0;
-    for (int k = 0; k < shape; ++k) s -= std::log(random.Uniform());
-    sum += s;
+  for (double& s : shares) sum += (s = Gamma(way.concentration, random));
+  if (!(sum > 0)) {  // every Gamma variate underflowed (α far below 1): the largest one's contact
+    std::fill(shares.begin(), shares.end(), 0.0);
+    shares[random.Index(n)] = 1;
+    return shares;
   }
   for (double& s : shares) s /= sum;
   return shares;
@@ -70,6 +95,40 @@ std::string Number(double x) {
 
 }  // namespace
 
+std::vector<LoadSharing> ParseLoadSharing(const std::string& spec) {
+  std::vector<LoadSharing> ways;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = std::min(spec.find(',', start), spec.size());
+    const std::string part = spec.substr(start, end - start);
+    const std::string prefix = "dirichlet:";
+    if (part == "dominant") {
+      ways.push_back(LoadSharing{LoadSharing::Kind::kDominant, 1});
+    } else if (part.compare(0, prefix.size(), prefix) == 0) {
+      const std::string number = part.substr(prefix.size());
+      char* stop = nullptr;
+      const double alpha = number.empty() ? 0.0 : std::strtod(number.c_str(), &stop);
+      CFID_THROW_UNLESS(!number.empty() && *stop == '\0' && alpha > 0 && alpha <= kMaxConcentration,
+                        "load sharing '" + part + "': the concentration after 'dirichlet:' must be a "
+                        "number in (0, " + Number(kMaxConcentration) + "]");
+      ways.push_back(LoadSharing{LoadSharing::Kind::kDirichlet, alpha});
+    } else {
+      throw Error("load sharing '" + part + "' is not 'dominant' or 'dirichlet:A' (in '" + spec + "')");
+    }
+    if (end == spec.size()) return ways;
+    start = end + 1;
+  }
+}
+
+std::string to_string(const std::vector<LoadSharing>& sharing) {
+  std::string out;
+  for (const LoadSharing& way : sharing) {
+    if (!out.empty()) out += ',';
+    out += way.kind == LoadSharing::Kind::kDominant ? "dominant" : "dirichlet:" + Number(way.concentration);
+  }
+  return out;
+}
+
 std::string TruthNameProblem(const std::string& name) {
   if (name.find_first_of(",\"\r\n") != std::string::npos) {
     return "cannot be written to truth.csv: it holds a comma, quote or line break";
@@ -92,6 +151,18 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
                         Number(options.min_normal_force) + ", " + Number(options.max_normal_force) + "])");
   CFID_THROW_UNLESS(options.max_friction_use >= 0 && options.max_friction_use <= 1,
                     "the max friction use must be in [0, 1] (got " + Number(options.max_friction_use) + ")");
+  CFID_THROW_UNLESS(!options.load_sharing.empty(), "there is no way to share the load");
+  for (const LoadSharing& way : options.load_sharing) {
+    CFID_THROW_UNLESS(way.kind == LoadSharing::Kind::kDominant ||
+                          (way.concentration > 0 && way.concentration <= kMaxConcentration),
+                      "a Dirichlet concentration must be in (0, " + Number(kMaxConcentration) +
+                          "] (got " + Number(way.concentration) + ")");
+  }
+  for (std::size_t i : options.formations) {
+    CFID_THROW_UNLESS(i < formations.size(), "formation index " + std::to_string(i) +
+                                                 " is out of range (there are " +
+                                                 std::to_string(formations.size()) + ")");
+  }
   const ForceTransform T_f = sensor.frame.force_transform();
   const double log_min = std::log(options.min_normal_force);
   const double log_max = std::log(options.max_normal_force);
@@ -101,10 +172,11 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
     // identifying with the same seed do not reuse random numbers.
     internal::RandomStream random(ReadingSeed(options.seed, trial) ^ kSimulationStream);
     SimulatedReading& r = readings[trial];
-    r.formation = random.Index(formations.size());
+    r.formation = options.formations.empty() ? random.Index(formations.size())
+                                             : options.formations[random.Index(options.formations.size())];
     const std::vector<Contact>& contacts = formations[r.formation].contacts();
     const double normal_force = std::exp(random.Uniform(log_min, log_max));
-    const std::vector<double> shares = DrawShares(contacts.size(), random);
+    const std::vector<double> shares = DrawShares(contacts.size(), options.load_sharing, random);
     Wrench w = Wrench::Zero();  // what E exerts on W
     for (std::size_t j = 0; j < contacts.size(); ++j) {
       const Vector3 f = normal_force * shares[j] * DrawDirection(contacts[j], options.max_friction_use, random);

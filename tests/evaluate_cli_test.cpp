@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfid/simulate.hpp"
 #include "run_cfid.hpp"
 #include "test_files.hpp"
 
@@ -627,6 +628,30 @@ TEST(SimulateBadInput, ForcesBeyondTheReadingRange) {
                                      {"--min-normal-force", "1e308", "--max-normal-force", "1e308"}),
                         {"max normal force"}));
   EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SimulateBadInput, BadLoadSharingOrUnknownFormation) {
+  const std::string out = TestPath("out");
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--load-sharing", "dirichlet:-2"}),
+                        {"--load-sharing", "dirichlet:-2"}));
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--load-sharing", "even"}),
+                        {"--load-sharing", "even", "dominant"}));
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--formation", "edge-face-z+"}),
+                        {"--formation", "edge-face-z+", kPlateHypotheses}));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SimulateCli, LoadSharingAndFormationSelectWhatIsDrawn) {
+  const std::string out = TestPath("dirichlet");
+  RunOk(SimulateArgs(kPlateHypotheses, kPlateUniform, out,
+                     {"--load-sharing", "dirichlet:0.3", "--formation", "face-face", "--formation",
+                      "vertex-face-x+y-"},
+                     "50"));
+  const std::vector<cfid::TruthRecord> truth = cfid::LoadTruthCsv(out + "/truth.csv");
+  ASSERT_EQ(truth.size(), 50u);
+  std::set<std::string> names;
+  for (const cfid::TruthRecord& r : truth) names.insert(r.name);
+  EXPECT_EQ(names, (std::set<std::string>{"face-face", "vertex-face-x+y-"}));
 }
 
 TEST(SimulateBadInput, NegativeMinNormalForce) {

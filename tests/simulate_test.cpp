@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -224,29 +225,34 @@ TEST(SimulateTest, FrictionUseIsBoundedAndZeroMeansAlongTheNormal) {
   EXPECT_GT(largest_ratio, 0.4 * mu) << "the friction use never came near its maximum";
 }
 
-// The sharing of the normal force among contacts: for the plate's edge-face formations (two
-// contacts on a line of constant x or y) the centre of pressure on the face z = -5 gives both
-// contacts' shares exactly.
+// The share of the first contact in the normal force of an edge-face reading of the plate (two
+// contacts on a line of constant x or y on the face z = -5, where the centre of pressure gives
+// both shares exactly), or nullopt for another formation.
+std::optional<double> EdgeFaceShare(const SensorModel& sensor, const SimulatedReading& r) {
+  const ContactFormation& f = PlateHypotheses()[r.formation];
+  if (f.contacts().size() != 2) return std::nullopt;
+  const Vector3 a = f.contacts()[0].point, b = f.contacts()[1].point;
+  const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+  // m = sum r_j x f_j with r_z = -5: x_cop = (-5 fx - my) / fz, y_cop = (mx - 5 fy) / fz.
+  const double x_cop = (-5 * w[0] - w[4]) / w[2];
+  const double y_cop = (w[3] - 5 * w[1]) / w[2];
+  const bool along_y = a.x() == b.x();
+  EXPECT_NEAR(along_y ? x_cop : y_cop, along_y ? a.x() : a.y(), 1e-9) << f.name();
+  const double share = along_y ? (y_cop - b.y()) / (a.y() - b.y()) : (x_cop - b.x()) / (a.x() - b.x());
+  EXPECT_GE(share, -1e-9) << f.name();
+  EXPECT_LE(share, 1 + 1e-9) << f.name();
+  return share;
+}
+
 TEST(SimulateTest, OneContactCarriesNearlyAllTheForceInAboutAThirdOfTwoContactTrials) {
   const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
   const std::vector<SimulatedReading> readings = Simulate(PlateHypotheses(), sensor, Trials(6000, 16));
   int two_contact = 0, dominated = 0, even = 0;
   for (const SimulatedReading& r : readings) {
-    const ContactFormation& f = PlateHypotheses()[r.formation];
-    if (f.contacts().size() != 2) continue;
-    const Vector3 a = f.contacts()[0].point, b = f.contacts()[1].point;
-    const Wrench w = -sensor.frame.ToC(r.noise_free_S);
-    // m = sum r_j x f_j with r_z = -5: x_cop = (-5 fx - my) / fz, y_cop = (mx - 5 fy) / fz.
-    const double x_cop = (-5 * w[0] - w[4]) / w[2];
-    const double y_cop = (w[3] - 5 * w[1]) / w[2];
-    // The share of contact a, along the axis on which the two contacts differ.
-    const bool along_y = a.x() == b.x();
-    const double share_a = along_y ? (y_cop - b.y()) / (a.y() - b.y()) : (x_cop - b.x()) / (a.x() - b.x());
-    EXPECT_NEAR(along_y ? x_cop : y_cop, along_y ? a.x() : a.y(), 1e-9) << f.name();
-    EXPECT_GE(share_a, -1e-9) << f.name();
-    EXPECT_LE(share_a, 1 + 1e-9) << f.name();
+    const std::optional<double> share = EdgeFaceShare(sensor, r);
+    if (!share.has_value()) continue;
     ++two_contact;
-    const double larger = std::max(share_a, 1 - share_a);
+    const double larger = std::max(*share, 1 - *share);
     dominated += larger >= 0.95;
     even += larger <= 0.6;
   }
@@ -256,6 +262,77 @@ TEST(SimulateTest, OneContactCarriesNearlyAllTheForceInAboutAThirdOfTwoContactTr
   EXPECT_LT(dominated, 0.55 * two_contact);
   // Near-even and uniform sharing: about 22% within 0.4..0.6.
   EXPECT_GT(even, 0.1 * two_contact);
+}
+
+// Other ways to share the load: a two-contact Dirichlet(α) share is Beta(α, α), of mean 1/2 and
+// variance 1 / (4 (2α + 1)); `dominant` alone always gives one contact at least 95%.
+TEST(SimulateTest, LoadSharingDrawsTheDirichletAndDominantShares) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  for (double alpha : {0.3, 1.0, 2.5, 4.0}) {
+    SCOPED_TRACE(alpha);
+    SimulationOptions options = Trials(8000, 21);
+    options.load_sharing = {LoadSharing{LoadSharing::Kind::kDirichlet, alpha}};
+    double sum = 0, squares = 0;
+    int n = 0;
+    for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, options)) {
+      const std::optional<double> share = EdgeFaceShare(sensor, r);
+      if (!share.has_value()) continue;
+      ++n;
+      sum += *share;
+      squares += *share * *share;
+    }
+    ASSERT_GT(n, 3000);
+    const double mean = sum / n;
+    const double variance = squares / n - mean * mean;
+    const double expected = 1 / (4 * (2 * alpha + 1));
+    EXPECT_NEAR(mean, 0.5, 0.03);
+    EXPECT_NEAR(variance, expected, 0.1 * expected);
+  }
+  SimulationOptions dominant = Trials(3000, 22);
+  dominant.load_sharing = ParseLoadSharing("dominant");
+  for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, dominant)) {
+    const std::optional<double> share = EdgeFaceShare(sensor, r);
+    if (share.has_value()) {
+      EXPECT_GE(std::max(*share, 1 - *share), 0.95 - 1e-9);
+    }
+  }
+}
+
+TEST(SimulateTest, LoadSharingSpecsReadBackAndBadOnesAreRefused) {
+  for (const std::string spec : {"dominant", "dirichlet:0.3", "dominant,dirichlet:1,dirichlet:4",
+                                 "dirichlet:1000"}) {
+    EXPECT_EQ(to_string(ParseLoadSharing(spec)), spec);
+  }
+  const std::vector<LoadSharing> ways = ParseLoadSharing("dominant,dirichlet:0.25");
+  ASSERT_EQ(ways.size(), 2u);
+  EXPECT_EQ(ways[0].kind, LoadSharing::Kind::kDominant);
+  EXPECT_EQ(ways[1].kind, LoadSharing::Kind::kDirichlet);
+  EXPECT_EQ(ways[1].concentration, 0.25);
+  EXPECT_EQ(to_string(SimulationOptions().load_sharing), "dominant,dirichlet:1,dirichlet:4");
+  for (const std::string bad : {"", "dirichlet", "dirichlet:", "dirichlet:0", "dirichlet:-1",
+                                "dirichlet:1001", "dirichlet:1x", "dirichlet:nan", "uniform",
+                                "dominant,", ",dominant"}) {
+    EXPECT_TRUE(ThrowsErrorWith([&] { (void)ParseLoadSharing(bad); }, {"load sharing"})) << bad;
+  }
+  SimulationOptions none = Trials(5);
+  none.load_sharing.clear();
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Simulate(PlateHypotheses(), LoadSensorModel(kPlateDir + "/sensor-uniform.json"), none); },
+      {"no way to share"}));
+}
+
+TEST(SimulateTest, FormationsOptionDrawsOnlyThose) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  SimulationOptions options = Trials(300, 23);
+  options.formations = {2, 7};
+  std::map<std::size_t, int> count;
+  for (const SimulatedReading& r : Simulate(PlateHypotheses(), sensor, options)) ++count[r.formation];
+  ASSERT_EQ(count.size(), 2u);
+  EXPECT_GT(count[2], 100);
+  EXPECT_GT(count[7], 100);
+  options.formations = {9};
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)Simulate(PlateHypotheses(), sensor, options); },
+                              {"formation index 9", "out of range"}));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -14,11 +14,36 @@
 
 namespace cfid {
 
-/// How readings are drawn. Per trial: a formation uniformly; a total normal force log-uniform in
-/// [min_normal_force, max_normal_force]; its sharing among the contacts in one of three ways,
-/// each a third of the time (nearly all on one contact, uniform on the simplex, near-even); per
-/// contact a friction use uniform in [0, max_friction_use] (0: along the normal, 1: on the
-/// pyramid's boundary) in a uniformly drawn tangential direction; then the sensor's noise.
+/// One way to share a trial's total normal force among its formation's contacts.
+struct LoadSharing {
+  enum class Kind {
+    /// One contact, drawn uniformly, carries 1 - ε (ε uniform in [0, 0.05]); the others share ε
+    /// in proportions drawn uniformly on the simplex.
+    kDominant,
+    /// Shares drawn from the symmetric Dirichlet distribution of `concentration` α: α = 1 is
+    /// uniform on the simplex, large α near-even, small α puts nearly all force on few contacts.
+    kDirichlet,
+  };
+  Kind kind = Kind::kDirichlet;
+  /// α > 0, for kDirichlet.
+  double concentration = 1;
+};
+
+/// The sharing `spec` names: a comma-separated list of `dominant` and `dirichlet:A` (A > 0, at
+/// most 1000), one of which each trial draws uniformly; for example `dirichlet:0.3`, or the
+/// default `dominant,dirichlet:1,dirichlet:4`.
+/// @throws cfid::Error naming the part that is not one of those.
+[[nodiscard]] std::vector<LoadSharing> ParseLoadSharing(const std::string& spec);
+
+/// The text ParseLoadSharing reads back.
+[[nodiscard]] std::string to_string(const std::vector<LoadSharing>& sharing);
+
+/// How readings are drawn. Per trial: a formation uniformly (among `formations`, or all); a total
+/// normal force log-uniform in [min_normal_force, max_normal_force]; its sharing among the
+/// contacts by one of the ways of `load_sharing`, drawn uniformly (by default a third of the time
+/// each: nearly all on one contact, uniform on the simplex, near-even); per contact a friction
+/// use uniform in [0, max_friction_use] (0: along the normal, 1: on the pyramid's boundary) in a
+/// uniformly drawn tangential direction; then the sensor's noise.
 struct SimulationOptions {
   /// Number of readings, in [1, 1e8].
   int trials = 1000;
@@ -30,6 +55,10 @@ struct SimulationOptions {
   double max_normal_force = 50;
   /// The largest friction use, in [0, 1].
   double max_friction_use = 0.95;
+  /// The ways to share the normal force, at least one.
+  std::vector<LoadSharing> load_sharing = ParseLoadSharing("dominant,dirichlet:1,dirichlet:4");
+  /// The indices of the formations to draw from; empty for all of them.
+  std::vector<std::size_t> formations;
 };
 
 /// One simulated reading.
@@ -43,7 +72,8 @@ struct SimulatedReading {
 };
 
 /// Draws `options.trials` readings of `formations` through `sensor`. Deterministic by seed.
-/// @throws cfid::Error if `formations` is empty, an option is out of range, or a wrench lies
+/// @throws cfid::Error if `formations` is empty, an option is out of range (an index of
+///   `options.formations` included), or a wrench lies
 ///   beyond what Identify accepts (kMaxReadingBoxes error-box half widths).
 [[nodiscard]] std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
                                                      const SensorModel& sensor,
