@@ -82,7 +82,10 @@ void BM_KernelPerSample(benchmark::State& state) {
   const GridCone& cone = Cone(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const cfid::WeightedHull hull(cone.span.generators, cfid::Weight::Identity(), cone.face.dimension());
   const cfid::BatchedFaceForm kernel(cone.face, hull, cfid::Wrench::Constant(1e-9), 1e-6);
-  for (auto _ : state) benchmark::DoNotOptimize(kernel.CountContained(cone.readings));
+  std::vector<double> scratch;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(kernel.CountContainedEveryRow(cone.readings, cfid::Wrench::Zero(), scratch));
+  }
   PerSampleCounters(state, cone, static_cast<double>(state.iterations() * cone.readings.size()));
 }
 
@@ -109,19 +112,26 @@ void BM_GlpkLpPerSample(benchmark::State& state) {
 
 // The kernel where it can stop early: the face-face cone against the Monte Carlo set of the
 // paper's vertex-face reading (Table 2 bounds), which lies outside it by 0.79 error boxes, so
-// most samples fail some row. Counter `inside`: the share that passes every row.
+// most samples fail some row. Counter `inside`: the share that passes every row. Arg 0 applies
+// every row to every sample (CountContainedEveryRow), arg 1 first decides the rows the set's
+// bounding box settles (CountContained): the same count, side by side.
 void BM_KernelOutsidePerSample(benchmark::State& state) {
   cfid::MonteCarloSet F(4096);
   F.Draw(PaperSensor(), kVertexFaceReading, 4096, 1);
   const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
   const cfid::BatchedFaceForm kernel(FaceFace().face, hull, kHalfWidths, 0.0);
+  const bool prune = state.range(0) != 0;
+  std::vector<double> scratch;
   Eigen::Index inside = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(inside = kernel.CountContained(F));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(inside = prune ? kernel.CountContained(F, cfid::Wrench::Zero(), scratch)
+                                            : kernel.CountContainedEveryRow(F, cfid::Wrench::Zero(), scratch));
+  }
   state.counters["inside"] = static_cast<double>(inside) / static_cast<double>(F.size());
   state.counters["ns_per_sample"] = benchmark::Counter(
       static_cast<double>(state.iterations() * F.size()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_KernelOutsidePerSample)->Name("BM_PerSample/face_form_kernel_outside/paper_face_face");
+BENCHMARK(BM_KernelOutsidePerSample)->Name("BM_PerSample/face_form_kernel_outside/paper_face_face")->Arg(0)->Arg(1);
 
 // The paper's face-face cone, then 1, 2, 4 and 8 random contacts with m = 4, 8 and 16; the three
 // tests of each cone on adjacent lines.

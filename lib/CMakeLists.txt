@@ -18,6 +18,7 @@ add_library(cfid
   lp.cpp
   membership.cpp
   nesting.cpp
+  solid_angle.cpp
   mesh_file.cpp
   monte_carlo.cpp
   nnls.cpp

@@ -106,10 +106,13 @@ Workspace::Workspace(const Identifier& identifier)
     : samples_(identifier.options().samples) {
   Eigen::Index max_generators = 0;
   Eigen::Index max_face_rows = 0;
+  std::size_t max_scratch = 0;
   for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
     max_generators = std::max(max_generators, h.cone.generator_count());
     max_face_rows = std::max(max_face_rows, h.cone.face_row_count());
+    max_scratch = std::max(max_scratch, h.face.scratch_size());
   }
+  scratch_.resize(max_scratch);
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
   feature_set_position_.resize(identifier.feature_set_count());
   result_.ranked.resize(identifier.size());
@@ -191,7 +194,7 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
       const Identifier::Hypothesis& h = hypotheses_[ranked[k].hypothesis];
       Eigen::Index count = 0;
       if (h.compiled) {
-        count = h.face.CountContained(F);
+        count = h.face.CountContained(F, Wrench::Zero(), workspace.scratch_);
       } else {
         for (Eigen::Index s = 0; s < F.size(); ++s) count += contains(h, F.sample(s));
       }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -17,7 +18,7 @@ namespace {
 // despite rounding (so that a formation's sub-formation on its boundary is never in it alone).
 constexpr double kFacetSlackBoxes = 1e-9;
 // How many inequality rows are applied between two checks for an empty block.
-constexpr Eigen::Index kRowsPerExitCheck = 4;
+constexpr std::size_t kRowsPerExitCheck = 4;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
@@ -43,19 +44,25 @@ bool AnyNonPositive(const Lanes (&w)[G]) {
   return false;
 }
 
+// The rows one pass applies: kRowStride doubles each (6 coefficients, then the offset), first
+// the hull's complement rows (their squares are summed), then the inequality rows.
+struct Rows {
+  const double* complement;
+  std::size_t complement_rows;
+  const double* inequalities;
+  std::size_t inequality_rows;
+  double squared_tolerance;
+};
+
 // Per lane of kGroups groups of samples x: the largest excess over the tests of a BatchedFaceForm
 // (the squared hull distance less τ², then every inequality row's value plus its offset), <= 0
-// iff the sample passes; NaN (never <= 0) for a non-finite sample. Rows are kRowStride doubles:
-// 6 coefficients, then the offset. Stops once every lane has failed. The one routine behind
-// Contains (G = 1) and CountContained (G = kGroups): the same expressions on the same vector type,
-// never inlined (inlined into Contains, whose lanes all hold one sample, GCC computed the squares
-// in scalar and without fusing them, which changed answers at the tolerance's edge; a test checks
-// that the two agree there).
+// iff the sample passes; NaN (never <= 0) for a non-finite sample. Stops once every lane has
+// failed. The one routine behind Contains (G = 1) and the counts (G = kGroups): the same
+// expressions on the same vector type, never inlined (inlined into Contains, whose lanes all hold
+// one sample, GCC computed the squares in scalar and without fusing them, which changed answers
+// at the tolerance's edge; a test checks that the two agree there).
 template <int G>
-__attribute__((noinline)) void Excess(const std::vector<double>& complement,
-                                      const std::vector<double>& inequalities,
-                                      double squared_tolerance, const Lanes (&samples)[G][6],
-                                      Lanes (&result)[G]) {
+__attribute__((noinline)) void Excess(const Rows& rows, const Lanes (&samples)[G][6], Lanes (&result)[G]) {
   // Local copies: through the references the compiler would have to assume that storing a
   // maximum may change a sample, and keep both in memory.
   Lanes x[G][6];
@@ -64,10 +71,10 @@ __attribute__((noinline)) void Excess(const std::vector<double>& complement,
   }
   Lanes worst[G];
   Lanes squared[G] = {};
-  for (std::size_t r = 0; r < complement.size(); r += BatchedFaceForm::kRowStride) {
-    const double* c = &complement[r];
+  for (std::size_t r = 0; r < rows.complement_rows; ++r) {
+    const double* c = rows.complement + r * BatchedFaceForm::kRowStride;
     for (int g = 0; g < G; ++g) {
-      const Lanes v = c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
+      const Lanes v = c[6] + c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
                       c[4] * x[g][4] + c[5] * x[g][5];
       squared[g] += v * v;
     }
@@ -76,20 +83,91 @@ __attribute__((noinline)) void Excess(const std::vector<double>& complement,
   // NaN, which no row's maximum replaces (v > NaN is false) and which is never <= 0.
   for (int g = 0; g < G; ++g) {
     const Lanes poison = 0.0 * (x[g][0] + x[g][1] + x[g][2] + x[g][3] + x[g][4] + x[g][5]);
-    worst[g] = squared[g] - squared_tolerance + poison;
+    worst[g] = squared[g] - rows.squared_tolerance + poison;
   }
-  const std::size_t check = kRowsPerExitCheck * BatchedFaceForm::kRowStride;
   bool alive = AnyNonPositive(worst);
-  for (std::size_t r = 0; alive && r < inequalities.size(); r += BatchedFaceForm::kRowStride) {
-    const double* c = &inequalities[r];
+  for (std::size_t r = 0; alive && r < rows.inequality_rows; ++r) {
+    const double* c = rows.inequalities + r * BatchedFaceForm::kRowStride;
     for (int g = 0; g < G; ++g) {
       const Lanes v = c[6] + c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
                       c[4] * x[g][4] + c[5] * x[g][5];
       worst[g] = v > worst[g] ? v : worst[g];  // not std::max: a select GCC turns into vmaxpd
     }
-    if ((r + BatchedFaceForm::kRowStride) % check == 0) alive = AnyNonPositive(worst);
+    if ((r + 1) % kRowsPerExitCheck == 0) alive = AnyNonPositive(worst);
   }
   for (int g = 0; g < G; ++g) result[g] = worst[g];
+}
+
+// Applies `rows` to every sample of F, kPassSamples at a time, and hands each pass's excesses to
+// `consume(start, n, worst)` (samples start..start+n-1; lanes beyond n repeat the last sample).
+template <typename Consume>
+void ForEachPass(const MonteCarloSet& F, const Rows& rows, Consume consume) {
+  const double* component[6];
+  for (int i = 0; i < 6; ++i) component[i] = F.component(i);
+  for (Eigen::Index start = 0; start < F.size(); start += kPassSamples) {
+    const Eigen::Index n = std::min(kPassSamples, F.size() - start);
+    Lanes x[kGroups][6];
+    if (n == kPassSamples) {
+      for (int g = 0; g < kGroups; ++g) {
+        for (int i = 0; i < 6; ++i) Load(component[i] + start + g * kLanes, x[g][i]);
+      }
+    } else {  // the last, partial pass: the missing lanes repeat the last sample
+      for (int g = 0; g < kGroups; ++g) {
+        for (int l = 0; l < kLanes; ++l) {
+          const Eigen::Index k = start + std::min<Eigen::Index>(g * kLanes + l, n - 1);
+          for (int i = 0; i < 6; ++i) x[g][i][l] = component[i][k];
+        }
+      }
+    }
+    Lanes worst[kGroups];
+    Excess<kGroups>(rows, x, worst);
+    consume(start, n, worst);
+  }
+}
+
+Eigen::Index CountPasses(const MonteCarloSet& F, const Rows& rows) {
+  Eigen::Index count = 0;
+  ForEachPass(F, rows, [&](Eigen::Index, Eigen::Index n, const Lanes (&worst)[kGroups]) {
+    for (int g = 0; g < kGroups; ++g) {
+      for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) count += worst[g][l] <= 0;
+    }
+  });
+  return count;
+}
+
+// Copies row `from` to `to` with its offset raised by row . shift (unchanged for a zero shift).
+void ShiftRow(const double* from, const Wrench& shift, double* to) {
+  std::copy(from, from + BatchedFaceForm::kRowStride, to);
+  to[6] = from[6] + (from[0] * shift[0] + from[1] * shift[1] + from[2] * shift[2] +
+                     from[3] * shift[3] + from[4] * shift[4] + from[5] * shift[5]);
+}
+
+// ShiftRow for every row of `from`; returns the end of what it wrote.
+double* ShiftedRows(const std::vector<double>& from, const Wrench& shift, double* to) {
+  for (std::size_t r = 0; r < from.size(); r += BatchedFaceForm::kRowStride) {
+    ShiftRow(&from[r], shift, to);
+    to += BatchedFaceForm::kRowStride;
+  }
+  return to;
+}
+
+// The range of `row . x + row[6]` over the box [lower, upper], widened by a bound on the
+// rounding of both this computation and the kernel's (16 units in the last place of the largest
+// magnitude involved, against at most 7 roundings in either).
+struct RowRange {
+  double low;
+  double high;
+};
+RowRange RangeOverBox(const double* row, const Wrench& lower, const Wrench& upper) {
+  double low = row[6], high = row[6], magnitude = std::abs(row[6]);
+  for (int i = 0; i < 6; ++i) {
+    const double a = row[i] * lower[i], b = row[i] * upper[i];
+    low += std::min(a, b);
+    high += std::max(a, b);
+    magnitude += std::max(std::abs(a), std::abs(b));
+  }
+  const double margin = 16 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
+  return RowRange{low - margin, high + margin};
 }
 
 }  // namespace
@@ -136,36 +214,71 @@ bool BatchedFaceForm::Contains(const Wrench& g) const {
   Lanes x[1][6];
   for (int i = 0; i < 6; ++i) x[0][i] = g[i] - Lanes{};
   Lanes worst[1];
-  Excess<1>(complement_, inequalities_, squared_tolerance_, x, worst);
+  Excess<1>(Rows{complement_.data(), complement_.size() / kRowStride, inequalities_.data(),
+                 inequalities_.size() / kRowStride, squared_tolerance_},
+            x, worst);
   return worst[0][0] <= 0;
 }
 
-Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F) const {
-  const double* component[6];
-  for (int i = 0; i < 6; ++i) component[i] = F.component(i);
-  Eigen::Index count = 0;
-  for (Eigen::Index start = 0; start < F.size(); start += kPassSamples) {
-    const Eigen::Index n = std::min(kPassSamples, F.size() - start);
-    Lanes x[kGroups][6];
-    if (n == kPassSamples) {
-      for (int g = 0; g < kGroups; ++g) {
-        for (int i = 0; i < 6; ++i) Load(component[i] + start + g * kLanes, x[g][i]);
-      }
-    } else {  // the last, partial pass: the missing lanes repeat the last sample, and do not count
-      for (int g = 0; g < kGroups; ++g) {
-        for (int l = 0; l < kLanes; ++l) {
-          const Eigen::Index k = start + std::min<Eigen::Index>(g * kLanes + l, n - 1);
-          for (int i = 0; i < 6; ++i) x[g][i][l] = component[i][k];
-        }
-      }
-    }
-    Lanes worst[kGroups];
-    Excess<kGroups>(complement_, inequalities_, squared_tolerance_, x, worst);
-    for (int g = 0; g < kGroups; ++g) {
-      for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) count += worst[g][l] <= 0;
-    }
+Eigen::Index BatchedFaceForm::CountContainedEveryRow(const MonteCarloSet& F, const Wrench& shift,
+                                                     std::vector<double>& scratch) const {
+  if (!shift.allFinite()) return 0;  // its offsets would be NaN, which the maxima skip
+  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
+  double* inequalities = ShiftedRows(complement_, shift, scratch.data());
+  ShiftedRows(inequalities_, shift, inequalities);
+  return CountPasses(F, Rows{scratch.data(), complement_.size() / kRowStride, inequalities,
+                             inequalities_.size() / kRowStride, squared_tolerance_});
+}
+
+Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F, const Wrench& shift,
+                                             std::vector<double>& scratch) const {
+  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
+  double* const complement = scratch.data();
+  double* const inequalities = ShiftedRows(complement_, shift, complement);
+  const std::size_t complement_rows = complement_.size() / kRowStride;
+  // The shift is in the rows' offsets; the box is the samples' own.
+  const Wrench& lower = F.lower();
+  const Wrench& upper = F.upper();
+  if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
+
+  // The hull distance: decided for the whole box when its squares' sum is below τ² everywhere,
+  // or above it everywhere (the kernel's sum of squares rounds by at most 7 ulps more).
+  double least = 0, most = 0;
+  for (std::size_t r = 0; r < complement_rows; ++r) {
+    const RowRange range = RangeOverBox(complement + r * kRowStride, lower, upper);
+    const double nearest = range.low > 0 ? range.low : range.high < 0 ? -range.high : 0.0;
+    least += nearest * nearest;
+    most += std::max(range.low * range.low, range.high * range.high);
   }
-  return count;
+  const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
+  if (least > squared_tolerance_ * sum_rounding) return 0;
+  const std::size_t kept_complement = most * sum_rounding < squared_tolerance_ ? 0 : complement_rows;
+  // The inequality rows: only those that straddle the box are kept.
+  std::size_t kept = 0;
+  for (std::size_t r = 0; r < inequalities_.size(); r += kRowStride) {
+    double* row = inequalities + kept * kRowStride;
+    ShiftRow(&inequalities_[r], shift, row);
+    const RowRange range = RangeOverBox(row, lower, upper);
+    if (range.low > 0) return 0;
+    if (range.high > 0) ++kept;
+  }
+  if (kept_complement == 0 && kept == 0) return F.size();
+  return CountPasses(F, Rows{complement, kept_complement, inequalities, kept, squared_tolerance_});
+}
+
+double BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {
+  double sum = 0;
+  ForEachPass(F,
+              Rows{complement_.data(), complement_.size() / kRowStride, inequalities_.data(),
+                   inequalities_.size() / kRowStride, squared_tolerance_},
+              [&](Eigen::Index start, Eigen::Index n, const Lanes (&worst)[kGroups]) {
+                for (int g = 0; g < kGroups; ++g) {
+                  for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) {
+                    if (worst[g][l] <= 0) sum += weights[start + g * kLanes + l];
+                  }
+                }
+              });
+  return sum;
 }
 
 }  // namespace cfid

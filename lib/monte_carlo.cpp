@@ -24,12 +24,22 @@ void MonteCarloSet::Draw(const SensorModel& sensor, const Wrench& g_hat_S, Eigen
   for (Eigen::Index k = 0; k < count; ++k) {
     samples_.row(k) = (g_hat_C + internal::DrawSensorError(sensor, T_f, random)).transpose();
   }
+  UpdateBounds();
+}
+
+void MonteCarloSet::UpdateBounds() {
+  if (size_ == 0) return;
+  const auto samples = samples_.topRows(size_);
+  finite_ = samples.allFinite();
+  lower_ = samples.colwise().minCoeff().transpose();
+  upper_ = samples.colwise().maxCoeff().transpose();
 }
 
 MonteCarloSet MonteCarloSet::FromSamples(const Eigen::Matrix<double, 6, Eigen::Dynamic>& samples_C) {
   MonteCarloSet set(samples_C.cols());
   set.samples_ = samples_C.transpose();
   set.size_ = samples_C.cols();
+  set.UpdateBounds();
   return set;
 }
 

@@ -1,8 +1,10 @@
 // Batched face-form membership: the blocked kernel against a direct count, and the meaning of the
 // tolerance.
 
+#include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -62,8 +64,10 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
         F.Draw(sensor, g_hat, n, 99 + n);
         Eigen::Index single = 0;
         for (Eigen::Index k = 0; k < n; ++k) single += batched.Contains(F.sample(k));
-        const Eigen::Index blocked = batched.CountContained(F);
+        std::vector<double> scratch;
+        const Eigen::Index blocked = batched.CountContained(F, Wrench::Zero(), scratch);
         EXPECT_EQ(blocked, single);
+        EXPECT_EQ(batched.CountContainedEveryRow(F, Wrench::Zero(), scratch), single);
         // The definition computed another way may differ on samples within rounding of a facet.
         EXPECT_NEAR(blocked, DirectCount(face, hull, F, tolerance), 1);
       }
@@ -168,13 +172,17 @@ TEST(BatchedFaceFormTest, ContainsAndTheBatchedCountAgreeAtTheToleranceEdge) {
   }
   const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
   Eigen::Index single = 0;
+  std::vector<double> scratch;
   for (Eigen::Index s = 0; s < n; ++s) {
     const bool in = batched.Contains(F.sample(s));
     single += in;
+    // One sample: its bounding box is a point, so the pruned count decides every row from the
+    // box, within rounding of the edge.
     const MonteCarloSet one = MonteCarloSet::FromSamples(samples.col(s));
-    ASSERT_EQ(batched.CountContained(one), in ? 1 : 0) << "sample " << s;
+    ASSERT_EQ(batched.CountContained(one, Wrench::Zero(), scratch), in ? 1 : 0) << "sample " << s;
+    ASSERT_EQ(batched.CountContainedEveryRow(one, Wrench::Zero(), scratch), in ? 1 : 0) << "sample " << s;
   }
-  EXPECT_EQ(batched.CountContained(F), single);
+  EXPECT_EQ(batched.CountContained(F, Wrench::Zero(), scratch), single);
   EXPECT_GT(single, 0);  // the edge is really straddled
   EXPECT_LT(single, n);
 }
@@ -195,15 +203,112 @@ TEST(BatchedFaceFormTest, NonFiniteSamplesAreNeverContained) {
   for (Eigen::Index s = 0; s < outside.cols(); ++s) outside.col(s) = h0;  // g = h0: -g not in K
   ASSERT_FALSE(batched.Contains(h0));
   outside(2, 0) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(outside)), 0);
+  std::vector<double> scratch;
+  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(outside), Wrench::Zero(), scratch), 0);
   Eigen::Matrix<double, 6, Eigen::Dynamic> inside(6, 64);
   for (Eigen::Index s = 0; s < inside.cols(); ++s) inside.col(s) = -h0;
   inside(0, 5) = std::numeric_limits<double>::infinity();
   inside(3, 40) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(inside)), 62);
+  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(inside), Wrench::Zero(), scratch), 62);
+  // A non-finite shift contains nothing.
+  EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(outside), Wrench::Constant(NAN), scratch), 0);
   EXPECT_FALSE(batched.Contains(Wrench::Constant(std::numeric_limits<double>::quiet_NaN())));
   EXPECT_FALSE(batched.Contains(Wrench::Constant(std::numeric_limits<double>::infinity())));
   EXPECT_FALSE(batched.Contains(-Wrench::Constant(std::numeric_limits<double>::infinity())));
+}
+
+}  // namespace
+}  // namespace cfid
+
+namespace cfid {
+namespace {
+
+// Readings of every kind against cones of every dimension, with and without a shift and for
+// several tolerances: the count that decides rows from the set's bounding box is the count that
+// applies every row to every sample, exactly.
+TEST(BatchedFaceFormTest, PrunedCountIsTheEveryRowCount) {
+  std::mt19937_64 rng(31);
+  const SensorModel uniform = SensorInC(kHalfWidths);
+  SensorModel gaussian = uniform;
+  gaussian.sigma = kHalfWidths / 3;
+  MonteCarloSet F(2048);
+  std::vector<double> scratch;
+  std::size_t decided_at_once = 0, straddled = 0;
+  for (int contacts : {1, 2, 4}) {
+    const ContactFormation formation = RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng);
+    const FaceForm face = ComputeFaceForm(formation);
+    const SpanForm span = MakeSpanForm(formation);
+    const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+    for (const double tolerance : {0.0, 1.0, 2.5}) {
+      const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
+      for (int trial = 0; trial < 40; ++trial) {
+        // Inside, on the boundary (one generator), outside (its negation), far, and at zero.
+        Eigen::VectorXd c = Eigen::VectorXd::Zero(span.generators.cols());
+        std::uniform_real_distribution<double> unit(0.0, 1.0);
+        const int kind = trial % 5;
+        for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = kind == 0 ? unit(rng) : 0.0;
+        c[trial % c.size()] += kind == 4 ? 0.0 : 0.05 + 3 * unit(rng);
+        Wrench g_hat = -(span.generators * c);
+        if (kind == 2) g_hat = -g_hat;
+        if (kind == 3) g_hat *= 1e3;
+        const SensorModel& sensor = trial % 2 == 0 ? uniform : gaussian;
+        F.Draw(sensor, Wrench::Zero(), 1 + trial * 50, 1000 + trial);
+        const Eigen::Index every = batched.CountContainedEveryRow(F, g_hat, scratch);
+        const Eigen::Index pruned = batched.CountContained(F, g_hat, scratch);
+        ASSERT_EQ(pruned, every) << contacts << " contacts, tolerance " << tolerance << ", trial " << trial;
+        (every == 0 || every == F.size() ? decided_at_once : straddled) += 1;
+      }
+    }
+  }
+  // Both kinds of sets occur.
+  EXPECT_GT(decided_at_once, 50u);
+  EXPECT_GT(straddled, 50u);
+}
+
+// A shifted set counts as the set of the shifted samples (up to samples within rounding of a
+// row, which random draws do not hit).
+TEST(BatchedFaceFormTest, AShiftCountsAsTheShiftedSamples) {
+  std::mt19937_64 rng(32);
+  const ContactFormation formation = RandomFormation({2, 8, 0.3, M_PI / 3}, rng);
+  const FaceForm face = ComputeFaceForm(formation);
+  const SpanForm span = MakeSpanForm(formation);
+  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+  const BatchedFaceForm batched(face, hull, kHalfWidths, 2.0);
+  MonteCarloSet noise(4096), F(4096);
+  const SensorModel sensor = SensorInC(kHalfWidths);
+  noise.Draw(sensor, Wrench::Zero(), 4096, 5);
+  const Wrench g_hat = -(span.generators.col(0) * 2 + span.generators.col(9) * 0.5);
+  F.Draw(sensor, g_hat, 4096, 5);  // the same errors, around g_hat
+  std::vector<double> scratch;
+  const Eigen::Index shifted = batched.CountContained(noise, g_hat, scratch);
+  EXPECT_EQ(shifted, batched.CountContained(F, Wrench::Zero(), scratch));
+  EXPECT_GT(shifted, 0);
+  EXPECT_LT(shifted, 4096);
+}
+
+TEST(BatchedFaceFormTest, SumContainedAddsTheWeightsOfTheContainedSamples) {
+  std::mt19937_64 rng(33);
+  const ContactFormation formation = RandomFormation({4, 8, 0.3, M_PI / 3}, rng);
+  const FaceForm face = ComputeFaceForm(formation);
+  const SpanForm span = MakeSpanForm(formation);
+  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+  const BatchedFaceForm batched(face, hull, kHalfWidths, 0.0);
+  // Around a reading scaled so that part of the set is inside: the first scale that is.
+  MonteCarloSet F(777);
+  std::vector<double> weights(777);
+  double expected = 0, all = 0;
+  for (double scale = 1e-3; scale < 1e3 && (expected == 0 || expected == all); scale *= 1.5) {
+    F.Draw(SensorInC(10 * kHalfWidths), -scale * span.generators.rowwise().sum(), 777, 8);
+    expected = all = 0;
+    for (Eigen::Index k = 0; k < F.size(); ++k) {
+      weights[k] = 1.0 + static_cast<double>(k);
+      all += weights[k];
+      if (batched.Contains(F.sample(k))) expected += weights[k];
+    }
+  }
+  EXPECT_GT(expected, 0);
+  EXPECT_LT(expected, all);
+  EXPECT_EQ(batched.SumContained(F, weights.data()), expected);
 }
 
 }  // namespace

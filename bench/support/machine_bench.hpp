@@ -17,7 +17,7 @@ struct ConeBench {
   int generators = 0;
   int dimension = 0;
   int rows = 0;                 ///< rows the kernel applies per sample: complement + inequalities
-  double kernel_ns = 0;         ///< BatchedFaceForm::CountContained, per sample
+  double kernel_ns = 0;         ///< BatchedFaceForm::CountContainedEveryRow (every row on every sample), per sample
   double plain_ns = 0;          ///< BatchedFaceForm::Contains sample by sample, per sample
   double cddlib_lp_us = 0;      ///< cddlib's LP (cfid::LpContains), per sample
   double glpk_lp_us = 0;        ///< GLPK's dual simplex on a reused problem, per sample

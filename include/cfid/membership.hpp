@@ -73,12 +73,37 @@ class BatchedFaceForm {
   /// Whether `-g` is in K within the tolerance (false for a non-finite g).
   [[nodiscard]] bool Contains(const Wrench& g) const;
 
-  /// The number of samples g of F with `-g` in K within the tolerance: exactly the count of
-  /// Contains over the samples (one compiled routine computes both). Samples are taken into
-  /// vector registers, 32 at a time with AVX-512 (4 groups of 8; 8 with AVX, 4 otherwise), each
-  /// row is applied to all of them, and a pass stops as soon as every sample in it has failed a
-  /// row. A non-finite sample is never contained. Allocates nothing.
-  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F) const;
+  /// The number of samples x of F with `-(x + shift)` in K within the tolerance, each row
+  /// evaluated as `row . x + (offset + row . shift)`; with a zero shift, exactly the count of
+  /// Contains over the samples (one compiled routine computes both).
+  ///
+  /// Rows are first decided once for the whole set from F's bounding box (a row's largest value
+  /// over a box is its value at the centre plus |row| times the half widths): a row that every
+  /// sample satisfies is skipped, one that every sample violates makes the count 0, and only
+  /// the rows that straddle the box are applied sample by sample; margins of a few units in the
+  /// last place keep every decision identical to the sample-by-sample one
+  /// (CountContainedEveryRow). Samples are taken into vector registers, 32 at a time with
+  /// AVX-512 (4 groups of 8; 8 with AVX, 4 otherwise), each row is applied to all of them, and a
+  /// pass stops as soon as every sample in it has failed a row. A non-finite sample is never
+  /// contained.
+  /// @param scratch where the straddling rows are gathered; allocates only if it is smaller than
+  ///   scratch_size()
+  [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F, const Wrench& shift,
+                                            std::vector<double>& scratch) const;
+
+  /// CountContained(F, shift, scratch) with every row applied to every sample: the same count,
+  /// the reference it is tested and timed against.
+  [[nodiscard]] Eigen::Index CountContainedEveryRow(const MonteCarloSet& F, const Wrench& shift,
+                                                    std::vector<double>& scratch) const;
+
+  /// The sum of `weights[k]` over the samples k of F that Contains holds (every row applied).
+  /// @pre `weights` has F.size() entries.
+  [[nodiscard]] double SumContained(const MonteCarloSet& F, const double* weights) const;
+
+  /// The doubles CountContained's scratch needs.
+  [[nodiscard]] std::size_t scratch_size() const { return complement_.size() + inequalities_.size(); }
+  /// The number of rows: the hull's complement rows and the inequality rows.
+  [[nodiscard]] std::size_t row_count() const { return scratch_size() / kRowStride; }
 
  private:
   // Row r occupies [kRowStride r, kRowStride (r + 1)): the complement rows (offset 0), then the

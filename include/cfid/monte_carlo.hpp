@@ -40,10 +40,21 @@ class MonteCarloSet {
   [[nodiscard]] const double* component(int i) const { return samples_.col(i).data(); }
   /// Sample `k` as a wrench.
   [[nodiscard]] Wrench sample(Eigen::Index k) const { return samples_.row(k).transpose(); }
+  /// The samples' bounding box: per component the smallest and the largest value (meaningful
+  /// only when finite()).
+  [[nodiscard]] const Wrench& lower() const { return lower_; }
+  [[nodiscard]] const Wrench& upper() const { return upper_; }
+  /// Whether every sample is finite.
+  [[nodiscard]] bool finite() const { return finite_; }
 
  private:
+  void UpdateBounds();
+
   Eigen::Matrix<double, Eigen::Dynamic, 6> samples_;  // column-major: one column per component
   Eigen::Index size_ = 0;
+  Wrench lower_ = Wrench::Zero();
+  Wrench upper_ = Wrench::Zero();
+  bool finite_ = true;
 };
 
 /// The seed of reading `index` in a stream seeded with `seed`: readings get independent,

@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// The size of a cone: the share of the unit sphere of its linear hull that it covers, in a
+/// given metric (its solid angle within its hull). The identifier's prior spreads a formation's
+/// contact wrenches evenly over the directions of its cone, so that of two cones one inside the
+/// other the smaller one has the larger density (docs/identification.md).
+
+#include <cstdint>
+
+#include "cfid/cone.hpp"
+#include "cfid/distance.hpp"
+
+namespace cfid {
+
+/// A cone's solid angle within its linear hull, as a share of the hull's unit sphere.
+struct SolidAngle {
+  /// The dimension k of the cone's linear hull.
+  int dimension = 0;
+  /// `Ω / |S^{k-1}|`, in (0, 1]: 2^-k for an orthant, α / 2π for a planar wedge of angle α, 1/2
+  /// for a ray (k = 1, the sphere S^0 being two points).
+  double fraction = 0;
+  /// The Monte Carlo standard error of `fraction` (0 when it is exact).
+  double standard_error = 0;
+};
+
+/// The surface measure `|S^{k-1}| = 2 π^{k/2} / Γ(k/2)` of the unit sphere of R^k (2 for k = 1).
+[[nodiscard]] double UnitSphereArea(int k);
+
+/// Estimates the solid angle of `K = { H c : c >= 0 }` within its linear hull, in the metric
+/// `‖w‖² = w^T metric w`, from `directions` directions drawn from a seeded proposal and tested
+/// by the batched face-form kernel (BatchedFaceForm::SumContained).
+///
+/// In whitened coordinates `z = L^T w` (`L L^T = metric`), restricted to the hull: a pointed
+/// cone whose generators all lie within 84° of their mean direction μ is sampled by its
+/// gnomonic projection (directions `μ + t`, t Gaussian on the tangent plane with the mean and
+/// covariance of the generators' projections), each weighted by its exact density, so that a
+/// narrow cone costs as little as a wide one; any other cone by directions uniform on the
+/// sphere. The estimate is unbiased either way.
+/// @param face K's face form (its dimension is the hull's)
+/// @param metric symmetric positive definite
+/// @param directions the sample size, >= 16
+/// @throws cfid::Error if `directions` is below 16 or `metric` is not positive definite.
+[[nodiscard]] SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face,
+                                            const Weight& metric, int directions,
+                                            std::uint64_t seed);
+
+}  // namespace cfid

@@ -1,0 +1,110 @@
+#include "cfid/solid_angle.hpp"
+
+#include <cmath>
+#include <algorithm>
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include "cfid/error.hpp"
+#include "cfid/membership.hpp"
+#include "cfid/monte_carlo.hpp"
+#include "random.hpp"
+
+namespace cfid {
+namespace {
+
+constexpr int kMinDirections = 16;
+// The gnomonic proposal needs every generator within 84° of the mean direction (cos 84° = 0.105):
+// beyond that the tangent plane stretches too far for a Gaussian to cover the cone well.
+constexpr double kMinCosine = 0.1;
+// The proposal's covariance, relative to that of the generators' gnomonic projections.
+constexpr double kProposalShrink = 0.5;
+// A direction is in the hull up to rounding; this (whitened) distance to it still counts.
+constexpr double kHullTolerance = 1e-9;
+
+}  // namespace
+
+double UnitSphereArea(int k) {
+  CFID_DEMAND(k >= 1);
+  return 2 * std::pow(M_PI, 0.5 * k) / std::tgamma(0.5 * k);
+}
+
+SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const Weight& metric,
+                              int directions, std::uint64_t seed) {
+  CFID_THROW_UNLESS(directions >= kMinDirections,
+                    "the solid angle needs at least " + std::to_string(kMinDirections) +
+                        " directions (got " + std::to_string(directions) + ")");
+  const Eigen::LLT<Weight> llt(metric);
+  CFID_THROW_UNLESS(llt.info() == Eigen::Success, "the metric must be positive definite");
+  const int k = face.dimension();
+  SolidAngle result;
+  result.dimension = k;
+  if (k == 1) {  // a ray: one of the two points of S^0
+    result.fraction = 0.5;
+    return result;
+  }
+  const Eigen::Matrix<double, 6, 6> Lt = llt.matrixU();  // ‖w‖_metric = ‖L^T w‖
+  const Eigen::MatrixXd Z = Lt * span.generators;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Z, Eigen::ComputeThinU);
+  const Eigen::MatrixXd basis = svd.matrixU().leftCols(k);  // the hull, whitened, orthonormal
+  Eigen::MatrixXd G = basis.transpose() * Z;  // generators in hull coordinates, unit
+  G.colwise().normalize();
+  const Eigen::VectorXd mean = G.rowwise().sum().normalized();
+  const double min_cosine = (mean.transpose() * G).minCoeff();
+
+  internal::RandomStream random(seed);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, directions);
+  std::vector<double> weights(static_cast<std::size_t>(directions), 1.0);
+  const Eigen::Matrix<double, 6, 6> to_wrench = Lt.inverse();
+  const double sphere = UnitSphereArea(k);
+  if (min_cosine > kMinCosine) {
+    // Gnomonic proposal: t on the tangent plane at `mean`, u = (mean + t) / |mean + t|, whose
+    // surface element is dt / (1 + |t|²)^{k/2}.
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(mean).householderQ();
+    const Eigen::MatrixXd tangent = Q.rightCols(k - 1);
+    Eigen::MatrixXd T(k - 1, G.cols());
+    for (Eigen::Index l = 0; l < G.cols(); ++l) T.col(l) = tangent.transpose() * (G.col(l) / mean.dot(G.col(l)));
+    const Eigen::VectorXd centre = T.rowwise().mean();
+    const Eigen::MatrixXd spread = T.colwise() - centre;
+    Eigen::MatrixXd covariance = spread * spread.transpose() / static_cast<double>(G.cols());
+    // Half the generators' spread: the section is the hull of their projections, and a uniform
+    // distribution over a polygon or simplex spreads less than its vertices (measured best among
+    // 0.15 to 1 times, and better than Student-t proposals, on orthants and pyramids).
+    covariance *= kProposalShrink;
+    covariance.diagonal().array() += 1e-12 + 1e-6 * covariance.trace() / (k - 1);
+    const Eigen::LLT<Eigen::MatrixXd> factor(covariance);
+    CFID_DEMAND(factor.info() == Eigen::Success);
+    const Eigen::MatrixXd L = factor.matrixL();
+    const double log_normaliser = 0.5 * (k - 1) * std::log(2 * M_PI) + L.diagonal().array().log().sum();
+    Eigen::VectorXd xi(k - 1);
+    for (int s = 0; s < directions; ++s) {
+      for (int i = 0; i < k - 1; ++i) xi[i] = random.Gaussian();
+      const Eigen::VectorXd t = centre + L * xi;
+      const double stretch = 1 + t.squaredNorm();
+      const double log_density = -log_normaliser - 0.5 * xi.squaredNorm();
+      weights[static_cast<std::size_t>(s)] = std::exp(-log_density - 0.5 * k * std::log(stretch)) / sphere;
+      samples.col(s) = -(to_wrench * (basis * ((mean + tangent * t) / std::sqrt(stretch))));
+    }
+  } else {
+    Eigen::VectorXd xi(k);
+    for (int s = 0; s < directions; ++s) {
+      for (int i = 0; i < k; ++i) xi[i] = random.Gaussian();
+      samples.col(s) = -(to_wrench * (basis * xi.normalized()));
+    }
+  }
+  // The kernel tests -g in K for readings g: the samples are minus the directions.
+  const WeightedHull hull(span.generators, metric, k);
+  const BatchedFaceForm kernel(face, hull, Wrench::Zero(), kHullTolerance);
+  const MonteCarloSet set = MonteCarloSet::FromSamples(samples);
+  const double mean_weight = kernel.SumContained(set, weights.data()) / directions;
+  for (double& w : weights) w *= w;
+  const double mean_square = kernel.SumContained(set, weights.data()) / directions;
+  result.fraction = mean_weight;
+  result.standard_error = std::sqrt(std::max(0.0, mean_square - mean_weight * mean_weight) / directions);
+  return result;
+}
+
+}  // namespace cfid
