@@ -3,6 +3,7 @@
 //               [--method specific|paper] [--significance A]
 //               [--samples N] [--seed S] [--tolerance T]
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -38,9 +39,18 @@ nlohmann::ordered_json OrNull(const std::optional<T>& value) {
   return value.has_value() ? nlohmann::ordered_json(*value) : nlohmann::ordered_json(nullptr);
 }
 
-// One JSON Lines record (SPEC §4); dimension, d_min_box, d_noise and fit are cfid's additions.
+// A number, or null when it is absent or not finite (JSON has no infinity).
+nlohmann::ordered_json FiniteOrNull(const std::optional<double>& value) {
+  return value.has_value() && std::isfinite(*value) ? nlohmann::ordered_json(*value)
+                                                    : nlohmann::ordered_json(nullptr);
+}
+
+// One JSON Lines record (SPEC §4); also_consistent, best_feature_set, feature_sets, and per
+// hypothesis dimension, d_min_box, d_noise, fit and log_likelihood are cfid's additions.
 std::string ResultLine(const Identifier& identifier, const IdentifyResult& result,
                        std::size_t index) {
+  std::vector<std::size_t> rank(identifier.size());
+  for (std::size_t k = 0; k < result.ranked.size(); ++k) rank[result.ranked[k].hypothesis] = k;
   nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
   for (const HypothesisResult& h : result.ranked) {
     hypotheses.push_back({{"name", identifier.name(h.hypothesis)},
@@ -51,12 +61,25 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
                           {"d_min_box", OrNull(h.d_min_box)},
                           {"d_noise", OrNull(h.d_noise)},
                           {"fit", OrNull(h.fit)},
+                          {"log_likelihood", FiniteOrNull(h.log_likelihood)},
                           {"confidence", OrNull(h.confidence)}});
   }
-  const nlohmann::ordered_json line = {{"index", index},
-                               {"case", to_string(result.identify_case)},
-                               {"best", identifier.name(result.ranked.front().hypothesis)},
-                               {"hypotheses", std::move(hypotheses)}};
+  nlohmann::ordered_json also = nlohmann::ordered_json::array();
+  for (std::size_t j : result.also_consistent) {
+    also.push_back({{"name", identifier.name(j)}, {"confidence", OrNull(result.ranked[rank[j]].confidence)}});
+  }
+  nlohmann::ordered_json sets = nlohmann::ordered_json::array();
+  for (const FeatureSetResult& f : result.feature_sets) {
+    sets.push_back({{"name", identifier.feature_set_name(f.feature_set)}, {"confidence", OrNull(f.confidence)}});
+  }
+  const nlohmann::ordered_json line = {
+      {"index", index},
+      {"case", to_string(result.identify_case)},
+      {"best", identifier.name(result.ranked.front().hypothesis)},
+      {"also_consistent", std::move(also)},
+      {"best_feature_set", identifier.feature_set_name(result.feature_sets.front().feature_set)},
+      {"feature_sets", std::move(sets)},
+      {"hypotheses", std::move(hypotheses)}};
   return line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 

@@ -13,11 +13,25 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
   cmd.add_option("--significance", options.significance,
                  "Method specific: goodness of fit below which a formation does not fit")
       ->default_val(options.significance);
-  cmd.add_option("--samples", options.samples, "Method paper: Monte Carlo samples N (eq. 40)")
+  cmd.add_option("--samples", options.samples, "Monte Carlo samples N (eq. 40)")
       ->default_val(options.samples);
-  cmd.add_option("--seed", options.seed, "Method paper: Monte Carlo seed")
+  cmd.add_option("--seed", options.seed, "Monte Carlo seed")
       ->default_val(options.seed)
       ->check(SeedValidator());
+  cmd.add_option("--single-contact-prior", options.single_contact_prior,
+                 "Method specific: prior probability that one contact carries all of a "
+                 "formation's load, in [0, 1)")
+      ->default_val(options.single_contact_prior);
+  cmd.add_option("--unloaded-probability", options.unloaded_probability,
+                 "Method specific: prior probability that a contact carries no load, in [0, 1)")
+      ->default_val(options.unloaded_probability);
+  cmd.add_option("--bandwidth", options.bandwidth,
+                 "Method specific: half-width, in noise standard deviations, of the slab around a "
+                 "lower-dimensional cone in which Monte Carlo samples count for it")
+      ->default_val(options.bandwidth);
+  cmd.add_option("--solid-angle-directions", options.solid_angle_directions,
+                 "Method specific: directions drawn per cone for its solid angle")
+      ->default_val(options.solid_angle_directions);
   cmd.add_option("--tolerance", options.tolerance,
                  "Membership tolerance in error-box units (docs/identification.md)")
       ->default_val(options.tolerance);

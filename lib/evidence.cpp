@@ -36,12 +36,61 @@ int ResidualDegreesOfFreedom(int dimension) {
   return std::max(1, 6 - dimension);
 }
 
-double DimensionPenalty(double s) {
-  return std::max(0.0, std::log(s / std::sqrt(2 * M_PI)));
+std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
+                                     const std::vector<std::size_t>& contacts,
+                                     const std::vector<std::pair<std::size_t, int>>& nested) {
+  CFID_DEMAND(prior.single_contact >= 0 && prior.single_contact < 1);
+  CFID_DEMAND(prior.unloaded >= 0 && prior.unloaded < 1);
+  CFID_DEMAND(!contacts.empty());
+  const int n = static_cast<int>(contacts.size());
+  const double eta = prior.single_contact, q = prior.unloaded;
+  const double some_loaded = 1 - std::pow(q, n);
+  std::vector<MixtureTerm> terms;
+  auto add = [&](std::size_t component, double weight) {
+    for (MixtureTerm& t : terms) {
+      if (t.component == component) {
+        t.weight += weight;
+        return;
+      }
+    }
+    terms.push_back(MixtureTerm{component, weight});
+  };
+  for (std::size_t c : contacts) add(c, eta / n);
+  std::vector<double> nested_weights;
+  double nested_sum = 0;
+  for (const auto& [component, m] : nested) {
+    const int u = std::max(1, n - m);
+    nested_weights.push_back((1 - eta) * std::pow(q, u) * std::pow(1 - q, n - u) / some_loaded);
+    nested_sum += nested_weights.back();
+  }
+  const double all_loaded = (1 - eta) * std::pow(1 - q, n) / some_loaded;
+  const double available = std::max(0.0, (1 - eta) - all_loaded);
+  const double scale = nested_sum > available ? available / nested_sum : 1.0;
+  for (std::size_t k = 0; k < nested.size(); ++k) add(nested[k].first, scale * nested_weights[k]);
+  add(own, (1 - eta) - scale * nested_sum);
+  return terms;
 }
 
-double LogEvidence(double d, int dimension, double penalty) {
-  return -0.5 * d * d - penalty * dimension;
+double LogConeDensity(int dimension, double fraction) {
+  CFID_DEMAND(dimension >= 1 && dimension <= 6 && fraction > 0);
+  const double log_sphere = std::log(2.0) + 0.5 * dimension * std::log(M_PI) - std::lgamma(0.5 * dimension);
+  return -log_sphere - std::log(fraction);
+}
+
+double LogBallVolume(int m, double h) {
+  CFID_DEMAND(m >= 0 && m <= 6 && h > 0);
+  return 0.5 * m * std::log(M_PI) + m * std::log(h) - std::lgamma(0.5 * m + 1);
+}
+
+double LogGaussianDensity(int m, double d) { return -0.5 * d * d - 0.5 * m * std::log(2 * M_PI); }
+
+double LogRadialDensity(int dimension, double norm) {
+  return -dimension * std::log(std::max(norm, 1.0));
+}
+
+double LogClosedFormLikelihood(double d, int dimension, double fraction, double norm) {
+  return LogGaussianDensity(6 - dimension, d) + LogConeDensity(dimension, fraction) +
+         LogRadialDensity(dimension, norm);
 }
 
 }  // namespace cfid

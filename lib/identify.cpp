@@ -1,5 +1,6 @@
 #include "cfid/identify.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -9,12 +10,18 @@
 #include "cfid/error.hpp"
 #include "cfid/evidence.hpp"
 #include "cfid/lp.hpp"
+#include "exact_face_form.hpp"
+#include "nesting_exact.hpp"
 
 namespace cfid {
 namespace {
 
 // The largest Monte Carlo set accepted: 2^24 samples already take 800 MB of workspace.
 constexpr int kMaxSamples = 1 << 24;
+// Gaussian noise: every sample counts for a cone's hull (the hull distance's density is Gaussian).
+constexpr double kUnboundedTolerance = std::numeric_limits<double>::max();
+// The solid angles' directions come from streams of the seed apart from the noise set's.
+constexpr std::uint64_t kSolidAngleStream = 0x534f4c4944414e47ULL;  // "SOLIDANG"
 
 // Relative tolerance on the LP optima, which are in the units of the reading.
 constexpr double kLpRelativeTolerance = 1e-9;
@@ -76,6 +83,21 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     out << "significance must be in (0, 1) (got " << options.significance << ")";
     throw Error(out.str());
   }
+  auto require = [](bool ok, const char* what, double value) {
+    if (ok) return;
+    std::ostringstream out;
+    out << what << " (got " << value << ")";
+    throw Error(out.str());
+  };
+  require(options.single_contact_prior >= 0 && options.single_contact_prior < 1,
+          "the single-contact prior must be in [0, 1)", options.single_contact_prior);
+  require(options.unloaded_probability >= 0 && options.unloaded_probability < 1,
+          "the unloaded probability must be in [0, 1)", options.unloaded_probability);
+  require(std::isfinite(options.bandwidth) && options.bandwidth > 0,
+          "the bandwidth must be finite and > 0", options.bandwidth);
+  CFID_THROW_UNLESS(options.solid_angle_directions >= 16 && options.solid_angle_directions <= kMaxSamples,
+                    "solid-angle directions must be in [16, " + std::to_string(kMaxSamples) + "] (got " +
+                        std::to_string(options.solid_angle_directions) + ")");
   CFID_THROW_UNLESS(library.size() + uncompiled.size() > 0, "there is no hypothesis to test");
   noise_weight_ = NoiseCovariance(sensor).inverse();
   noise_weight_ = (0.5 * (noise_weight_ + noise_weight_.transpose())).eval();
@@ -83,11 +105,25 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
                     "the sensor's noise covariance has no finite inverse (sigma or bounds out of range)");
   std::set<std::string> names;
   std::map<std::string, std::size_t> feature_sets;
+  // The library's formations, then the hypotheses converted here, with their exact rows (for
+  // the nesting of the converted ones).
+  std::vector<CompiledFormation> converted(library.formations());
+  std::vector<std::optional<internal::RationalFaceRows>> rows(library.size());
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
                       "duplicate hypothesis name '" + formation.name() + "'");
     SpanForm span = compiled != nullptr ? compiled->span : MakeSpanForm(formation);
-    const FaceForm* face = compiled != nullptr ? &compiled->face : nullptr;
+    // The specific method's Monte Carlo needs every cone's face form: a hypothesis without one
+    // is converted here (exactly, as `cfid compile` would), which one LP per sample and reading
+    // would cost thousands of times over.
+    std::optional<FaceForm> own_face;
+    if (compiled == nullptr && options.method == IdentifyMethod::kSpecific) {
+      converted.push_back(CompiledFormation{formation, span, FaceForm(), Arithmetic::kExact});
+      rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
+      own_face = internal::ToFaceForm(*rows.back());
+      converted.back().face = *own_face;
+    }
+    const FaceForm* face = compiled != nullptr ? &compiled->face : own_face ? &*own_face : nullptr;
     WeightedCone cone(span, face, sensor.Q);
     WeightedCone noise_cone(span, face, noise_weight_);
     WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
@@ -95,28 +131,117 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
         face != nullptr ? BatchedFaceForm(*face, hull, sensor.box.half_widths(), options.tolerance) : BatchedFaceForm();
     const auto [set, is_new] = feature_sets.emplace(FeatureSetName(formation.name()), feature_sets.size());
     if (is_new) feature_set_names_.push_back(set->first);
-    hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr, std::move(span),
-                                     std::move(cone), std::move(noise_cone), std::move(hull), std::move(batched)});
+    hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr,
+                                     face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
+                                     std::move(span),
+                                     std::move(cone), std::move(noise_cone), std::move(hull),
+                                     std::move(batched), 0, {}, {}});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
+  // The nesting: the library's, extended to the converted hypotheses.
+  const Nesting nesting = converted.size() > library.size()
+                              ? internal::ComputeNesting(converted, std::move(rows), &library.nesting())
+                              : library.nesting();
+  for (std::size_t i = 0; i < nesting.size(); ++i) {
+    for (std::uint32_t j : nesting.containers(i)) {
+      if (nesting.StrictlyContains(j, i)) hypotheses_[i].containers.push_back(j);
+    }
+  }
+  if (options.method == IdentifyMethod::kSpecific) BuildSpecificModel(nesting, uncompiled, library);
+}
+
+void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
+                                    const Library& library) {
+  gaussian_noise_ = sensor_.sigma.has_value();
+  // The cones of the mixtures: each hypothesis's own, then one per contact that no one-contact
+  // hypothesis already is. Every cone's solid angle from its own stream of the seed.
+  std::uint64_t stream = 0;
+  auto add_component = [&](std::string name, const SpanForm& span, const FaceForm& face) {
+    Component c{std::move(name), WeightedHull(span.generators, noise_weight_, face.dimension()),
+                BatchedFaceForm(), SolidAngle(), 0.0};
+    // Gaussian noise: only the projection is tested (the hull distance's density is in closed
+    // form); bounded noise: the samples within the slab.
+    c.slab = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(),
+                             gaussian_noise_ ? kUnboundedTolerance : options_.bandwidth);
+    c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, options_.solid_angle_directions,
+                                       ReadingSeed(options_.seed ^ kSolidAngleStream, stream++));
+    c.log_density = LogConeDensity(c.noise_hull.dimension(), c.solid_angle.fraction);
+    components_.push_back(std::move(c));
+    return components_.size() - 1;
+  };
+  std::vector<const ContactFormation*> formations;
+  for (const CompiledFormation& f : library.formations()) formations.push_back(&f.formation);
+  for (const ContactFormation& f : uncompiled) formations.push_back(&f);
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    Hypothesis& h = hypotheses_[i];
+    h.component = add_component(h.name, h.span, *h.face_form);
+  }
+  // The cone of each distinct contact.
+  std::vector<std::pair<Contact, std::size_t>> contact_cones;
+  auto same = [](const Contact& a, const Contact& b) {
+    return a.point == b.point && a.normal == b.normal && a.mu == b.mu &&
+           (a.mu == 0 || a.pyramid_sides == b.pyramid_sides) && a.tangent == b.tangent;
+  };
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    if (formations[i]->contacts().size() == 1) contact_cones.emplace_back(formations[i]->contacts()[0], hypotheses_[i].component);
+  }
+  auto cone_of = [&](const Contact& contact, const std::string& owner, std::size_t j) {
+    for (const auto& [known, component] : contact_cones) {
+      if (same(known, contact)) return component;
+    }
+    const ContactFormation alone("contact " + std::to_string(j) + " of " + owner, {contact});
+    const FaceForm face = ComputeFaceForm(alone);
+    const std::size_t component = add_component(alone.name(), MakeSpanForm(alone), face);
+    contact_cones.emplace_back(contact, component);
+    return component;
+  };
+  const LoadPrior prior{options_.single_contact_prior, options_.unloaded_probability};
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    std::vector<std::size_t> contacts;
+    const std::vector<Contact>& own = formations[i]->contacts();
+    for (std::size_t j = 0; j < own.size(); ++j) contacts.push_back(cone_of(own[j], hypotheses_[i].name, j));
+    std::vector<std::pair<std::size_t, int>> nested;
+    for (std::uint32_t j : nesting.nested(i)) {
+      if (nesting.StrictlyContains(i, j)) {
+        nested.emplace_back(hypotheses_[j].component, static_cast<int>(formations[j]->contacts().size()));
+      }
+    }
+    hypotheses_[i].mixture = LoadMixture(prior, hypotheses_[i].component, contacts, nested);
+  }
+  noise_ = MonteCarloSet(options_.samples);
+  noise_.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
+}
+
+std::vector<std::pair<std::string, double>> Identifier::mixture(std::size_t i) const {
+  std::vector<std::pair<std::string, double>> out;
+  for (const MixtureTerm& t : hypotheses_[i].mixture) out.emplace_back(components_[t.component].name, t.weight);
+  return out;
 }
 
 Workspace::Workspace(const Identifier& identifier)
-    : samples_(identifier.options().samples) {
+    : samples_(identifier.options().method == IdentifyMethod::kPaper ? identifier.options().samples : 0) {
   Eigen::Index max_generators = 0;
   Eigen::Index max_face_rows = 0;
   std::size_t max_scratch = 0;
+  std::size_t max_containers = 0;
   for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
     max_generators = std::max(max_generators, h.cone.generator_count());
     max_face_rows = std::max(max_face_rows, h.cone.face_row_count());
     max_scratch = std::max(max_scratch, h.face.scratch_size());
+    max_containers = std::max(max_containers, h.containers.size());
+  }
+  for (const Identifier::Component& c : identifier.components_) {
+    max_scratch = std::max(max_scratch, c.slab.scratch_size());
   }
   scratch_.resize(max_scratch);
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
   feature_set_position_.resize(identifier.feature_set_count());
+  component_log_likelihood_.resize(identifier.components_.size());
+  rank_of_.resize(identifier.size());
   result_.ranked.resize(identifier.size());
   result_.feature_sets.resize(identifier.feature_set_count());
+  result_.also_consistent.reserve(max_containers);
 }
 
 void Identifier::CheckReading(const Wrench& g_hat_S) const {
@@ -141,7 +266,7 @@ double Identifier::LpTolerance(const Wrench& g) const {
 }
 
 bool Identifier::Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const {
-  if (h.compiled) return h.face.Contains(x);
+  if (h.face_form.has_value()) return h.face.Contains(x);
   return h.hull.Distance(x) <= options_.tolerance &&
          LpContains(h.span, -h.hull.Project(x), lp_tolerance);
 }
@@ -173,7 +298,7 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
     for (HypothesisResult& r : ranked) {
       const Identifier::Hypothesis& h = hypotheses_[r.hypothesis];
       r.d_min = h.cone.Distance(g, workspace.distance_);
-      if (h.compiled) {
+      if (h.face_form.has_value()) {
         // The face form's least-distance program decides box feasibility too (it is infeasible
         // exactly when the box misses the cone), 100 times faster than cddlib's LP here.
         r.d_min_box = h.cone.FaceDistance(g, &sensor_.box, workspace.distance_);
@@ -193,7 +318,7 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
     for (std::size_t k = 0; k < inside; ++k) {
       const Identifier::Hypothesis& h = hypotheses_[ranked[k].hypothesis];
       Eigen::Index count = 0;
-      if (h.compiled) {
+      if (h.face_form.has_value()) {
         count = h.face.CountContained(F, Wrench::Zero(), workspace.scratch_);
       } else {
         for (Eigen::Index s = 0; s < F.size(); ++s) count += contains(h, F.sample(s));
@@ -207,12 +332,30 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   }
 }
 
+double Identifier::LogHullDistanceDensity(const Component& c, const Wrench& g) const {
+  const int m = 6 - c.noise_hull.dimension();
+  return gaussian_noise_ ? LogGaussianDensity(m, c.noise_hull.Distance(g)) : -LogBallVolume(m, options_.bandwidth);
+}
+
 void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
   const Wrench g = sensor_.frame.ToC(g_hat_S);
   const double lp_tolerance = LpTolerance(g);
-  const double penalty = DimensionPenalty(std::sqrt(g.dot(noise_weight_ * g)));
+  const double norm = std::sqrt(g.dot(noise_weight_ * g));
+  const double minus_infinity = -std::numeric_limits<double>::infinity();
+  // Each cone's likelihood (docs/identification.md): the share of F's samples, shifted to the
+  // reading, that it explains, times the density of the hull distance (the slab's volume's
+  // inverse, or in closed form for Gaussian noise), times its prior density.
+  const double log_samples = std::log(static_cast<double>(noise_.size()));
+  for (std::size_t k = 0; k < components_.size(); ++k) {
+    const Component& c = components_[k];
+    const Eigen::Index count = c.slab.CountContained(noise_, g, workspace.scratch_);
+    workspace.component_log_likelihood_[k] =
+        count == 0 ? minus_infinity
+                   : std::log(static_cast<double>(count)) - log_samples + LogHullDistanceDensity(c, g) +
+                         c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm);
+  }
   auto& ranked = workspace.result_.ranked;
-  double best_log_evidence = -std::numeric_limits<double>::infinity();
+  double best = minus_infinity;
   bool any_fits = false;
   for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
     const Hypothesis& h = hypotheses_[i];
@@ -225,13 +368,34 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     r.d_noise = d;
     r.fit = ChiSquareUpperTail(ResidualDegreesOfFreedom(r.dimension), d * d);
     any_fits = any_fits || *r.fit >= options_.significance;
-    // confidence holds the log evidence until it is normalised below
-    r.confidence = LogEvidence(d, r.dimension, penalty);
-    best_log_evidence = std::max(best_log_evidence, *r.confidence);
+    // log Σ w_c L_c over the mixture, scaled by its largest term.
+    double largest = minus_infinity;
+    for (const MixtureTerm& t : h.mixture) {
+      if (t.weight > 0) largest = std::max(largest, workspace.component_log_likelihood_[t.component]);
+    }
+    double log_likelihood = minus_infinity;
+    if (largest > minus_infinity) {
+      double sum = 0;
+      for (const MixtureTerm& t : h.mixture) {
+        sum += t.weight * std::exp(workspace.component_log_likelihood_[t.component] - largest);
+      }
+      log_likelihood = largest + std::log(sum);
+    }
+    r.log_likelihood = log_likelihood;
+    best = std::max(best, log_likelihood);
+  }
+  // No sample of F explained by any cone: the closed form stands in for the confidences.
+  const bool explained = best > minus_infinity;
+  if (!explained) {
+    for (HypothesisResult& r : ranked) {
+      const Component& c = components_[hypotheses_[r.hypothesis].component];
+      r.confidence = LogClosedFormLikelihood(*r.d_noise, r.dimension, c.solid_angle.fraction, norm);
+      best = std::max(best, *r.confidence);
+    }
   }
   double total = 0;
   for (HypothesisResult& r : ranked) {
-    r.confidence = std::exp(*r.confidence - best_log_evidence);
+    r.confidence = std::exp((explained ? *r.log_likelihood : *r.confidence) - best);
     total += *r.confidence;
   }
   for (HypothesisResult& r : ranked) r.confidence = *r.confidence / total;
@@ -240,12 +404,29 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     if (a.dimension != b.dimension) return a.dimension < b.dimension;
     return *a.d_noise < *b.d_noise;
   });
-  const HypothesisResult& best = ranked.front();
+  const HypothesisResult& first = ranked.front();
   workspace.result_.identify_case =
-      !any_fits ? IdentifyCase::kNone
-      : (*best.fit >= options_.significance && *best.confidence >= kDecisiveConfidence)
+      !(explained && any_fits) ? IdentifyCase::kNone
+      : (*first.fit >= options_.significance && *first.confidence >= kDecisiveConfidence)
           ? IdentifyCase::kUnique
           : IdentifyCase::kSeveral;
+}
+
+void Identifier::ListAlsoConsistent(Workspace& workspace) const {
+  std::vector<std::size_t>& also = workspace.result_.also_consistent;
+  also.clear();
+  const std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
+  for (std::size_t k = 0; k < ranked.size(); ++k) workspace.rank_of_[ranked[k].hypothesis] = k;
+  for (std::size_t j : hypotheses_[ranked.front().hypothesis].containers) {
+    const HypothesisResult& r = ranked[workspace.rank_of_[j]];
+    const bool fits = options_.method == IdentifyMethod::kSpecific
+                          ? *r.fit >= options_.significance
+                          : r.nominal_in_cone || r.box_feasible.value_or(false);
+    if (fits) also.push_back(j);
+  }
+  std::sort(also.begin(), also.end(), [&](std::size_t a, std::size_t b) {
+    return workspace.rank_of_[a] < workspace.rank_of_[b];
+  });
 }
 
 void Identifier::RankFeatureSets(Workspace& workspace) const {
@@ -279,6 +460,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
     identifier.IdentifySpecific(workspace, g_hat_S);
   }
   identifier.RankFeatureSets(workspace);
+  identifier.ListAlsoConsistent(workspace);
   return workspace.result_;
 }
 

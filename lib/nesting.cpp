@@ -99,17 +99,20 @@ bool Inside(const CompiledFormation& inner, Generators& inner_generators,
 namespace internal {
 
 Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
-                       std::vector<std::optional<RationalFaceRows>> rows) {
+                       std::vector<std::optional<RationalFaceRows>> rows, const Nesting* known) {
   CFID_DEMAND(rows.size() == formations.size());
+  const std::size_t settled = known != nullptr ? known->size() : 0;
+  CFID_DEMAND(settled <= formations.size());
   std::vector<Generators> generators;
   generators.reserve(formations.size());
   for (const CompiledFormation& f : formations) generators.emplace_back(f);
   std::vector<std::vector<std::uint32_t>> containers(formations.size());
   for (std::size_t i = 0; i < formations.size(); ++i) {
     for (std::size_t j = 0; j < formations.size(); ++j) {
-      if (i != j && Inside(formations[i], generators[i], formations[j], rows[j])) {
-        containers[i].push_back(static_cast<std::uint32_t>(j));
-      }
+      const bool inside = i < settled && j < settled
+                              ? i != j && known->Contains(j, i)
+                              : i != j && Inside(formations[i], generators[i], formations[j], rows[j]);
+      if (inside) containers[i].push_back(static_cast<std::uint32_t>(j));
     }
   }
   return Nesting(std::move(containers));

@@ -11,9 +11,11 @@ namespace cfid::internal {
 
 /// ComputeNesting(formations), with `rows[i]` the canonical exact rows of formation i
 /// (ExactFaceRows) when at hand, or nullopt to have them computed if they are needed (only for
-/// formations compiled in exact arithmetic).
-/// @pre `rows.size() == formations.size()`
+/// formations compiled in exact arithmetic). When `known` is given, it is the nesting of the
+/// first `known->size()` formations, and only the pairs that involve a later one are decided.
+/// @pre `rows.size() == formations.size()`, `known` (if given) no larger
 [[nodiscard]] Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
-                                     std::vector<std::optional<RationalFaceRows>> rows);
+                                     std::vector<std::optional<RationalFaceRows>> rows,
+                                     const Nesting* known = nullptr);
 
 }  // namespace cfid::internal

@@ -32,21 +32,17 @@ double UnitSphereArea(int k) {
   return 2 * std::pow(M_PI, 0.5 * k) / std::tgamma(0.5 * k);
 }
 
-SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const Weight& metric,
-                              int directions, std::uint64_t seed) {
-  CFID_THROW_UNLESS(directions >= kMinDirections,
-                    "the solid angle needs at least " + std::to_string(kMinDirections) +
-                        " directions (got " + std::to_string(directions) + ")");
-  const Eigen::LLT<Weight> llt(metric);
-  CFID_THROW_UNLESS(llt.info() == Eigen::Success, "the metric must be positive definite");
-  const int k = face.dimension();
-  SolidAngle result;
-  result.dimension = k;
-  if (k == 1) {  // a ray: one of the two points of S^0
-    result.fraction = 0.5;
-    return result;
-  }
-  const Eigen::Matrix<double, 6, 6> Lt = llt.matrixU();  // ‖w‖_metric = ‖L^T w‖
+namespace {
+
+// Directions in the cone's hull (as readings g = -w, the kernel's convention) and their
+// importance weights, each already divided by the sphere's measure.
+struct Directions {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> readings;
+  std::vector<double> weights;
+};
+
+Directions Draw(const SpanForm& span, int k, const Weight& metric, int directions, std::uint64_t seed) {
+  const Eigen::Matrix<double, 6, 6> Lt = Eigen::LLT<Weight>(metric).matrixU();  // ‖w‖ = ‖L^T w‖
   const Eigen::MatrixXd Z = Lt * span.generators;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Z, Eigen::ComputeThinU);
   const Eigen::MatrixXd basis = svd.matrixU().leftCols(k);  // the hull, whitened, orthonormal
@@ -56,8 +52,8 @@ SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const 
   const double min_cosine = (mean.transpose() * G).minCoeff();
 
   internal::RandomStream random(seed);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, directions);
-  std::vector<double> weights(static_cast<std::size_t>(directions), 1.0);
+  Directions d{Eigen::Matrix<double, 6, Eigen::Dynamic>(6, directions),
+               std::vector<double>(static_cast<std::size_t>(directions), 1.0)};
   const Eigen::Matrix<double, 6, 6> to_wrench = Lt.inverse();
   const double sphere = UnitSphereArea(k);
   if (min_cosine > kMinCosine) {
@@ -85,26 +81,54 @@ SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const 
       const Eigen::VectorXd t = centre + L * xi;
       const double stretch = 1 + t.squaredNorm();
       const double log_density = -log_normaliser - 0.5 * xi.squaredNorm();
-      weights[static_cast<std::size_t>(s)] = std::exp(-log_density - 0.5 * k * std::log(stretch)) / sphere;
-      samples.col(s) = -(to_wrench * (basis * ((mean + tangent * t) / std::sqrt(stretch))));
+      d.weights[static_cast<std::size_t>(s)] = std::exp(-log_density - 0.5 * k * std::log(stretch)) / sphere;
+      d.readings.col(s) = -(to_wrench * (basis * ((mean + tangent * t) / std::sqrt(stretch))));
     }
   } else {
     Eigen::VectorXd xi(k);
     for (int s = 0; s < directions; ++s) {
       for (int i = 0; i < k; ++i) xi[i] = random.Gaussian();
-      samples.col(s) = -(to_wrench * (basis * xi.normalized()));
+      d.readings.col(s) = -(to_wrench * (basis * xi.normalized()));
     }
   }
-  // The kernel tests -g in K for readings g: the samples are minus the directions.
+  return d;
+}
+
+void CheckArguments(const Weight& metric, int directions) {
+  CFID_THROW_UNLESS(directions >= kMinDirections,
+                    "the solid angle needs at least " + std::to_string(kMinDirections) +
+                        " directions (got " + std::to_string(directions) + ")");
+  CFID_THROW_UNLESS(Eigen::LLT<Weight>(metric).info() == Eigen::Success,
+                    "the metric must be positive definite");
+}
+
+// The estimate from Σ w and Σ w² over the directions inside; a cone no direction landed in
+// counts as holding the direction of least weight, so that the fraction is never 0.
+SolidAngle FromSums(int k, double sum, double sum_of_squares, const std::vector<double>& weights) {
+  const int directions = static_cast<int>(weights.size());
+  SolidAngle result;
+  result.dimension = k;
+  result.fraction = (sum > 0 ? sum : *std::min_element(weights.begin(), weights.end())) / directions;
+  result.standard_error =
+      std::sqrt(std::max(0.0, sum_of_squares / directions - result.fraction * result.fraction) / directions);
+  return result;
+}
+
+}  // namespace
+
+SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const Weight& metric,
+                              int directions, std::uint64_t seed) {
+  CheckArguments(metric, directions);
+  const int k = face.dimension();
+  if (k == 1) return SolidAngle{1, 0.5, 0.0};  // a ray: one of the two points of S^0
+  Directions d = Draw(span, k, metric, directions, seed);
   const WeightedHull hull(span.generators, metric, k);
   const BatchedFaceForm kernel(face, hull, Wrench::Zero(), kHullTolerance);
-  const MonteCarloSet set = MonteCarloSet::FromSamples(samples);
-  const double mean_weight = kernel.SumContained(set, weights.data()) / directions;
-  for (double& w : weights) w *= w;
-  const double mean_square = kernel.SumContained(set, weights.data()) / directions;
-  result.fraction = mean_weight;
-  result.standard_error = std::sqrt(std::max(0.0, mean_square - mean_weight * mean_weight) / directions);
-  return result;
+  const MonteCarloSet set = MonteCarloSet::FromSamples(d.readings);
+  const double sum = kernel.SumContained(set, d.weights.data());
+  std::vector<double> squares = d.weights;
+  for (double& w : squares) w *= w;
+  return FromSums(k, sum, kernel.SumContained(set, squares.data()), d.weights);
 }
 
 }  // namespace cfid

@@ -49,7 +49,7 @@ add_dependencies(identify_cli_test cfid_app)
 # The C++ example runs on the bundled example and gives the answer examples/paper/README.md states.
 add_test(NAME ExampleIdentifyPaper
          COMMAND identify_paper ${PROJECT_SOURCE_DIR}/examples/paper)
-set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^unique vertex-face-x\\+y-")
+set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^several vertex-face-x\\+y-\n  also consistent: edge-face-y- edge-face-x\\+ face-face\n")
 cfid_add_test(evaluate_cli_test)
 target_link_libraries(evaluate_cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(evaluate_cli_test cfid_app)

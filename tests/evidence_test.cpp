@@ -1,9 +1,11 @@
-// The specific method's statistics (evidence.hpp): the chi-square upper tail against published
-// quantiles and its own identities, the residual degrees of freedom, the dimension penalty and
-// the log evidence.
+// The specific method's model (evidence.hpp): the chi-square upper tail against published
+// quantiles and its own identities, the residual degrees of freedom, the prior's mixture weights
+// and the densities the likelihood is made of.
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -11,8 +13,6 @@
 
 namespace cfid {
 namespace {
-
-const double kSqrt2Pi = std::sqrt(2 * M_PI);
 
 // Quantiles of the chi-square distribution for 1..6 degrees of freedom (standard tables, six
 // decimals): P(X >= x) = 0.05 and 0.001.
@@ -106,30 +106,75 @@ TEST(EvidenceTest, ResidualDegreesOfFreedomIsSixMinusTheDimensionButAtLeastOne) 
   EXPECT_EQ(ResidualDegreesOfFreedom(0), 6);
 }
 
-TEST(EvidenceTest, DimensionPenaltyIsTheClippedLogOfTheNormOverRootTwoPi) {
-  EXPECT_EQ(DimensionPenalty(0.0), 0.0);
-  EXPECT_EQ(DimensionPenalty(1.0), 0.0);
-  EXPECT_EQ(DimensionPenalty(kSqrt2Pi), 0.0);
-  EXPECT_NEAR(DimensionPenalty(kSqrt2Pi * std::exp(1.0)), 1.0, 1e-14);
-  EXPECT_NEAR(DimensionPenalty(kSqrt2Pi * std::exp(7.5)), 7.5, 1e-13);
-  for (double s : {0.5, 2.0, 2.6, 10.0, 393.0, 1e6}) {
-    EXPECT_NEAR(DimensionPenalty(s), std::max(0.0, std::log(s / kSqrt2Pi)), 1e-14) << s;
-    EXPECT_GE(DimensionPenalty(s), 0.0) << s;
+// The weights of a formation's prior mixture (docs/identification.md, "The model").
+double WeightOf(const std::vector<MixtureTerm>& terms, std::size_t component) {
+  for (const MixtureTerm& t : terms) {
+    if (t.component == component) return t.weight;
   }
-  // Increasing in s beyond sqrt(2π).
-  EXPECT_LT(DimensionPenalty(3.0), DimensionPenalty(30.0));
+  return 0;
 }
 
-TEST(EvidenceTest, LogEvidenceIsMinusHalfTheSquaredDistanceMinusThePenaltyPerDimension) {
-  EXPECT_EQ(LogEvidence(0.0, 0, 5.0), 0.0);
-  EXPECT_DOUBLE_EQ(LogEvidence(2.0, 0, 5.0), -2.0);
-  EXPECT_DOUBLE_EQ(LogEvidence(0.0, 3, 1.5), -4.5);
-  EXPECT_DOUBLE_EQ(LogEvidence(3.0, 6, 0.25), -4.5 - 1.5);
-  EXPECT_DOUBLE_EQ(LogEvidence(1.0, 5, 0.0), -0.5);
-  // The dimension trade: with penalty λ, a cone one dimension larger must be closer by
-  // d² difference 2λ to tie.
-  const double lambda = 2.0;
-  EXPECT_DOUBLE_EQ(LogEvidence(std::sqrt(2 * lambda), 3, lambda), LogEvidence(0.0, 4, lambda));
+double Total(const std::vector<MixtureTerm>& terms) {
+  double sum = 0;
+  for (const MixtureTerm& t : terms) sum += t.weight;
+  return sum;
+}
+
+TEST(EvidenceTest, LoadMixtureOfTheFaceFaceFormation) {
+  // Four contacts (cones 1..4), the own cone 0, four vertex-faces (the contacts' own cones, one
+  // contact each) and four edge-faces (5..8, two contacts each) inside it.
+  const double eta = 0.1, q = 0.03;
+  const std::vector<std::pair<std::size_t, int>> nested = {{1, 1}, {2, 1}, {3, 1}, {4, 1},
+                                                           {5, 2}, {6, 2}, {7, 2}, {8, 2}};
+  const std::vector<MixtureTerm> terms = LoadMixture({eta, q}, 0, {1, 2, 3, 4}, nested);
+  EXPECT_EQ(terms.size(), 9u);  // the contacts' cones merged with the vertex-faces
+  const double some = 1 - std::pow(q, 4);
+  const double corner = eta / 4 + (1 - eta) * std::pow(q, 3) * (1 - q) / some;
+  const double edge = (1 - eta) * q * q * (1 - q) * (1 - q) / some;
+  for (std::size_t c = 1; c <= 4; ++c) EXPECT_NEAR(WeightOf(terms, c), corner, 1e-15) << c;
+  for (std::size_t c = 5; c <= 8; ++c) EXPECT_NEAR(WeightOf(terms, c), edge, 1e-15) << c;
+  EXPECT_NEAR(WeightOf(terms, 0), 1 - 4 * corner - 4 * edge, 1e-15);
+  EXPECT_NEAR(Total(terms), 1.0, 1e-15);
+}
+
+TEST(EvidenceTest, LoadMixtureOfOneContactIsItsOwnConeAndWithoutPriorsTheOwnConeAlone) {
+  const std::vector<MixtureTerm> one = LoadMixture({0.1, 0.03}, 7, {7}, {});
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].component, 7u);
+  EXPECT_NEAR(one[0].weight, 1.0, 1e-15);
+  // η = q = 0: nothing but the formation's own cone carries weight.
+  const std::vector<MixtureTerm> plain = LoadMixture({0, 0}, 0, {1, 2}, {{1, 1}, {2, 1}});
+  EXPECT_EQ(WeightOf(plain, 0), 1.0);
+  EXPECT_EQ(WeightOf(plain, 1), 0.0);
+}
+
+TEST(EvidenceTest, LoadMixtureScalesTooManyNestedConesDown) {
+  // Ten formations of one contact fewer inside a two-contact one: their weights would sum past
+  // what the own cone can spare, and are scaled down so that it keeps (1 - η)(1 - q)^2/(1 - q^2).
+  const double eta = 0.2, q = 0.3;
+  std::vector<std::pair<std::size_t, int>> nested;
+  for (std::size_t c = 10; c < 20; ++c) nested.emplace_back(c, 1);
+  const std::vector<MixtureTerm> terms = LoadMixture({eta, q}, 0, {1, 2}, nested);
+  EXPECT_NEAR(WeightOf(terms, 0), (1 - eta) * (1 - q) * (1 - q) / (1 - q * q), 1e-15);
+  EXPECT_NEAR(WeightOf(terms, 1), eta / 2, 1e-15);
+  EXPECT_NEAR(Total(terms), 1.0, 1e-14);
+  for (const MixtureTerm& t : terms) EXPECT_GE(t.weight, 0.0);
+}
+
+TEST(EvidenceTest, ConeAndBallDensities) {
+  // An orthant of R^3 (an eighth of the sphere of area 4π): density 2 / π per unit area.
+  EXPECT_NEAR(LogConeDensity(3, 0.125), -std::log(0.125 * 4 * M_PI), 1e-14);
+  EXPECT_NEAR(LogConeDensity(6, 1e-5), -std::log(1e-5 * std::pow(M_PI, 3)), 1e-12);
+  EXPECT_NEAR(LogConeDensity(1, 0.5), 0.0, 1e-15);  // a ray: the two points of S^0, one of them
+  EXPECT_EQ(LogBallVolume(0, 0.5), 0.0);
+  EXPECT_NEAR(LogBallVolume(1, 0.5), std::log(1.0), 1e-15);
+  EXPECT_NEAR(LogBallVolume(2, 0.5), std::log(M_PI * 0.25), 1e-15);
+  EXPECT_NEAR(LogBallVolume(3, 2.0), std::log(4.0 / 3 * M_PI * 8), 1e-14);
+  EXPECT_NEAR(LogGaussianDensity(3, 2.0), -2.0 - 1.5 * std::log(2 * M_PI), 1e-14);
+  EXPECT_EQ(LogRadialDensity(3, 0.5), 0.0);  // no scale below one noise standard deviation
+  EXPECT_NEAR(LogRadialDensity(3, 100.0), -3 * std::log(100.0), 1e-13);
+  EXPECT_NEAR(LogClosedFormLikelihood(1.5, 3, 0.02, 50.0),
+              LogGaussianDensity(3, 1.5) + LogConeDensity(3, 0.02) + LogRadialDensity(3, 50.0), 1e-14);
 }
 
 }  // namespace

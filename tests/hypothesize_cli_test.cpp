@@ -57,7 +57,7 @@ TEST(HypothesizeCli, BlockOnPlateThroughThePipeline) {
   EXPECT_EQ(face["best"], "W.v0~plate.f5+W.v1~plate.f5+W.v2~plate.f5+W.v3~plate.f5@o0") << face.dump();
   const json vertex = IdentifyBest(library, kExamples + "paper/sensor-vertex-face.json",
                                    kExamples + "paper/reading-vertex-face.csv");
-  EXPECT_EQ(vertex["case"], "unique") << vertex.dump();
+  EXPECT_EQ(vertex["case"], "several") << vertex.dump();  // the corner, or a larger formation on it
   // vertex-face-x+y-: W's vertex 1 is (+1.25, -4.12, -5).
   EXPECT_EQ(vertex["best"].get<std::string>().rfind("W.v1~plate.f5@o", 0), 0u) << vertex.dump();
 

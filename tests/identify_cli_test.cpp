@@ -132,7 +132,8 @@ const std::vector<std::string> kSpecificMethod = {"--method", "specific"};
 ::testing::AssertionResult ValidRecord(const json& record, std::size_t index,
                                        const std::string& method = "paper") {
   auto fail = [&] { return ::testing::AssertionFailure() << record.dump() << "\n"; };
-  for (const char* key : {"index", "case", "best", "hypotheses"}) {
+  for (const char* key : {"index", "case", "best", "also_consistent", "best_feature_set", "feature_sets",
+                          "hypotheses"}) {
     if (!record.contains(key)) return fail() << "no field " << key;
   }
   if (!record["index"].is_number_unsigned() || record["index"].get<std::size_t>() != index) {
@@ -178,7 +179,7 @@ const std::vector<std::string> kSpecificMethod = {"--method", "specific"};
 
   if (method == "specific") {
     double total = 0;
-    bool any_fits = false;
+    bool any_fits = false, any_explained = false;
     for (std::size_t k = 0; k < hypotheses.size(); ++k) {
       const json& h = hypotheses[k];
       if (!h["confidence"].is_number() || !h["d_noise"].is_number() || !h["fit"].is_number()) {
@@ -187,12 +188,28 @@ const std::vector<std::string> kSpecificMethod = {"--method", "specific"};
       if (!(h["fit"].get<double>() >= 0 && h["fit"].get<double>() <= 1)) return fail() << "fit outside [0, 1]";
       total += h["confidence"].get<double>();
       any_fits = any_fits || h["fit"].get<double>() >= 1e-6;
+      if (!IsNumberOrNull(h["log_likelihood"])) return fail() << "log_likelihood is neither a number nor null";
+      any_explained = any_explained || h["log_likelihood"].is_number();
       if (k > 0 && hypotheses[k - 1]["confidence"].get<double>() < h["confidence"].get<double>()) {
         return fail() << "specific: confidence is not decreasing";
       }
     }
     if (std::abs(total - 1) > 1e-9) return fail() << "specific: confidences do not sum to 1";
-    if ((identify_case == "none") == any_fits) return fail() << "specific: case none iff nothing fits";
+    if ((identify_case == "none") == (any_fits && any_explained)) {
+      return fail() << "specific: case none iff nothing fits or no sample is explained";
+    }
+    // also_consistent: formations of the record, each once, not the best one.
+    std::set<std::string> also;
+    for (const json& a : record["also_consistent"]) {
+      if (!a["name"].is_string() || !names.count(a["name"].get<std::string>()) || a["name"] == record["best"] ||
+          !also.insert(a["name"].get<std::string>()).second) {
+        return fail() << "also_consistent holds a name that is not another formation's, once";
+      }
+    }
+    // The plate's names have no pose: its feature sets are its formations.
+    if (record["best_feature_set"] != record["best"] || record["feature_sets"].size() != hypotheses.size()) {
+      return fail() << "feature sets are not the formations";
+    }
     if (identify_case == "unique" && hypotheses[0]["confidence"].get<double>() < 0.99) {
       return fail() << "specific: unique with a confidence below 0.99";
     }
@@ -262,17 +279,31 @@ TEST(IdentifyCliTest, FaceFaceReadingIsUniquelyFaceFace) {
   }
 }
 
-// The dimension-aware method names the corner the paper's vertex-face reading came from.
-TEST(IdentifyCliTest, SpecificMethodNamesTheVertexFaceReadingsCorner) {
+// The default method names the corner the paper's vertex-face reading came from, and says which
+// larger formations explain it too: the two edge-faces and face-face that have that corner, with
+// their other contacts unloaded.
+TEST(IdentifyCliTest, SpecificMethodNamesTheVertexFaceReadingsCornerAndItsAlternatives) {
   const std::string library = CompilePaper();
   const Example example = Examples()[1];
   const std::vector<json> records =
       ParseLines(RunOk({"identify", library, "--sensor", example.sensor, "--input", example.csv}));
   ASSERT_EQ(records.size(), 1u);
-  EXPECT_TRUE(ValidRecord(records[0], 0, "specific"));  // the default method
-  EXPECT_EQ(records[0]["case"], "unique");
-  EXPECT_EQ(records[0]["best"], "vertex-face-x+y-");
-  EXPECT_EQ(records[0]["hypotheses"][0]["dimension"], 3);
+  const json& r = records[0];
+  EXPECT_TRUE(ValidRecord(r, 0, "specific"));  // the default method
+  EXPECT_EQ(r["best"], "vertex-face-x+y-");
+  EXPECT_EQ(r["hypotheses"][0]["dimension"], 3);
+  // Not unique: the prior gives loads on one corner of the others a share (measured 0.85).
+  EXPECT_EQ(r["case"], "several");
+  EXPECT_GT(r["hypotheses"][0]["confidence"].get<double>(), 0.7);
+  std::set<std::string> also;
+  double also_confidence = 0;
+  for (const json& a : r["also_consistent"]) {
+    also.insert(a["name"].get<std::string>());
+    also_confidence += a["confidence"].get<double>();
+  }
+  EXPECT_EQ(also, (std::set<std::string>{"face-face", "edge-face-x+", "edge-face-y-"}));
+  // They hold the rest of the confidence.
+  EXPECT_NEAR(also_confidence + r["hypotheses"][0]["confidence"].get<double>(), 1.0, 1e-6);
 }
 
 TEST(IdentifyCliTest, VertexFaceReadingIsConsistentWithItsCorner) {

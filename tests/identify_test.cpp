@@ -338,13 +338,14 @@ TEST(IdentifyTest, SpecificLoadThroughTheCentreIsUniquelyFaceFace) {
   EXPECT_GE(*best.confidence, kDecisiveConfidence);
 }
 
-TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormation) {
+TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormationWithItsContainersBeside) {
   // In the vertex-face cone and, nested, in both edge-face cones and face-face, all at distance
-  // zero: the most specific formation, of dimension 3, wins.
+  // zero: the most specific formation, of dimension 3, is the likeliest; the others explain the
+  // reading only with their other contacts unloaded, which the prior makes unlikely.
   const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   const IdentifyResult& result =
-      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10)));
+      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 100)));
   const HypothesisResult& best = result.ranked.front();
   EXPECT_EQ(Best(identifier, result), "vertex-face-x+y-");
   EXPECT_EQ(best.dimension, 3);
@@ -352,14 +353,29 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormation) {
   ASSERT_TRUE(best.d_noise && best.fit && best.confidence);
   EXPECT_NEAR(*best.d_noise, 0.0, 1e-6);
   EXPECT_NEAR(*best.fit, 1.0, 1e-6);
-  EXPECT_EQ(result.identify_case, IdentifyCase::kUnique);
-  // The two edge-face formations (dimension 5) fit as well and come next.
-  ASSERT_GE(result.ranked.size(), 3u);
+  // Every other formation that explains the reading does so through this corner's cone, with
+  // its mixture's weight on it: the posterior is the corner's weight over the sum of them all
+  // (at 100 N the formations' own spread-out shares add below 0.1%).
+  double weights = 0;
+  for (std::size_t i = 0; i < identifier.size(); ++i) {
+    for (const auto& [cone, weight] : identifier.mixture(i)) {
+      if (cone == "vertex-face-x+y-") weights += weight;
+    }
+  }
+  EXPECT_NEAR(*best.confidence, 1 / weights, 2e-3);
+  EXPECT_EQ(result.identify_case, *best.confidence >= kDecisiveConfidence ? IdentifyCase::kUnique
+                                                                          : IdentifyCase::kSeveral);
+  // The two edge-face formations (dimension 5) come next, then face-face; all three contain the
+  // corner's cone and fit: they are the answer's alternatives, in ranked order.
+  ASSERT_GE(result.ranked.size(), 4u);
   for (std::size_t k = 1; k <= 2; ++k) {
     const std::string name = identifier.name(result.ranked[k].hypothesis);
     EXPECT_TRUE(name == "edge-face-x+" || name == "edge-face-y-") << name;
     EXPECT_EQ(result.ranked[k].dimension, 5);
   }
+  EXPECT_EQ(identifier.name(result.ranked[3].hypothesis), "face-face");
+  ASSERT_EQ(result.also_consistent.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(result.also_consistent[k], result.ranked[k + 1].hypothesis);
 }
 
 TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
@@ -393,12 +409,17 @@ TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
       sum += *r.confidence;
     }
     EXPECT_NEAR(sum, 1.0, 1e-12);
-    // The case follows from the best formation's fit and confidence.
+    // The case follows from the best formation's fit and confidence, and whether the Monte Carlo
+    // set explains the reading at all.
     const HypothesisResult& best = result.ranked.front();
-    bool any_fits = false;
-    for (const HypothesisResult& r : result.ranked) any_fits = any_fits || *r.fit >= kDefaultSignificance;
+    bool any_fits = false, any_explained = false;
+    for (const HypothesisResult& r : result.ranked) {
+      any_fits = any_fits || *r.fit >= kDefaultSignificance;
+      ASSERT_TRUE(r.log_likelihood.has_value());
+      any_explained = any_explained || std::isfinite(*r.log_likelihood);
+    }
     const IdentifyCase expected =
-        !any_fits ? IdentifyCase::kNone
+        !(any_fits && any_explained) ? IdentifyCase::kNone
         : (*best.fit >= kDefaultSignificance && *best.confidence >= kDecisiveConfidence)
             ? IdentifyCase::kUnique
             : IdentifyCase::kSeveral;

@@ -29,6 +29,10 @@ int main(int argc, char** argv) {
 
     std::cout << cfid::to_string(result.identify_case) << " "
               << identifier.name(result.ranked.front().hypothesis) << "\n";
+    // The larger formations that contain the answer's cone and explain the reading too.
+    std::cout << "  also consistent:";
+    for (std::size_t j : result.also_consistent) std::cout << " " << identifier.name(j);
+    std::cout << "\n";
     // The default method (specific) gives every formation a posterior confidence.
     for (const cfid::HypothesisResult& h : result.ranked) {
       std::cout << "  " << identifier.name(h.hypothesis) << " dimension=" << h.dimension

@@ -1,9 +1,12 @@
 #pragma once
 /// @file
-/// The dimension-aware method's statistics (docs/identification.md, "The specific method"): a
-/// goodness of fit with the degrees of freedom a cone leaves free, and the evidence for a
-/// formation with a cost per cone dimension, so that of nested formations that fit a reading
-/// equally well the most specific (lowest-dimensional) one wins.
+/// The specific method's model (docs/identification.md, "The model"): the prior over a
+/// formation's contact wrenches as a mixture over the cones that carry its load, the density
+/// of a wrench spread evenly over a cone's directions, and the goodness of fit of a reading.
+
+#include <cstddef>
+#include <utility>
+#include <vector>
 
 namespace cfid {
 
@@ -16,15 +19,59 @@ namespace cfid {
 /// the distance to its nearest facet, one direction).
 [[nodiscard]] int ResidualDegreesOfFreedom(int dimension);
 
-/// λ, the log-evidence cost of one cone dimension for a reading of whitened norm `s`:
-/// `max(0, log(s / sqrt(2π)))`. A flat prior on the contact wrench over a ball of radius s (in
-/// noise standard deviations) spread over a k-dimensional cone costs `k log s` in log evidence,
-/// and the Gaussian integral over those k directions gives back `(k/2) log 2π`.
-[[nodiscard]] double DimensionPenalty(double s);
+/// How a formation's load is shared among its contacts, a priori.
+struct LoadPrior {
+  /// η: the probability that one contact, any of the formation's n equally, carries all of it.
+  double single_contact = 0;
+  /// q: otherwise, the probability that each contact, independently, carries none (at least one
+  /// carries some).
+  double unloaded = 0;
+};
 
-/// The log evidence, up to a constant common to all formations, of a formation whose cone has
-/// dimension `dimension` and lies at whitened distance `d` from the reading:
-/// `-d²/2 - λ dimension` (Laplace's approximation; docs/identification.md).
-[[nodiscard]] double LogEvidence(double d, int dimension, double penalty);
+/// One cone of a formation's prior mixture and its weight.
+struct MixtureTerm {
+  std::size_t component = 0;
+  double weight = 0;
+};
+
+/// The prior of a formation with n = `contacts.size()` contacts as a mixture of the cones that
+/// carry its load: each contact alone (`contacts[j]`, the cone of contact j) with weight η / n;
+/// each formation strictly inside it (`nested`: its cone and its number of contacts m) with
+/// `(1 - η) q^u (1 - q)^(n-u) / (1 - q^n)`, u = max(1, n - m) the contacts it leaves unloaded;
+/// the formation's own cone `own` with the rest. If the nested weights would leave the own cone
+/// less than `(1 - η)(1 - q)^n / (1 - q^n)` (all contacts loaded), they are scaled down to leave
+/// it that. Terms on the same cone are merged; the weights sum to 1.
+/// @pre 0 <= η < 1, 0 <= q < 1, `contacts` non-empty.
+[[nodiscard]] std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
+                                                   const std::vector<std::size_t>& contacts,
+                                                   const std::vector<std::pair<std::size_t, int>>& nested);
+
+/// The log of the density of a wrench spread evenly over the directions of a cone of dimension
+/// k whose SolidAngle is `fraction` of its hull's unit sphere: `-log |S^{k-1}| - log fraction`
+/// (the radial part is LogRadialDensity's).
+/// @pre 1 <= dimension <= 6, fraction > 0.
+[[nodiscard]] double LogConeDensity(int dimension, double fraction);
+
+/// `log V_m(h)`, the log volume of the m-ball of radius h (0 for m = 0): the slab of half-width
+/// h around a cone's hull in which the Monte Carlo set's samples count for it under bounded
+/// noise.
+/// @pre 0 <= m <= 6, h > 0.
+[[nodiscard]] double LogBallVolume(int m, double h);
+
+/// `log` of the standard Gaussian density in m dimensions at distance d:
+/// `-d²/2 - (m/2) log 2π`.
+[[nodiscard]] double LogGaussianDensity(int m, double d);
+
+/// The log density of the scale-invariant radial prior on a k-dimensional cone at whitened norm
+/// r, up to a constant common to all cones: `-k log max(r, 1)` (the density `1/r` of log r,
+/// spread over the `r^(k-1)` of the sphere of radius r; below one noise standard deviation a
+/// reading carries no scale).
+[[nodiscard]] double LogRadialDensity(int dimension, double norm);
+
+/// The closed form that stands in for a cone's likelihood when the Monte Carlo set meets no cone
+/// (case `none`): Gaussian noise at whitened distance d from a cone of dimension k, with the
+/// density spread as LogConeDensity and LogRadialDensity say:
+/// `LogGaussianDensity(6 - k, d) + LogConeDensity(k, fraction) + LogRadialDensity(k, r)`.
+[[nodiscard]] double LogClosedFormLikelihood(double d, int dimension, double fraction, double norm);
 
 }  // namespace cfid

@@ -11,14 +11,17 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cfid/contact.hpp"
 #include "cfid/distance.hpp"
+#include "cfid/evidence.hpp"
 #include "cfid/library.hpp"
 #include "cfid/membership.hpp"
 #include "cfid/monte_carlo.hpp"
 #include "cfid/sensor.hpp"
+#include "cfid/solid_angle.hpp"
 #include "cfid/wrench.hpp"
 
 namespace cfid {
@@ -39,10 +42,12 @@ enum class IdentifyMethod {
   /// confidence. Of nested formations it names the largest almost always, since a
   /// lower-dimensional cone holds a noisy reading with probability zero.
   kPaper,
-  /// Dimension-aware: each formation's whitened distance gives a goodness of fit with
-  /// 6 - dimension degrees of freedom and a log evidence that charges every cone dimension
-  /// (evidence.hpp), so that among formations that fit, the most specific is preferred;
-  /// confidences are the posterior probabilities across all formations.
+  /// The posterior of a stated generative model (docs/identification.md): per formation a prior
+  /// over its contact wrenches that lets some contacts carry no load (a mixture over the cones
+  /// nested in its own) and spreads evenly over its cone's directions (so of two nested cones
+  /// the smaller is the likelier where both explain a reading), and the sensor's own noise,
+  /// through the Monte Carlo set and the batched kernel; confidences are the posterior
+  /// probabilities across all formations.
   kSpecific,
 };
 
@@ -74,6 +79,14 @@ inline constexpr double kMaxReadingBoxes = 1e12;
 /// the paper's membership literally, to within rounding.
 inline constexpr double kDefaultTolerance = 2.5;
 
+/// The specific method's defaults, chosen by measurement (docs/results.md): the load prior's
+/// η and q (LoadPrior), the slab half-width h in noise standard deviations, and the directions
+/// per cone of its solid angle.
+inline constexpr double kDefaultSingleContactPrior = 0.1;
+inline constexpr double kDefaultUnloadedProbability = 0.03;
+inline constexpr double kDefaultBandwidth = 0.5;
+inline constexpr int kDefaultSolidAngleDirections = 4096;
+
 /// Parameters of the identification.
 struct IdentifyOptions {
   /// How formations are compared.
@@ -86,10 +99,24 @@ struct IdentifyOptions {
   double tolerance = kDefaultTolerance;
   /// N, the size of the Monte Carlo set F (eq. 40), >= 1.
   int samples = 4096;
-  /// Seed of F; reading `index` uses ReadingSeed(seed, index).
+  /// Seed of F. Method paper: reading `index` draws its own set, ReadingSeed(seed, index).
+  /// Method specific: one set of sensor errors is drawn when the Identifier is built and
+  /// shifted to each reading, so that an answer does not depend on the reading's index; the
+  /// solid angles' directions are drawn from it too.
   std::uint64_t seed = 0;
   /// Method specific: the goodness of fit below which a formation does not fit, in (0, 1).
   double significance = kDefaultSignificance;
+  /// Method specific: η, the prior probability that one contact carries all of a formation's
+  /// load, in [0, 1).
+  double single_contact_prior = kDefaultSingleContactPrior;
+  /// Method specific: q, the prior probability that a contact carries no load (when the load is
+  /// not on one contact alone), in [0, 1).
+  double unloaded_probability = kDefaultUnloadedProbability;
+  /// Method specific: h, the half-width in noise standard deviations of the slab around a
+  /// lower-dimensional cone's hull in which samples of F count for it, > 0.
+  double bandwidth = kDefaultBandwidth;
+  /// Method specific: the directions drawn for each cone's solid angle, >= 16.
+  int solid_angle_directions = kDefaultSolidAngleDirections;
 };
 
 /// What identification found for one hypothesis. Fields a case or method does not compute are
@@ -116,6 +143,9 @@ struct HypothesisResult {
   /// Method specific: the goodness of fit, P(chi-square >= d_noise²) with
   /// ResidualDegreesOfFreedom(dimension) degrees of freedom.
   std::optional<double> fit;
+  /// Method specific: `log p(reading | formation)` under the model, up to a constant common to
+  /// all formations; -infinity when no sample of F is explained by any cone of its mixture.
+  std::optional<double> log_likelihood;
   /// Method paper, case several, the candidates: p_i / N. Method specific, every formation: the
   /// posterior probability from the log evidences (they sum to 1).
   std::optional<double> confidence;
@@ -130,11 +160,18 @@ struct FeatureSetResult {
 };
 
 /// The answer for one reading: the case and every hypothesis, best first. With the specific
-/// method the case is `none` when no formation fits, `unique` when the best formation fits and
+/// method the case is `none` when no formation fits (no sample of F is explained by any cone,
+/// or no goodness of fit reaches the significance), `unique` when the best formation fits and
 /// its confidence is at least kDecisiveConfidence, `several` otherwise.
 struct IdentifyResult {
   IdentifyCase identify_case = IdentifyCase::kNone;
   std::vector<HypothesisResult> ranked;
+  /// The formations whose cones strictly contain the best one's (compiled ones, by the
+  /// library's nesting) and that fit the reading (method specific: goodness of fit at least the
+  /// significance; method paper: nominally in the cone, or box-feasible in case none), in the
+  /// order of `ranked`: a vertex-face answer lists face-face, which explains the reading too
+  /// with three corners unloaded.
+  std::vector<std::size_t> also_consistent;
   /// Every feature set (FeatureSetName), by summed confidence, best first; ties (and sets with
   /// no confidence) in the order of their best formation in `ranked`.
   std::vector<FeatureSetResult> feature_sets;
@@ -160,6 +197,21 @@ class Identifier {
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
   /// The dimension of hypothesis i's cone.
   [[nodiscard]] int dimension(std::size_t i) const { return hypotheses_[i].hull.dimension(); }
+  /// Method specific: the solid angle of hypothesis i's cone within its hull, in the sensor's
+  /// whitened metric (EstimateSolidAngle).
+  [[nodiscard]] const SolidAngle& solid_angle(std::size_t i) const {
+    return components_[hypotheses_[i].component].solid_angle;
+  }
+  /// Method specific: hypothesis i's prior as a mixture over cones (LoadMixture), as
+  /// (name of the cone, weight) pairs: a hypothesis's own name, or `contact j of NAME` for the
+  /// cone of one contact that no one-contact hypothesis has.
+  [[nodiscard]] std::vector<std::pair<std::string, double>> mixture(std::size_t i) const;
+  /// The hypotheses whose cones strictly contain hypothesis i's: by the library's nesting, and
+  /// (method specific) for hypotheses without a face form, by that of the face forms converted
+  /// when the Identifier was built.
+  [[nodiscard]] const std::vector<std::size_t>& containers(std::size_t i) const {
+    return hypotheses_[i].containers;
+  }
   /// The number of distinct feature sets (FeatureSetName) among the hypotheses.
   [[nodiscard]] std::size_t feature_set_count() const { return feature_set_names_.size(); }
   /// Feature set k's name, numbered in the order their first hypothesis appears.
@@ -186,20 +238,45 @@ class Identifier {
   [[nodiscard]] bool Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const;
   void IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S, std::uint64_t index) const;
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
+  // Fills the result's also_consistent list for the best formation.
+  void ListAlsoConsistent(Workspace& workspace) const;
   // Fills the result's feature sets from its ranked hypotheses.
   void RankFeatureSets(Workspace& workspace) const;
 
+  // A cone of the specific method's mixtures: a hypothesis's own, or one contact's alone.
+  struct Component {
+    std::string name;
+    WeightedHull noise_hull;  // the hull in the whitened noise metric
+    // Its face form for the samples of F: those whose projection onto the hull is in the cone,
+    // and (bounded noise) within the bandwidth of the hull.
+    BatchedFaceForm slab;
+    SolidAngle solid_angle;
+    double log_density;       // LogConeDensity
+  };
   struct Hypothesis {
     std::string name;
     std::size_t feature_set;
     bool compiled;
+    std::optional<FaceForm> face_form;  // the library's, or (method specific) converted when built
     SpanForm span;
     WeightedCone cone;        // in the error-box weight Q (d_min)
     WeightedCone noise_cone;  // whitened by the noise covariance (d_noise)
     WeightedHull hull;
-    BatchedFaceForm face;  // empty unless compiled
+    BatchedFaceForm face;  // empty without a face form
+    std::size_t component;                // its own cone among components_
+    std::vector<MixtureTerm> mixture;     // its prior (specific)
+    std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
+  // The log density of g's distance to c's hull that goes with the count of its slab: the
+  // Gaussian's for Gaussian noise, the slab's inverse volume for bounded noise.
+  [[nodiscard]] double LogHullDistanceDensity(const Component& c, const Wrench& g) const;
+  void BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
+                          const Library& library);
+
   std::vector<Hypothesis> hypotheses_;
+  std::vector<Component> components_;
+  MonteCarloSet noise_;  // method specific: sensor errors in C, shifted to each reading
+  bool gaussian_noise_ = false;
   std::vector<std::string> feature_set_names_;
   SensorModel sensor_;
   Eigen::Matrix<double, 6, 6> noise_weight_;  // NoiseCovariance(sensor_)^-1
@@ -220,6 +297,8 @@ class Workspace {
   std::vector<double> scratch_;  // the kernel's rows (BatchedFaceForm::CountContained)
   DistanceWorkspace distance_;
   std::vector<std::size_t> feature_set_position_;  // a set's place in result_.feature_sets
+  std::vector<double> component_log_likelihood_;
+  std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   IdentifyResult result_;
 };
 

@@ -35,7 +35,8 @@ struct SolidAngle {
 /// gnomonic projection (directions `μ + t`, t Gaussian on the tangent plane with the mean and
 /// covariance of the generators' projections), each weighted by its exact density, so that a
 /// narrow cone costs as little as a wide one; any other cone by directions uniform on the
-/// sphere. The estimate is unbiased either way.
+/// sphere. The estimate is unbiased either way, and never 0: a cone that no direction lands in
+/// counts as holding the direction of least weight.
 /// @param face K's face form (its dimension is the hull's)
 /// @param metric symmetric positive definite
 /// @param directions the sample size, >= 16
