@@ -135,7 +135,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
                                      face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
                                      std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull),
-                                     std::move(batched), 0, {}, {}});
+                                     std::move(batched), {}, {}});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
@@ -173,10 +173,7 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
   std::vector<const ContactFormation*> formations;
   for (const CompiledFormation& f : library.formations()) formations.push_back(&f.formation);
   for (const ContactFormation& f : uncompiled) formations.push_back(&f);
-  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
-    Hypothesis& h = hypotheses_[i];
-    h.component = add_component(h.name, h.span, *h.face_form);
-  }
+  for (const Hypothesis& h : hypotheses_) add_component(h.name, h.span, *h.face_form);  // cone i is hypothesis i's
   // The cone of each distinct contact.
   std::vector<std::pair<Contact, std::size_t>> contact_cones;
   auto same = [](const Contact& a, const Contact& b) {
@@ -184,7 +181,7 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
            (a.mu == 0 || a.pyramid_sides == b.pyramid_sides) && a.tangent == b.tangent;
   };
   for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
-    if (formations[i]->contacts().size() == 1) contact_cones.emplace_back(formations[i]->contacts()[0], hypotheses_[i].component);
+    if (formations[i]->contacts().size() == 1) contact_cones.emplace_back(formations[i]->contacts()[0], i);
   }
   auto cone_of = [&](const Contact& contact, const std::string& owner, std::size_t j) {
     for (const auto& [known, component] : contact_cones) {
@@ -204,20 +201,15 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     std::vector<std::pair<std::size_t, int>> nested;
     for (std::uint32_t j : nesting.nested(i)) {
       if (nesting.StrictlyContains(i, j)) {
-        nested.emplace_back(hypotheses_[j].component, static_cast<int>(formations[j]->contacts().size()));
+        nested.emplace_back(j, static_cast<int>(formations[j]->contacts().size()));
       }
     }
-    hypotheses_[i].mixture = LoadMixture(prior, hypotheses_[i].component, contacts, nested);
+    hypotheses_[i].mixture = LoadMixture(prior, i, contacts, nested);
   }
   noise_ = MonteCarloSet(options_.samples);
   noise_.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
 }
 
-std::vector<std::pair<std::string, double>> Identifier::mixture(std::size_t i) const {
-  std::vector<std::pair<std::string, double>> out;
-  for (const MixtureTerm& t : hypotheses_[i].mixture) out.emplace_back(components_[t.component].name, t.weight);
-  return out;
-}
 
 Workspace::Workspace(const Identifier& identifier)
     : samples_(identifier.options().method == IdentifyMethod::kPaper ? identifier.options().samples : 0) {
@@ -388,7 +380,7 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
   const bool explained = best > minus_infinity;
   if (!explained) {
     for (HypothesisResult& r : ranked) {
-      const Component& c = components_[hypotheses_[r.hypothesis].component];
+      const Component& c = components_[r.hypothesis];
       r.confidence = LogClosedFormLikelihood(*r.d_noise, r.dimension, c.solid_angle.fraction, norm);
       best = std::max(best, *r.confidence);
     }

@@ -1,19 +1,26 @@
 // The identifier (section 5.3): its three cases, the compiled route against the LP route,
 // reproducibility, threads, and no allocation per reading.
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <limits>
 #include <cstdlib>
 #include <new>
 #include <random>
 #include <thread>
 
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <gtest/gtest.h>
 
 #include "cfid/error.hpp"
 #include "cfid/evidence.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
+#include "cfid/solid_angle.hpp"
 #include "evaluation_sets.hpp"
+#include "test_files.hpp"
 
 // Counts allocations while `g_counting` is set, to prove the online path allocates nothing.
 namespace {
@@ -40,6 +47,9 @@ using testing::PlateHypotheses;
 using testing::PlateLibrary;
 
 constexpr double kTolerance = 1e-9;
+// A posterior against the direct integral of its model: the Identifier's Monte Carlo, the
+// integral's own, and (bounded noise) the slab's smoothing of the hull distance.
+constexpr double kModelTolerance = 0.02;  // measured: 0.011 at most (bounded noise, a 1% share)
 
 const Wrench kHalfWidths = (Wrench() << 0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356).finished();
 
@@ -187,7 +197,7 @@ std::vector<Wrench> RandomReadings(int count, std::uint64_t seed) {
 
 TEST(IdentifyTest, LpRouteAgreesWithCompiledRoute) {
   for (const double tolerance : {kDefaultTolerance, 0.5}) {
-    IdentifyOptions options;
+    IdentifyOptions options = PaperMethod();
     options.tolerance = tolerance;
     options.samples = 128;  // the LP route solves one LP per sample
     const Identifier compiled(PlateLibrary(), {}, PaperSensor(), options);
@@ -225,8 +235,10 @@ TEST(IdentifyTest, ForceExactlyAtACornerIsInEveryFormationThatHasTheCornerOnBoth
   // On the boundary of face-face and of both edge-face cones, and in the vertex-face one: the
   // nested formations must all contain it, whatever the rounding (SPEC §3, nesting).
   const Wrench g = ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10));
-  const Identifier compiled(PlateLibrary(), {}, PaperSensor());
-  const Identifier lp(Library(), PlateHypotheses(), PaperSensor());
+  IdentifyOptions options = PaperMethod();
+  options.tolerance = kDefaultTolerance;
+  const Identifier compiled(PlateLibrary(), {}, PaperSensor(), options);
+  const Identifier lp(Library(), PlateHypotheses(), PaperSensor(), options);
   for (const Identifier* identifier : {&compiled, &lp}) {
     Workspace workspace(*identifier);
     const IdentifyResult& result = Identify(*identifier, workspace, g);
@@ -264,8 +276,11 @@ TEST(IdentifyTest, SameSeedReproducesConfidencesAndIndexSelectsTheStream) {
   EXPECT_TRUE(differs) << "another reading index should draw another Monte Carlo set";
 }
 
-TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
+class IdentifyThreadsTest : public ::testing::TestWithParam<IdentifyMethod> {};
+
+TEST_P(IdentifyThreadsTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
   IdentifyOptions options = PaperMethod();
+  options.method = GetParam();
   options.tolerance = 0.5;
   options.samples = 512;
   const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
@@ -296,9 +311,14 @@ TEST(IdentifyTest, TwoThreadsWithTheirOwnWorkspacesMatchTheSerialResults) {
         EXPECT_EQ(threaded[t][i].ranked[k].confidence, serial[i].ranked[k].confidence);
         EXPECT_EQ(threaded[t][i].ranked[k].d_min, serial[i].ranked[k].d_min);
       }
+      EXPECT_EQ(threaded[t][i].also_consistent, serial[i].also_consistent);
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(BothMethods, IdentifyThreadsTest,
+                         ::testing::Values(IdentifyMethod::kPaper, IdentifyMethod::kSpecific),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
 
 TEST(IdentifyTest, CompiledRouteAllocatesNothingPerReading) {
   IdentifyOptions options = PaperMethod();
@@ -358,8 +378,8 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormationWithItsConta
   // (at 100 N the formations' own spread-out shares add below 0.1%).
   double weights = 0;
   for (std::size_t i = 0; i < identifier.size(); ++i) {
-    for (const auto& [cone, weight] : identifier.mixture(i)) {
-      if (cone == "vertex-face-x+y-") weights += weight;
+    for (const MixtureTerm& t : identifier.mixture(i)) {
+      if (identifier.cone_name(t.component) == "vertex-face-x+y-") weights += t.weight;
     }
   }
   EXPECT_NEAR(*best.confidence, 1 / weights, 2e-3);
@@ -425,6 +445,112 @@ TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
             : IdentifyCase::kSeveral;
     EXPECT_EQ(result.identify_case, expected);
   }
+}
+
+// One noise set, drawn from the seed when the Identifier is built: a reading's answer does not
+// depend on its index in the stream, and another seed moves confidences by Monte Carlo error.
+TEST(IdentifyTest, SpecificAnswersDoNotDependOnTheReadingsIndexAndTheSeedIsReproducible) {
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
+  IdentifyOptions other;
+  other.seed = 12345;
+  const Identifier reseeded(PlateLibrary(), {}, PaperSensor(), other);
+  const Identifier again(PlateLibrary(), {}, PaperSensor(), other);
+  Workspace a(identifier), b(reseeded), c(again);
+  const Wrench g = ReadingOfForce(kNearCorner, Vector3(0.1, 0.2, 17));
+  const IdentifyResult first = Identify(identifier, a, g, 0);
+  const IdentifyResult later = Identify(identifier, a, g, 987654);
+  const IdentifyResult x = Identify(reseeded, b, g, 3);
+  const IdentifyResult y = Identify(again, c, g, 3);
+  bool moved = false;
+  for (std::size_t k = 0; k < first.ranked.size(); ++k) {
+    EXPECT_EQ(first.ranked[k].hypothesis, later.ranked[k].hypothesis);
+    EXPECT_EQ(first.ranked[k].confidence, later.ranked[k].confidence);
+    EXPECT_EQ(x.ranked[k].confidence, y.ranked[k].confidence);
+    for (const HypothesisResult& r : x.ranked) {
+      if (r.hypothesis != first.ranked[k].hypothesis) continue;
+      EXPECT_NEAR(*r.confidence, *first.ranked[k].confidence, 0.05);
+      moved = moved || r.confidence != first.ranked[k].confidence;
+    }
+  }
+  EXPECT_TRUE(moved);
+}
+
+TEST(IdentifyTest, SpecificRefusesModelOptionsOutOfRange) {
+  auto refused = [](auto set, const char* what) {
+    IdentifyOptions options;
+    set(options);
+    EXPECT_TRUE(testing::ThrowsErrorWith([&] { Identifier(PlateLibrary(), {}, PaperSensor(), options); }, {what}));
+  };
+  for (double p : {-0.1, 1.0, 2.0, std::numeric_limits<double>::quiet_NaN()}) {
+    refused([p](IdentifyOptions& o) { o.single_contact_prior = p; }, "single-contact prior");
+    refused([p](IdentifyOptions& o) { o.unloaded_probability = p; }, "unloaded probability");
+  }
+  for (double h : {0.0, -1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    refused([h](IdentifyOptions& o) { o.bandwidth = h; }, "bandwidth");
+  }
+  refused([](IdentifyOptions& o) { o.solid_angle_directions = 15; }, "solid-angle directions");
+  IdentifyOptions zero;
+  zero.single_contact_prior = 0;
+  zero.unloaded_probability = 0;
+  EXPECT_NO_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), zero));
+}
+
+// The paper method lists the answer's containers that hold the reading too.
+TEST(IdentifyTest, PaperMethodListsTheContainersThatHoldTheReading) {
+  IdentifyOptions options = PaperMethod();
+  options.tolerance = kDefaultTolerance;
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), options);
+  Workspace workspace(identifier);
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 10)));
+  ASSERT_EQ(result.identify_case, IdentifyCase::kSeveral);
+  const std::size_t best = result.ranked.front().hypothesis;
+  EXPECT_EQ(identifier.containers(best).empty(), result.also_consistent.empty());
+  for (std::size_t j : result.also_consistent) {
+    EXPECT_NE(std::find(identifier.containers(best).begin(), identifier.containers(best).end(), j),
+              identifier.containers(best).end());
+    for (const HypothesisResult& r : result.ranked) {
+      if (r.hypothesis == j) {
+        EXPECT_TRUE(r.nominal_in_cone);
+      }
+    }
+  }
+}
+
+// Formations that differ only in their pose are one feature set; confidences sum over them.
+TEST(IdentifyTest, FeatureSetsSumTheConfidencesOfTheirPoses) {
+  EXPECT_EQ(FeatureSetName("W.v0~plate.f5@o3"), "W.v0~plate.f5");
+  EXPECT_EQ(FeatureSetName("face-face"), "face-face");
+  EXPECT_EQ(FeatureSetName("a@b@o1"), "a@b");
+  // The plate's corner at two poses (the second a hair away) and its edge.
+  std::vector<ContactFormation> hypotheses;
+  auto renamed = [](const ContactFormation& f, const std::string& name, const Vector3& shift) {
+    std::vector<Contact> contacts = f.contacts();
+    for (Contact& c : contacts) c.point += shift;
+    return ContactFormation(name, contacts);
+  };
+  hypotheses.push_back(renamed(PlateHypotheses()[6], "corner@o0", Vector3::Zero()));
+  hypotheses.push_back(renamed(PlateHypotheses()[6], "corner@o1", Vector3(0.001, 0, 0)));
+  hypotheses.push_back(renamed(PlateHypotheses()[1], "edge@o0", Vector3::Zero()));
+  const Library library = CompileLibrary(hypotheses);
+  const Identifier identifier(library, {}, PaperSensor());
+  ASSERT_EQ(identifier.feature_set_count(), 2u);
+  EXPECT_EQ(identifier.feature_set_name(0), "corner");
+  EXPECT_EQ(identifier.feature_set_name(1), "edge");
+  EXPECT_EQ(identifier.feature_set(1), 0u);
+  Workspace workspace(identifier);
+  const IdentifyResult& result =
+      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 20)));
+  ASSERT_EQ(result.feature_sets.size(), 2u);
+  double corner = 0;
+  for (const HypothesisResult& r : result.ranked) {
+    if (identifier.feature_set(r.hypothesis) == 0) corner += *r.confidence;
+  }
+  EXPECT_EQ(result.feature_sets[0].feature_set, 0u);
+  EXPECT_NEAR(*result.feature_sets[0].confidence, corner, 1e-12);
+  EXPECT_NEAR(*result.feature_sets[0].confidence + *result.feature_sets[1].confidence, 1.0, 1e-12);
+  // The two poses share the corner nearly evenly.
+  EXPECT_GT(*result.ranked[1].confidence, 0.2);
 }
 
 TEST(IdentifyTest, SpecificPullIsNone) {
@@ -508,12 +634,15 @@ TEST(IdentifyTest, SpecificRouteAllocatesNothingPerReading) {
   EXPECT_EQ(g_allocations.load(), 0);
 }
 
-TEST(IdentifyTest, SpecificLpRouteGivesTheCompiledRoutesAnswer) {
+// Hypotheses without a face form are converted when the Identifier is built, and related to the
+// library's cones by the same exact nesting: the same answers as compiled ones.
+TEST(IdentifyTest, SpecificHypothesesWithoutAFaceFormGiveTheCompiledRoutesAnswer) {
   const Identifier compiled(PlateLibrary(), {}, PaperSensor());
   const Identifier lp(Library(), PlateHypotheses(), PaperSensor());
   for (std::size_t i = 0; i < lp.size(); ++i) {
     ASSERT_FALSE(lp.compiled(i));
     EXPECT_EQ(lp.dimension(i), compiled.dimension(i)) << lp.name(i);
+    EXPECT_EQ(lp.containers(i), compiled.containers(i)) << lp.name(i);
   }
   Workspace compiled_workspace(compiled), lp_workspace(lp);
   std::vector<Wrench> readings = RandomReadings(18, 43);
@@ -527,6 +656,7 @@ TEST(IdentifyTest, SpecificLpRouteGivesTheCompiledRoutesAnswer) {
     const IdentifyResult b = Identify(lp, lp_workspace, readings[i], i);
     EXPECT_EQ(a.identify_case, b.identify_case);
     EXPECT_EQ(Best(compiled, a), Best(lp, b));
+    EXPECT_EQ(a.also_consistent, b.also_consistent);
     ASSERT_EQ(a.ranked.size(), b.ranked.size());
     for (std::size_t k = 0; k < a.ranked.size(); ++k) {
       // Match by name: near-ties may swap places.
@@ -539,6 +669,99 @@ TEST(IdentifyTest, SpecificLpRouteGivesTheCompiledRoutesAnswer) {
       EXPECT_EQ(x.dimension, y->dimension);
       EXPECT_NEAR(*x.confidence, *y->confidence, 1e-9) << compiled.name(x.hypothesis);
       EXPECT_NEAR(*x.d_noise, *y->d_noise, 1e-9 * (1 + *x.d_noise)) << compiled.name(x.hypothesis);
+    }
+  }
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// The specific method's posterior against a direct numerical integration of its model
+// (docs/identification.md): hand-built nested cones, the edge-face x+ and its corner x+y-.
+
+// The model's likelihood of cone c for the contact wrench w0 = -g (C = S here), integrated over
+// the cone's hull directly: points z of the hull (whitened coordinates) uniform in a cube around
+// the projection of z0, each weighted by the noise density at z0 - z and the prior density
+// |z|^-k / (|S^{k-1}| Ω) with the exact radius. No Monte Carlo set, no slab, no closed form.
+double DirectLikelihood(const Identifier& identifier, std::size_t c, const SpanForm& span, const FaceForm& face,
+                        const SensorModel& sensor, const Wrench& w0, int points, std::uint64_t seed) {
+  const Weight weight = NoiseCovariance(sensor).inverse();
+  const Eigen::Matrix<double, 6, 6> Lt = Eigen::LLT<Weight>(weight).matrixU();
+  const int k = face.dimension();
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Lt * span.generators, Eigen::ComputeFullU);
+  const Eigen::MatrixXd B = svd.matrixU().leftCols(k);
+  const Wrench z0 = Lt * w0;
+  const Wrench centre = B * (B.transpose() * z0);
+  const bool gaussian = sensor.sigma.has_value();
+  // Uniform noise in C: the box |z_i - z0_i| <= sqrt 3 (density (2 sqrt 3)^-6); its slice by the
+  // hull lies within sqrt 18 of the projection.
+  const double a = gaussian ? 7.0 : std::sqrt(18.0) + 1e-9;
+  const double sphere = UnitSphereArea(k);
+  const double fraction = identifier.cone_solid_angle(c).fraction;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> cube(-a, a);
+  double sum = 0;
+  Eigen::VectorXd xi(k);
+  for (int s = 0; s < points; ++s) {
+    for (int i = 0; i < k; ++i) xi[i] = cube(rng);
+    const Wrench z = centre + B * xi;
+    const Wrench e = z0 - z;
+    const double noise = gaussian ? std::exp(-0.5 * e.squaredNorm()) / std::pow(2 * M_PI, 3)
+                                  : (e.cwiseAbs().maxCoeff() <= std::sqrt(3.0) ? std::pow(2 * std::sqrt(3.0), -6) : 0.0);
+    if (noise == 0) continue;
+    const Wrench w = Lt.inverse() * z;
+    if (!face.Contains(w, 1e-9 * w.norm())) continue;
+    sum += noise * std::pow(std::max(z.norm(), 1.0), -k) / (sphere * fraction);
+  }
+  return sum / points * std::pow(2 * a, k);
+}
+
+TEST(IdentifyModelTest, PosteriorOfNestedConesIsTheDirectIntegralOfTheModel) {
+  const std::vector<ContactFormation> pair = {PlateHypotheses()[1], PlateHypotheses()[6]};
+  ASSERT_EQ(pair[0].name(), "edge-face-x+");
+  ASSERT_EQ(pair[1].name(), "vertex-face-x+y-");
+  const Library library = CompileLibrary(pair);
+  ASSERT_TRUE(library.nesting().StrictlyContains(0, 1));
+  SensorModel gaussian = PaperSensor();
+  gaussian.sigma = kHalfWidths / 3;
+  const Vector3 corner(1.25, -4.12, -5), other(1.25, 4.12, -5);
+  for (const SensorModel& sensor : {PaperSensor(), gaussian}) {
+    IdentifyOptions options;
+    options.samples = 1 << 16;  // the Identifier's Monte Carlo error well below the tolerance
+    const Identifier identifier(library, {}, sensor, options);
+    Workspace workspace(identifier);
+    // The cones: edge-face x+, the corner (vertex-face x+y-), then the other contact alone.
+    ASSERT_EQ(identifier.cone_count(), 3u);
+    std::vector<SpanForm> spans;
+    std::vector<FaceForm> faces;
+    for (const CompiledFormation& f : library.formations()) {
+      spans.push_back(f.span);
+      faces.push_back(f.face);
+    }
+    Contact alone = pair[0].contacts()[0];
+    ASSERT_EQ(alone.point, other);
+    const ContactFormation single("other", {alone});
+    spans.push_back(MakeSpanForm(single));
+    faces.push_back(ComputeFaceForm(single));
+    // 20 N on the corner, and a share s of it on the other contact, normal forces only.
+    for (const double share : {0.0, 0.002, 0.01, 0.05}) {
+      SCOPED_TRACE(::testing::Message() << (sensor.sigma ? "Gaussian" : "uniform") << " noise, share " << share);
+      const Wrench g = ReadingOfForce(corner, Vector3(0, 0, 20)) + ReadingOfForce(other, Vector3(0, 0, 20 * share));
+      std::vector<double> direct;
+      for (std::size_t c = 0; c < 3; ++c) {
+        direct.push_back(DirectLikelihood(identifier, c, spans[c], faces[c], sensor, -g, 400000, 7 + c));
+      }
+      // Each formation's mixture of them, then the posterior.
+      std::vector<double> evidence(2, 0.0);
+      for (std::size_t i = 0; i < 2; ++i) {
+        for (const MixtureTerm& t : identifier.mixture(i)) evidence[i] += t.weight * direct[t.component];
+      }
+      const double expected = evidence[1] / (evidence[0] + evidence[1]);
+      const IdentifyResult& result = Identify(identifier, workspace, g);
+      double corner_confidence = -1;
+      for (const HypothesisResult& r : result.ranked) {
+        if (identifier.name(r.hypothesis) == "vertex-face-x+y-") corner_confidence = *r.confidence;
+      }
+      EXPECT_NEAR(corner_confidence, expected, kModelTolerance) << "direct " << expected;
     }
   }
 }

@@ -197,15 +197,16 @@ class Identifier {
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
   /// The dimension of hypothesis i's cone.
   [[nodiscard]] int dimension(std::size_t i) const { return hypotheses_[i].hull.dimension(); }
-  /// Method specific: the solid angle of hypothesis i's cone within its hull, in the sensor's
-  /// whitened metric (EstimateSolidAngle).
-  [[nodiscard]] const SolidAngle& solid_angle(std::size_t i) const {
-    return components_[hypotheses_[i].component].solid_angle;
-  }
-  /// Method specific: hypothesis i's prior as a mixture over cones (LoadMixture), as
-  /// (name of the cone, weight) pairs: a hypothesis's own name, or `contact j of NAME` for the
-  /// cone of one contact that no one-contact hypothesis has.
-  [[nodiscard]] std::vector<std::pair<std::string, double>> mixture(std::size_t i) const;
+  /// Method specific: the cones the priors mix (each hypothesis's own first, in order, then one
+  /// per contact that no one-contact hypothesis already is).
+  [[nodiscard]] std::size_t cone_count() const { return components_.size(); }
+  /// Cone c's name: its hypothesis's, or `contact j of NAME` for contact j of hypothesis NAME.
+  [[nodiscard]] const std::string& cone_name(std::size_t c) const { return components_[c].name; }
+  /// Cone c's solid angle within its hull, in the sensor's whitened metric (EstimateSolidAngle).
+  [[nodiscard]] const SolidAngle& cone_solid_angle(std::size_t c) const { return components_[c].solid_angle; }
+  /// Method specific: hypothesis i's prior as a mixture over the cones (LoadMixture); its own
+  /// cone is cone i.
+  [[nodiscard]] const std::vector<MixtureTerm>& mixture(std::size_t i) const { return hypotheses_[i].mixture; }
   /// The hypotheses whose cones strictly contain hypothesis i's: by the library's nesting, and
   /// (method specific) for hypotheses without a face form, by that of the face forms converted
   /// when the Identifier was built.
@@ -263,7 +264,6 @@ class Identifier {
     WeightedCone noise_cone;  // whitened by the noise covariance (d_noise)
     WeightedHull hull;
     BatchedFaceForm face;  // empty without a face form
-    std::size_t component;                // its own cone among components_
     std::vector<MixtureTerm> mixture;     // its prior (specific)
     std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
