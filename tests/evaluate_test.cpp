@@ -12,8 +12,10 @@
 #include "cfid/error.hpp"
 #include "cfid/evaluate.hpp"
 #include "cfid/hypotheses.hpp"
+#include "cfid/hypothesize.hpp"
 #include "cfid/identify.hpp"
 #include "cfid/library.hpp"
+#include "cfid/scene.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
 #include "evaluation_sets.hpp"
@@ -371,6 +373,56 @@ TEST(EvaluateTest, AmbiguityOfHandBuiltLoads) {
   ASSERT_EQ(e.ambiguous.size(), 2u);
   EXPECT_TRUE(e.ambiguous[0]);
   EXPECT_FALSE(e.ambiguous[1]);
+}
+
+
+// The generated peg-in-hole formations at the nominal orientation that touch the floor: the peg
+// on the floor alone, and on the floor against each wall. Their cones nest (the floor's lies in
+// every other's) and all have dimension 6: only the prior's Occam factor (smaller cones are the
+// likelier where both explain a reading) tells the floor from floor + wall.
+TEST(EvaluateTest, FloorAloneIsNamedFloorAndAWallLoadedPegTheFormationWithThatWall) {
+  const Scene scene = LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json");
+  std::vector<ContactFormation> formations;
+  for (const GeneratedFormation& g : Hypothesize(scene).formations) {
+    const std::string& name = g.formation.name();
+    if (g.pose.orientation == 0 && name.find("floor") != std::string::npos && g.formation.contacts().size() <= 8) {
+      formations.push_back(g.formation);
+    }
+  }
+  ASSERT_EQ(formations.size(), 5u);
+  const Library library = CompileLibrary(formations);
+  std::size_t floor = formations.size();
+  for (std::size_t i = 0; i < formations.size(); ++i) {
+    if (formations[i].contacts().size() == 4) floor = i;
+  }
+  ASSERT_LT(floor, formations.size());
+  for (std::size_t i = 0; i < formations.size(); ++i) {
+    if (i != floor) {
+      EXPECT_TRUE(library.nesting().StrictlyContains(i, floor)) << formations[i].name();
+    }
+  }
+  for (const char* noise : {"uniform", "gaussian"}) {
+    const SensorModel sensor = LoadSensorModel(testing::kPegDir + "/sensor-" + noise + ".json");
+    for (std::size_t truth = 0; truth < formations.size(); ++truth) {
+      SCOPED_TRACE(::testing::Message() << noise << ", " << formations[truth].name());
+      // The load spread over all contacts (Dirichlet(4)): on the four corners for the floor,
+      // about half on the wall for the others.
+      SimulationOptions options;
+      options.trials = 200;
+      options.seed = 40 + truth;
+      options.formations = {truth};
+      options.load_sharing = ParseLoadSharing("dirichlet:4");
+      std::vector<Wrench> readings;
+      std::vector<TruthRecord> records;
+      for (const SimulatedReading& r : Simulate(formations, sensor, options)) {
+        readings.push_back(r.reading_S);
+        records.push_back(TruthRecord{formations[r.formation].name(), r.noise_free_S});
+      }
+      const Evaluation e = Evaluate(library, sensor, readings, records);
+      // The target: at least 95% (measured: 100% for the floor, 99.7-100% with a wall).
+      EXPECT_GE(e.pose.all.accuracy(), 0.95);
+    }
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // peg-in-hole scene gives the evaluation set's untilted formations with their points and normals.
 
 #include <algorithm>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,16 @@ TEST(HypothesizeCli, BlockOnPlateThroughThePipeline) {
   EXPECT_EQ(e["names"].size(), 9u);
   EXPECT_GE(e["unambiguous_accuracy"].get<double>(), 0.98) << e.dump();
   EXPECT_GE(e["accuracy"].get<double>(), 0.75) << e.dump();
+  // Scored at the formation level too: the names without their pose, confidences summed.
+  std::set<std::string> sets;
+  for (const json& name : e["names"]) {
+    const std::string s = name.get<std::string>();
+    sets.insert(s.substr(0, s.rfind('@')));
+  }
+  EXPECT_EQ(e["feature_sets"].size(), sets.size());
+  EXPECT_GE(e["scores"]["formation"]["all"]["accuracy"].get<double>(), e["accuracy"].get<double>());
+  EXPECT_LE(e["scores"]["pose"]["all"]["expected_calibration_error"].get<double>(), 0.1) << e.dump();
+  EXPECT_GE(e["scores"]["pose"]["all"]["unique_precision"].get<double>(), 0.97) << e.dump();
 }
 
 // The evaluation set's formation `name` has a generated counterpart at the nominal orientation

@@ -538,6 +538,14 @@ TEST(IdentifyCliTest, OptionsOutOfRangeAreRefused) {
   EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "0"}), {"significance"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "1"}), {"significance"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--significance", "nan"}), {"significance"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--single-contact-prior", "1"}), {"single-contact prior", "[0, 1)"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--single-contact-prior", "-0.2"}), {"single-contact prior"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--unloaded-probability", "1.5"}), {"unloaded probability"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--unloaded-probability", "nan"}), {"unloaded probability"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--bandwidth", "0"}), {"bandwidth"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--bandwidth", "inf"}), {"bandwidth"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--solid-angle-directions", "8"}), {"solid-angle directions"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--solid-angle-directions", "lots"}), {"solid-angle-directions"}));
 }
 
 TEST(IdentifyCliTest, MissingLibraryIsRefused) {
