@@ -1,4 +1,4 @@
-// cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating]
+// cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating] [--dominant-share K]
 
 #include <chrono>
 #include <cstdio>
@@ -19,6 +19,7 @@ struct CompileArgs {
   std::string hypotheses;
   std::string output;
   Arithmetic arithmetic = Arithmetic::kExact;
+  double dominant_share = kDefaultDominantShare;
 };
 
 // Progress on stderr, only once a compile has run for a while, at most twice a second.
@@ -54,6 +55,7 @@ void RunCompile(const CompileArgs& args) {
   auto progress = std::make_shared<Progress>();
   CompileOptions options;
   options.arithmetic = args.arithmetic;
+  options.dominant_share = args.dominant_share;
   options.progress = [progress](std::size_t done, std::size_t total, const std::string& name) {
     (*progress)(done, total, name);
   };
@@ -74,6 +76,10 @@ void AddCompileCommand(CLI::App& app) {
   cmd->add_option("--arithmetic", *arithmetic,
                   "exact (GMP rationals, default) or floating (double, checked)")
       ->check(CLI::IsMember({"exact", "floating"}));
+  cmd->add_option("--dominant-share", args->dominant_share,
+                  "The identifier's dominant-contact cones: the share of the dominant contact's "
+                  "normal force the others bear at most, in (0, 1]")
+      ->default_val(args->dominant_share);
   cmd->callback([args, arithmetic] {
     args->arithmetic = *arithmetic == "exact" ? Arithmetic::kExact : Arithmetic::kFloating;
     RunCompile(*args);

@@ -22,13 +22,13 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
                  "Method specific: prior probability that one contact carries all of a "
                  "formation's load, in [0, 1)")
       ->default_val(options.single_contact_prior);
+  cmd.add_option("--dominant-contact-prior", options.dominant_contact_prior,
+                 "Method specific: prior probability that one contact carries most of a "
+                 "formation's load (the others at most the library's dominant share), in [0, 1)")
+      ->default_val(options.dominant_contact_prior);
   cmd.add_option("--unloaded-probability", options.unloaded_probability,
                  "Method specific: prior probability that a contact carries no load, in [0, 1)")
       ->default_val(options.unloaded_probability);
-  cmd.add_option("--bandwidth", options.bandwidth,
-                 "Method specific: half-width, in noise standard deviations, of the slab around a "
-                 "lower-dimensional cone in which Monte Carlo samples count for it")
-      ->default_val(options.bandwidth);
   cmd.add_option("--solid-angle-directions", options.solid_angle_directions,
                  "Method specific: directions drawn per cone for its solid angle")
       ->default_val(options.solid_angle_directions);

@@ -36,6 +36,28 @@ SpanForm MakeSpanForm(const ContactFormation& formation) {
   return span;
 }
 
+SpanForm MakeDominantSpanForm(const ContactFormation& formation, std::size_t dominant, double share) {
+  const std::vector<Contact>& contacts = formation.contacts();
+  CFID_THROW_UNLESS(dominant < contacts.size(), "the dominant contact " + std::to_string(dominant) +
+                                                    " is not a contact of '" + formation.name() + "'");
+  CFID_THROW_UNLESS(share > 0 && share <= 1, "the dominant contact's share must be in (0, 1]");
+  const SpanForm all = MakeSpanForm(formation);
+  const Contact& c = contacts[dominant];
+  Wrench normal;
+  normal << c.normal, c.point.cross(c.normal);
+  SpanForm span{GeneratorMatrix(6, all.generators.cols())};
+  Eigen::Index column = 0, first = 0;
+  for (std::size_t j = 0; j < contacts.size(); ++j) {
+    const Eigen::Index edges = contacts[j].mu == 0 ? 1 : contacts[j].pyramid_sides;
+    for (Eigen::Index k = first; k < first + edges; ++k, ++column) {
+      span.generators.col(column) = j == dominant ? Wrench(all.generators.col(k))
+                                                  : Wrench(normal + share * all.generators.col(k));
+    }
+    first += edges;
+  }
+  return span;
+}
+
 FaceForm::FaceForm(RowMatrix inequalities, RowMatrix equalities)
     : A_(std::move(inequalities)), E_(std::move(equalities)) {
   CheckUnitRows(A_, "inequality");

@@ -25,7 +25,7 @@ mpq_class Dot(const RationalVector6& a, const RationalVector6& b) {
 
 // Scales v by a positive rational so that it becomes a primitive integer vector: the same ray,
 // with the smallest numbers cddlib can work on.
-static void MakePrimitive(RationalVector6& v) {
+void MakePrimitive(RationalVector6& v) {
   mpz_class denominators = 1;
   for (const mpq_class& x : v) mpz_lcm(denominators.get_mpz_t(), denominators.get_mpz_t(), x.get_den_mpz_t());
   mpz_class numerators = 0;
@@ -96,6 +96,7 @@ namespace {
 
 using internal::Dot;
 using internal::ExactGenerators;
+using internal::MakePrimitive;
 using internal::NullSpace;
 using internal::RationalFaceRows;
 using internal::RationalVector6;
@@ -368,16 +369,17 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
 }
 
 
-FaceForm FloatingFaceForm(const ContactFormation& formation) {
+// The floating-point face form of the cone of `generators`, checked (VerifyFloating) and made
+// canonical as Orthogonalise does exactly.
+FaceForm FloatingFaceForm(const std::string& name, const GeneratorMatrix& generators) {
   // cddlib's floating zero is absolute, so the generators are scaled to unit norm first.
-  const GeneratorMatrix unit_generators = MakeSpanForm(formation).generators.colwise().normalized();
+  const GeneratorMatrix unit_generators = generators.colwise().normalized();
   RowMatrix A;
   RowMatrix E;
   internal::FloatingDoubleDescription(unit_generators, A, E);
   A.rowwise().normalize();
   E.rowwise().normalize();
-  VerifyFloating(formation.name(), unit_generators, A, E);
-  // As Orthogonalise does exactly: orthonormal equalities, inequalities orthogonal to them.
+  VerifyFloating(name, unit_generators, A, E);
   if (E.rows() > 0) {
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(E.transpose());
     const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(6, E.rows());
@@ -386,6 +388,35 @@ FaceForm FloatingFaceForm(const ContactFormation& formation) {
     A.rowwise().normalize();
   }
   return FaceForm(std::move(A), std::move(E));
+}
+
+// The dominant-contact cone's generators (MakeDominantSpanForm) in exact arithmetic.
+std::vector<RationalVector6> ExactDominantGenerators(const ContactFormation& formation,
+                                                     std::size_t dominant, double share) {
+  auto exact = [](const Vector3& v) {
+    return std::array<mpq_class, 3>{mpq_class(v.x()), mpq_class(v.y()), mpq_class(v.z())};
+  };
+  auto wrench = [](const std::array<mpq_class, 3>& d, const std::array<mpq_class, 3>& r) {
+    return RationalVector6{d[0], d[1], d[2], r[1] * d[2] - r[2] * d[1], r[2] * d[0] - r[0] * d[2],
+                           r[0] * d[1] - r[1] * d[0]};
+  };
+  const Contact& c = formation.contacts()[dominant];
+  const RationalVector6 normal = wrench(exact(c.normal), exact(c.point));
+  const mpq_class kappa(share);
+  std::vector<RationalVector6> generators;
+  for (std::size_t j = 0; j < formation.contacts().size(); ++j) {
+    const Contact& contact = formation.contacts()[j];
+    const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
+    for (Eigen::Index k = 0; k < edges.cols(); ++k) {
+      RationalVector6 g = wrench(exact(edges.col(k)), exact(contact.point));
+      if (j != dominant) {
+        for (int i = 0; i < 6; ++i) g[i] = normal[i] + kappa * g[i];
+      }
+      MakePrimitive(g);
+      generators.push_back(std::move(g));
+    }
+  }
+  return generators;
 }
 
 }  // namespace
@@ -429,7 +460,22 @@ const char* to_string(Arithmetic arithmetic) {
 FaceForm ComputeFaceForm(const ContactFormation& formation, Arithmetic arithmetic) {
   return arithmetic == Arithmetic::kExact
              ? *internal::ExactFaceForm(formation, internal::ExactMethod::kAuto)
-             : FloatingFaceForm(formation);
+             : FloatingFaceForm(formation.name(), MakeSpanForm(formation).generators);
+}
+
+FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant, double share) {
+  const SpanForm span = MakeDominantSpanForm(formation, dominant, share);
+  const std::string name = "the dominant-contact cone of contact " + std::to_string(dominant) + " of '" +
+                           formation.name() + "'";
+  try {
+    return FloatingFaceForm(name, span.generators);
+  } catch (const Error&) {
+    const std::vector<RationalVector6> generators = ExactDominantGenerators(formation, dominant, share);
+    RationalFaceRows face = internal::ExactDoubleDescription(generators);
+    VerifyExact(name, generators, face);
+    Orthogonalise(face);
+    return internal::ToFaceForm(face);
+  }
 }
 
 }  // namespace cfid

@@ -38,13 +38,14 @@ int ResidualDegreesOfFreedom(int dimension) {
 
 std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
                                      const std::vector<std::size_t>& contacts,
+                                     const std::vector<std::size_t>& dominant,
                                      const std::vector<std::pair<std::size_t, int>>& nested) {
-  CFID_DEMAND(prior.single_contact >= 0 && prior.single_contact < 1);
-  CFID_DEMAND(prior.unloaded >= 0 && prior.unloaded < 1);
+  const double eta1 = prior.single_contact, eta2 = prior.dominant_contact, q = prior.unloaded;
+  CFID_DEMAND(eta1 >= 0 && eta2 >= 0 && eta1 + eta2 < 1 && q >= 0 && q < 1);
   CFID_DEMAND(!contacts.empty());
   const int n = static_cast<int>(contacts.size());
-  const double eta = prior.single_contact, q = prior.unloaded;
-  const double some_loaded = 1 - std::pow(q, n);
+  if (n == 1) return {MixtureTerm{own, 1.0}};
+  CFID_DEMAND(dominant.size() == contacts.size());
   std::vector<MixtureTerm> terms;
   auto add = [&](std::size_t component, double weight) {
     for (MixtureTerm& t : terms) {
@@ -55,19 +56,22 @@ std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
     }
     terms.push_back(MixtureTerm{component, weight});
   };
-  for (std::size_t c : contacts) add(c, eta / n);
+  for (std::size_t c : contacts) add(c, eta1 / n);
+  for (std::size_t c : dominant) add(c, eta2 / n);
+  const double rest = 1 - eta1 - eta2;
+  const double some_loaded = 1 - std::pow(q, n);
   std::vector<double> nested_weights;
   double nested_sum = 0;
   for (const auto& [component, m] : nested) {
     const int u = std::max(1, n - m);
-    nested_weights.push_back((1 - eta) * std::pow(q, u) * std::pow(1 - q, n - u) / some_loaded);
+    nested_weights.push_back(rest * std::pow(q, u) * std::pow(1 - q, n - u) / some_loaded);
     nested_sum += nested_weights.back();
   }
-  const double all_loaded = (1 - eta) * std::pow(1 - q, n) / some_loaded;
-  const double available = std::max(0.0, (1 - eta) - all_loaded);
+  const double all_loaded = rest * std::pow(1 - q, n) / some_loaded;
+  const double available = std::max(0.0, rest - all_loaded);
   const double scale = nested_sum > available ? available / nested_sum : 1.0;
   for (std::size_t k = 0; k < nested.size(); ++k) add(nested[k].first, scale * nested_weights[k]);
-  add(own, (1 - eta) - scale * nested_sum);
+  add(own, rest - scale * nested_sum);
   return terms;
 }
 

@@ -19,6 +19,9 @@ namespace cfid::internal {
 /// same rays as MakeSpanForm's columns, in the same order).
 [[nodiscard]] std::vector<RationalVector6> ExactGenerators(const ContactFormation& formation);
 
+/// Scales `v` by a positive rational to a primitive integer vector (the same ray).
+void MakePrimitive(RationalVector6& v);
+
 /// A basis of `{ y : v . y = 0 for every v in vectors }`, exactly.
 [[nodiscard]] std::vector<RationalVector6> NullSpace(std::vector<RationalVector6> vectors);
 

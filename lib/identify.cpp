@@ -10,6 +10,7 @@
 #include "cfid/error.hpp"
 #include "cfid/evidence.hpp"
 #include "cfid/lp.hpp"
+#include "random.hpp"
 #include "exact_face_form.hpp"
 #include "nesting_exact.hpp"
 
@@ -18,8 +19,14 @@ namespace {
 
 // The largest Monte Carlo set accepted: 2^24 samples already take 800 MB of workspace.
 constexpr int kMaxSamples = 1 << 24;
-// Gaussian noise: every sample counts for a cone's hull (the hull distance's density is Gaussian).
+// Every sample counts for a cone's hull whatever its distance to it (that distance's density is
+// Gaussian, or there is none).
 constexpr double kUnboundedTolerance = std::numeric_limits<double>::max();
+// In whitened units bounded noise fills a rotated cube of half-width sqrt 3 (its covariance is
+// the identity), whose corners are sqrt 18 from its centre: every slice of an error box by a hull
+// lies within that of the reading's projection.
+const double kHullBallRadius = std::sqrt(18.0);
+constexpr std::uint64_t kHullBallStream = 0x48554c4c42414c4cULL;  // "HULLBALL"
 // The solid angles' directions come from streams of the seed apart from the noise set's.
 constexpr std::uint64_t kSolidAngleStream = 0x534f4c4944414e47ULL;  // "SOLIDANG"
 
@@ -91,10 +98,13 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   };
   require(options.single_contact_prior >= 0 && options.single_contact_prior < 1,
           "the single-contact prior must be in [0, 1)", options.single_contact_prior);
+  require(options.dominant_contact_prior >= 0 && options.dominant_contact_prior < 1,
+          "the dominant-contact prior must be in [0, 1)", options.dominant_contact_prior);
+  require(options.single_contact_prior + options.dominant_contact_prior < 1,
+          "the single-contact and dominant-contact priors must sum to less than 1",
+          options.single_contact_prior + options.dominant_contact_prior);
   require(options.unloaded_probability >= 0 && options.unloaded_probability < 1,
           "the unloaded probability must be in [0, 1)", options.unloaded_probability);
-  require(std::isfinite(options.bandwidth) && options.bandwidth > 0,
-          "the bandwidth must be finite and > 0", options.bandwidth);
   CFID_THROW_UNLESS(options.solid_angle_directions >= 16 && options.solid_angle_directions <= kMaxSamples,
                     "solid-angle directions must be in [16, " + std::to_string(kMaxSamples) + "] (got " +
                         std::to_string(options.solid_angle_directions) + ")");
@@ -108,6 +118,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   // The library's formations, then the hypotheses converted here, with their exact rows (for
   // the nesting of the converted ones).
   std::vector<CompiledFormation> converted(library.formations());
+  if (library.size() > 0) dominant_share_ = library.dominant_share();
   std::vector<std::optional<internal::RationalFaceRows>> rows(library.size());
   auto add = [&](const ContactFormation& formation, const CompiledFormation* compiled) {
     CFID_THROW_UNLESS(names.insert(formation.name()).second,
@@ -117,11 +128,14 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     // is converted here (exactly, as `cfid compile` would), which one LP per sample and reading
     // would cost thousands of times over.
     std::optional<FaceForm> own_face;
+    std::vector<FaceForm> dominant = compiled != nullptr ? compiled->dominant : std::vector<FaceForm>();
     if (compiled == nullptr && options.method == IdentifyMethod::kSpecific) {
-      converted.push_back(CompiledFormation{formation, span, FaceForm(), Arithmetic::kExact});
       rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
       own_face = internal::ToFaceForm(*rows.back());
-      converted.back().face = *own_face;
+      for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
+        dominant.push_back(ComputeDominantFaceForm(formation, c, dominant_share_));
+      }
+      converted.push_back(CompiledFormation{formation, span, *own_face, Arithmetic::kExact, dominant});
     }
     const FaceForm* face = compiled != nullptr ? &compiled->face : own_face ? &*own_face : nullptr;
     WeightedCone cone(span, face, sensor.Q);
@@ -133,7 +147,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     if (is_new) feature_set_names_.push_back(set->first);
     hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr,
                                      face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
-                                     std::move(span),
+                                     std::move(dominant), std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull),
                                      std::move(batched), {}, {}});
   };
@@ -157,13 +171,22 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
   // The cones of the mixtures: each hypothesis's own, then one per contact that no one-contact
   // hypothesis already is. Every cone's solid angle from its own stream of the seed.
   std::uint64_t stream = 0;
+  // The error box's rows R (|R e|_i <= 1 for every error e in C it holds).
+  const ForceTransform T_f = sensor_.frame.force_transform();
+  const Eigen::Matrix<double, 6, 6> box_rows =
+      sensor_.bounds_S.has_value()
+          ? Eigen::Matrix<double, 6, 6>(sensor_.bounds_S->cwiseInverse().asDiagonal() * T_f.inverse())
+          : Eigen::Matrix<double, 6, 6>(sensor_.box.half_widths().cwiseInverse().asDiagonal());
   auto add_component = [&](std::string name, const SpanForm& span, const FaceForm& face) {
     Component c{std::move(name), WeightedHull(span.generators, noise_weight_, face.dimension()),
-                BatchedFaceForm(), SolidAngle(), 0.0};
-    // Gaussian noise: only the projection is tested (the hull distance's density is in closed
-    // form); bounded noise: the samples within the slab.
-    c.slab = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(),
-                             gaussian_noise_ ? kUnboundedTolerance : options_.bandwidth);
+                BatchedFaceForm(), HullSlice(), SolidAngle(), 0.0};
+    if (gaussian_noise_ || face.dimension() == 6) {
+      // Every sample's projection onto the hull is tested (the hull distance's density is in
+      // closed form for Gaussian noise, and there is none for a full-dimensional cone).
+      c.projected = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(), kUnboundedTolerance);
+    } else {
+      c.slice = HullSlice(face, c.noise_hull.basis(), box_rows, sensor_.box.half_widths());
+    }
     c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, options_.solid_angle_directions,
                                        ReadingSeed(options_.seed ^ kSolidAngleStream, stream++));
     c.log_density = LogConeDensity(c.noise_hull.dimension(), c.solid_angle.fraction);
@@ -193,21 +216,39 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     contact_cones.emplace_back(contact, component);
     return component;
   };
-  const LoadPrior prior{options_.single_contact_prior, options_.unloaded_probability};
+  const LoadPrior prior{options_.single_contact_prior, options_.dominant_contact_prior,
+                        options_.unloaded_probability};
   for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
-    std::vector<std::size_t> contacts;
+    std::vector<std::size_t> contacts, dominant;
     const std::vector<Contact>& own = formations[i]->contacts();
     for (std::size_t j = 0; j < own.size(); ++j) contacts.push_back(cone_of(own[j], hypotheses_[i].name, j));
+    for (std::size_t j = 0; j < hypotheses_[i].dominant.size(); ++j) {
+      dominant.push_back(add_component("contact " + std::to_string(j) + " of " + hypotheses_[i].name + " dominant",
+                                       MakeDominantSpanForm(*formations[i], j, dominant_share_),
+                                       hypotheses_[i].dominant[j]));
+    }
     std::vector<std::pair<std::size_t, int>> nested;
     for (std::uint32_t j : nesting.nested(i)) {
       if (nesting.StrictlyContains(i, j)) {
         nested.emplace_back(j, static_cast<int>(formations[j]->contacts().size()));
       }
     }
-    hypotheses_[i].mixture = LoadMixture(prior, i, contacts, nested);
+    hypotheses_[i].mixture = LoadMixture(prior, i, contacts, dominant, nested);
   }
   noise_ = MonteCarloSet(options_.samples);
   noise_.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
+  if (!gaussian_noise_) {
+    internal::RandomStream random(options_.seed ^ kHullBallStream);
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Matrix<double, 6, Eigen::Dynamic> points = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, k == 0 ? 0 : options_.samples);
+      for (Eigen::Index s = 0; k > 0 && s < points.cols(); ++s) {
+        Eigen::VectorXd direction(k);
+        for (int i = 0; i < k; ++i) direction[i] = random.Gaussian();
+        points.col(s).head(k) = kHullBallRadius * std::pow(random.Uniform(), 1.0 / k) * direction.normalized();
+      }
+      hull_balls_.push_back(MonteCarloSet::FromSamples(points));
+    }
+  }
 }
 
 
@@ -224,7 +265,7 @@ Workspace::Workspace(const Identifier& identifier)
     max_containers = std::max(max_containers, h.containers.size());
   }
   for (const Identifier::Component& c : identifier.components_) {
-    max_scratch = std::max(max_scratch, c.slab.scratch_size());
+    max_scratch = std::max({max_scratch, c.projected.scratch_size(), c.slice.scratch_size()});
   }
   scratch_.resize(max_scratch);
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
@@ -324,9 +365,24 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   }
 }
 
-double Identifier::LogHullDistanceDensity(const Component& c, const Wrench& g) const {
-  const int m = 6 - c.noise_hull.dimension();
-  return gaussian_noise_ ? LogGaussianDensity(m, c.noise_hull.Distance(g)) : -LogBallVolume(m, options_.bandwidth);
+double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, Workspace& workspace) const {
+  const int k = c.noise_hull.dimension();
+  Eigen::Index count, points;
+  double log_measure;
+  if (gaussian_noise_ || k == 6) {
+    count = c.projected.CountContained(noise_, g, workspace.scratch_);
+    points = noise_.size();
+    log_measure = gaussian_noise_ ? LogGaussianDensity(6 - k, c.noise_hull.Distance(g)) : 0.0;
+  } else {
+    // The slice's measure: the ball's volume times the share of its points in it, over the
+    // error box's volume (2 sqrt 3)^6 in whitened units.
+    const MonteCarloSet& ball = hull_balls_[static_cast<std::size_t>(k)];
+    count = c.slice.Count(ball, c.noise_hull.Project(g), g, workspace.scratch_);
+    points = ball.size();
+    log_measure = LogBallVolume(k, kHullBallRadius) - 6 * std::log(2 * std::sqrt(3.0));
+  }
+  if (count == 0) return -std::numeric_limits<double>::infinity();
+  return std::log(static_cast<double>(count) / static_cast<double>(points)) + log_measure;
 }
 
 void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
@@ -337,14 +393,10 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
   // Each cone's likelihood (docs/identification.md): the share of F's samples, shifted to the
   // reading, that it explains, times the density of the hull distance (the slab's volume's
   // inverse, or in closed form for Gaussian noise), times its prior density.
-  const double log_samples = std::log(static_cast<double>(noise_.size()));
   for (std::size_t k = 0; k < components_.size(); ++k) {
     const Component& c = components_[k];
-    const Eigen::Index count = c.slab.CountContained(noise_, g, workspace.scratch_);
     workspace.component_log_likelihood_[k] =
-        count == 0 ? minus_infinity
-                   : std::log(static_cast<double>(count)) - log_samples + LogHullDistanceDensity(c, g) +
-                         c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm);
+        LogNoiseLikelihood(c, g, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm);
   }
   auto& ranked = workspace.result_.ranked;
   double best = minus_infinity;

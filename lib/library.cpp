@@ -147,6 +147,13 @@ void WriteFormation(ByteWriter& out, const CompiledFormation& compiled) {
   out.Doubles(compiled.face.inequalities());
   out.U32(static_cast<std::uint32_t>(compiled.face.equalities().rows()));
   out.Doubles(compiled.face.equalities());
+  out.U32(static_cast<std::uint32_t>(compiled.dominant.size()));
+  for (const FaceForm& f : compiled.dominant) {
+    out.U32(static_cast<std::uint32_t>(f.inequalities().rows()));
+    out.Doubles(f.inequalities());
+    out.U32(static_cast<std::uint32_t>(f.equalities().rows()));
+    out.Doubles(f.equalities());
+  }
 }
 
 constexpr std::size_t kContactBytes = 1 + 3 * 8 + 3 * 8 + 8 + 4 + 1 + 3 * 8;
@@ -176,15 +183,25 @@ CompiledFormation ReadFormation(ByteReader& in) {
   in.Doubles(inequalities);
   RowMatrix equalities(in.Count(kRowBytes), 6);
   in.Doubles(equalities);
+  std::vector<std::pair<RowMatrix, RowMatrix>> dominant(in.Count(8));
+  for (auto& [A, E] : dominant) {
+    A.resize(in.Count(kRowBytes), 6);
+    in.Doubles(A);
+    E.resize(in.Count(kRowBytes), 6);
+    in.Doubles(E);
+  }
   try {
     ContactFormation formation(name, std::move(contacts));
     if (generators.cols() != formation.generator_count()) {
       in.Fail("hypothesis " + Printable(name) +
               " has a generator count that does not match its contacts");
     }
+    std::vector<FaceForm> dominant_faces;
+    for (auto& [A, E] : dominant) dominant_faces.emplace_back(std::move(A), std::move(E));
     return CompiledFormation{std::move(formation), SpanForm{std::move(generators)},
                              FaceForm(std::move(inequalities), std::move(equalities)),
-                             arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating};
+                             arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating,
+                             std::move(dominant_faces)};
   } catch (const Error& e) {
     in.Fail("hypothesis " + Printable(name) + ": " + e.what());
   }
@@ -197,10 +214,17 @@ void RequireNewName(std::set<std::string>& seen, const std::string& name) {
 
 }  // namespace
 
-Library::Library(std::vector<CompiledFormation> formations, Nesting nesting)
-    : formations_(std::move(formations)), nesting_(std::move(nesting)) {
+Library::Library(std::vector<CompiledFormation> formations, Nesting nesting, double dominant_share)
+    : formations_(std::move(formations)), nesting_(std::move(nesting)), dominant_share_(dominant_share) {
+  CFID_THROW_UNLESS(dominant_share > 0 && dominant_share <= 1, "the dominant share must be in (0, 1]");
   std::set<std::string> names;
-  for (const CompiledFormation& f : formations_) RequireNewName(names, f.formation.name());
+  for (const CompiledFormation& f : formations_) {
+    RequireNewName(names, f.formation.name());
+    const std::size_t n = f.formation.contacts().size();
+    CFID_THROW_UNLESS(f.dominant.size() == (n >= 2 ? n : 0),
+                      "hypothesis " + Printable(f.formation.name()) + " has " + std::to_string(f.dominant.size()) +
+                          " dominant-contact cones for its " + std::to_string(n) + " contacts");
+  }
   CFID_THROW_UNLESS(nesting_.size() == formations_.size(),
                     "the nesting relation is of " + std::to_string(nesting_.size()) +
                         " cones, the library has " + std::to_string(formations_.size()));
@@ -208,6 +232,7 @@ Library::Library(std::vector<CompiledFormation> formations, Nesting nesting)
 
 void Library::Save(const std::string& path) const {
   ByteWriter payload;
+  payload.F64(dominant_share_);
   payload.U32(static_cast<std::uint32_t>(formations_.size()));
   for (const CompiledFormation& f : formations_) WriteFormation(payload, f);
   for (std::size_t i = 0; i < formations_.size(); ++i) {
@@ -262,6 +287,7 @@ Library Library::Load(const std::string& path) {
   if (Crc32(payload) != checksum) throw Error(path + ": corrupt library file (checksum mismatch)");
 
   ByteReader in(payload, path);
+  const double dominant_share = in.F64();
   std::vector<CompiledFormation> formations;
   const std::uint32_t count = in.Count(1);
   formations.reserve(count);
@@ -273,7 +299,7 @@ Library Library::Load(const std::string& path) {
   }
   if (!in.AtEnd()) in.Fail("trailing bytes after the nesting relation");
   try {
-    return Library(std::move(formations), Nesting(std::move(containers)));
+    return Library(std::move(formations), Nesting(std::move(containers)), dominant_share);
   } catch (const Error& e) {
     in.Fail(e.what());
   }
@@ -285,6 +311,8 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
   compiled.reserve(hypotheses.size());
   std::set<std::string> names;  // checked before the first conversion, not after the last
   for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
+  CFID_THROW_UNLESS(options.dominant_share > 0 && options.dominant_share <= 1,
+                    "the dominant share must be in (0, 1] (got " + std::to_string(options.dominant_share) + ")");
   // The exact rows, kept for the nesting test.
   std::vector<std::optional<internal::RationalFaceRows>> rows;
   for (const ContactFormation& formation : hypotheses) {
@@ -296,11 +324,16 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
     }
     FaceForm face = rows.back().has_value() ? internal::ToFaceForm(*rows.back())
                                             : ComputeFaceForm(formation, options.arithmetic);
-    compiled.push_back(CompiledFormation{formation, std::move(span), std::move(face), options.arithmetic});
+    std::vector<FaceForm> dominant;
+    for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
+      dominant.push_back(ComputeDominantFaceForm(formation, c, options.dominant_share));
+    }
+    compiled.push_back(CompiledFormation{formation, std::move(span), std::move(face), options.arithmetic,
+                                         std::move(dominant)});
     if (options.progress) options.progress(compiled.size(), hypotheses.size(), formation.name());
   }
   Nesting nesting = internal::ComputeNesting(compiled, std::move(rows));
-  return Library(std::move(compiled), std::move(nesting));
+  return Library(std::move(compiled), std::move(nesting), options.dominant_share);
 }
 
 }  // namespace cfid

@@ -170,6 +170,39 @@ RowRange RangeOverBox(const double* row, const Wrench& lower, const Wrench& uppe
   return RowRange{low - margin, high + margin};
 }
 
+// The count of CountPasses(F, rows), after deciding what F's bounding box settles for the whole
+// set (F finite): the hull distance when its squares' sum is below τ² everywhere or above it
+// everywhere (the kernel's sum of squares rounds by at most 7 ulps more), and each inequality row
+// that every sample satisfies (dropped) or violates (the count is 0). The rows kept are moved
+// to the front of `inequalities`.
+Eigen::Index CountDecidingRows(const MonteCarloSet& F, double* complement, std::size_t complement_rows,
+                               double* inequalities, std::size_t inequality_rows, double squared_tolerance) {
+  const Wrench& lower = F.lower();
+  const Wrench& upper = F.upper();
+  double least = 0, most = 0;
+  for (std::size_t r = 0; r < complement_rows; ++r) {
+    const RowRange range = RangeOverBox(complement + r * BatchedFaceForm::kRowStride, lower, upper);
+    const double nearest = range.low > 0 ? range.low : range.high < 0 ? -range.high : 0.0;
+    least += nearest * nearest;
+    most += std::max(range.low * range.low, range.high * range.high);
+  }
+  const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
+  if (least > squared_tolerance * sum_rounding) return 0;
+  const std::size_t kept_complement = most * sum_rounding < squared_tolerance ? 0 : complement_rows;
+  std::size_t kept = 0;
+  for (std::size_t r = 0; r < inequality_rows; ++r) {
+    const double* row = inequalities + r * BatchedFaceForm::kRowStride;
+    const RowRange range = RangeOverBox(row, lower, upper);
+    if (range.low > 0) return 0;
+    if (range.high > 0) {
+      std::copy(row, row + BatchedFaceForm::kRowStride, inequalities + kept * BatchedFaceForm::kRowStride);
+      ++kept;
+    }
+  }
+  if (kept_complement == 0 && kept == 0) return F.size();
+  return CountPasses(F, Rows{complement, kept_complement, inequalities, kept, squared_tolerance});
+}
+
 }  // namespace
 
 WeightedHull::WeightedHull(const GeneratorMatrix& generators, const Weight& Q, int dimension) {
@@ -189,6 +222,7 @@ WeightedHull::WeightedHull(const GeneratorMatrix& generators, const Weight& Q, i
   const Eigen::MatrixXd range = U.leftCols(dimension);
   projector_ = Lt.inverse() * range * range.transpose() * Lt;
   complement_ = U.rightCols(6 - dimension).transpose() * Lt;
+  basis_ = Lt.inverse() * range;
 }
 
 BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
@@ -232,38 +266,51 @@ Eigen::Index BatchedFaceForm::CountContainedEveryRow(const MonteCarloSet& F, con
 
 Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F, const Wrench& shift,
                                              std::vector<double>& scratch) const {
+  if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
   if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
   double* const complement = scratch.data();
   double* const inequalities = ShiftedRows(complement_, shift, complement);
-  const std::size_t complement_rows = complement_.size() / kRowStride;
-  // The shift is in the rows' offsets; the box is the samples' own.
-  const Wrench& lower = F.lower();
-  const Wrench& upper = F.upper();
-  if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
+  ShiftedRows(inequalities_, shift, inequalities);
+  return CountDecidingRows(F, complement, complement_.size() / kRowStride, inequalities,
+                           inequalities_.size() / kRowStride, squared_tolerance_);
+}
 
-  // The hull distance: decided for the whole box when its squares' sum is below τ² everywhere,
-  // or above it everywhere (the kernel's sum of squares rounds by at most 7 ulps more).
-  double least = 0, most = 0;
-  for (std::size_t r = 0; r < complement_rows; ++r) {
-    const RowRange range = RangeOverBox(complement + r * kRowStride, lower, upper);
-    const double nearest = range.low > 0 ? range.low : range.high < 0 ? -range.high : 0.0;
-    least += nearest * nearest;
-    most += std::max(range.low * range.low, range.high * range.high);
+HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis,
+                     const Eigen::Matrix<double, 6, 6>& box, const Wrench& half_widths)
+    : cone_(face.inequalities()), box_(box) {
+  CFID_DEMAND(basis.cols() == face.dimension() && basis.cols() >= 1 && basis.cols() <= 6);
+  auto push = [&](const Eigen::RowVectorXd& coefficients, double offset) {
+    for (Eigen::Index j = 0; j < 6; ++j) rows_.push_back(j < coefficients.size() ? coefficients[j] : 0.0);
+    rows_.push_back(offset);
+    rows_.resize(rows_.size() + kRowStride - 7, 0.0);
+  };
+  // -g in K: -a . (p + basis ξ) <= slack, as (-a basis) . ξ + (-a . p - slack) <= 0.
+  for (Eigen::Index r = 0; r < cone_.rows(); ++r) {
+    push(-(cone_.row(r) * basis), -kFacetSlackBoxes * cone_.row(r).cwiseAbs().dot(half_widths.transpose()));
   }
-  const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
-  if (least > squared_tolerance_ * sum_rounding) return 0;
-  const std::size_t kept_complement = most * sum_rounding < squared_tolerance_ ? 0 : complement_rows;
-  // The inequality rows: only those that straddle the box are kept.
-  std::size_t kept = 0;
-  for (std::size_t r = 0; r < inequalities_.size(); r += kRowStride) {
-    double* row = inequalities + kept * kRowStride;
-    ShiftRow(&inequalities_[r], shift, row);
-    const RowRange range = RangeOverBox(row, lower, upper);
-    if (range.low > 0) return 0;
-    if (range.high > 0) ++kept;
+  // In the box: |R_i (p + basis ξ - ĝ)| <= 1, a row for each sign.
+  for (int i = 0; i < 6; ++i) {
+    push(box_.row(i) * basis, -1.0);
+    push(-(box_.row(i) * basis), -1.0);
   }
-  if (kept_complement == 0 && kept == 0) return F.size();
-  return CountPasses(F, Rows{complement, kept_complement, inequalities, kept, squared_tolerance_});
+}
+
+Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& projection, const Wrench& reading,
+                              std::vector<double>& scratch) const {
+  if (!projection.allFinite() || !reading.allFinite()) return 0;
+  if (scratch.size() < rows_.size()) scratch.resize(rows_.size());
+  std::copy(rows_.begin(), rows_.end(), scratch.begin());
+  double* offset = scratch.data() + 6;
+  for (Eigen::Index r = 0; r < cone_.rows(); ++r, offset += kRowStride) *offset -= cone_.row(r).dot(projection);
+  const Wrench off = projection - reading;
+  for (int i = 0; i < 6; ++i) {
+    const double v = box_.row(i).dot(off);
+    *offset += v;
+    offset += kRowStride;
+    *offset -= v;
+    offset += kRowStride;
+  }
+  return CountDecidingRows(points, nullptr, 0, scratch.data(), rows_.size() / kRowStride, 0.0);
 }
 
 double BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {

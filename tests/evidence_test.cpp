@@ -121,42 +121,48 @@ double Total(const std::vector<MixtureTerm>& terms) {
 }
 
 TEST(EvidenceTest, LoadMixtureOfTheFaceFaceFormation) {
-  // Four contacts (cones 1..4), the own cone 0, four vertex-faces (the contacts' own cones, one
-  // contact each) and four edge-faces (5..8, two contacts each) inside it.
-  const double eta = 0.1, q = 0.03;
+  // Four contacts (cones 1..4), their dominant-contact cones (11..14), the own cone 0, four
+  // vertex-faces (the contacts' own cones, one contact each) and four edge-faces (5..8, two
+  // contacts each) inside it.
+  const double eta1 = 0.1, eta2 = 0.15, q = 0.03;
   const std::vector<std::pair<std::size_t, int>> nested = {{1, 1}, {2, 1}, {3, 1}, {4, 1},
                                                            {5, 2}, {6, 2}, {7, 2}, {8, 2}};
-  const std::vector<MixtureTerm> terms = LoadMixture({eta, q}, 0, {1, 2, 3, 4}, nested);
-  EXPECT_EQ(terms.size(), 9u);  // the contacts' cones merged with the vertex-faces
+  const std::vector<MixtureTerm> terms = LoadMixture({eta1, eta2, q}, 0, {1, 2, 3, 4}, {11, 12, 13, 14}, nested);
+  EXPECT_EQ(terms.size(), 13u);  // the contacts' cones merged with the vertex-faces
+  const double rest = 1 - eta1 - eta2;
   const double some = 1 - std::pow(q, 4);
-  const double corner = eta / 4 + (1 - eta) * std::pow(q, 3) * (1 - q) / some;
-  const double edge = (1 - eta) * q * q * (1 - q) * (1 - q) / some;
+  const double corner = eta1 / 4 + rest * std::pow(q, 3) * (1 - q) / some;
+  const double edge = rest * q * q * (1 - q) * (1 - q) / some;
   for (std::size_t c = 1; c <= 4; ++c) EXPECT_NEAR(WeightOf(terms, c), corner, 1e-15) << c;
+  for (std::size_t c = 11; c <= 14; ++c) EXPECT_NEAR(WeightOf(terms, c), eta2 / 4, 1e-15) << c;
   for (std::size_t c = 5; c <= 8; ++c) EXPECT_NEAR(WeightOf(terms, c), edge, 1e-15) << c;
-  EXPECT_NEAR(WeightOf(terms, 0), 1 - 4 * corner - 4 * edge, 1e-15);
+  EXPECT_NEAR(WeightOf(terms, 0), 1 - 4 * corner - eta2 - 4 * edge, 1e-15);
   EXPECT_NEAR(Total(terms), 1.0, 1e-15);
 }
 
 TEST(EvidenceTest, LoadMixtureOfOneContactIsItsOwnConeAndWithoutPriorsTheOwnConeAlone) {
-  const std::vector<MixtureTerm> one = LoadMixture({0.1, 0.03}, 7, {7}, {});
+  const std::vector<MixtureTerm> one = LoadMixture({0.1, 0.1, 0.03}, 7, {7}, {}, {});
   ASSERT_EQ(one.size(), 1u);
   EXPECT_EQ(one[0].component, 7u);
-  EXPECT_NEAR(one[0].weight, 1.0, 1e-15);
-  // η = q = 0: nothing but the formation's own cone carries weight.
-  const std::vector<MixtureTerm> plain = LoadMixture({0, 0}, 0, {1, 2}, {{1, 1}, {2, 1}});
+  EXPECT_EQ(one[0].weight, 1.0);
+  // η₁ = η₂ = q = 0: nothing but the formation's own cone carries weight.
+  const std::vector<MixtureTerm> plain = LoadMixture({0, 0, 0}, 0, {1, 2}, {3, 4}, {{1, 1}, {2, 1}});
   EXPECT_EQ(WeightOf(plain, 0), 1.0);
   EXPECT_EQ(WeightOf(plain, 1), 0.0);
+  EXPECT_EQ(WeightOf(plain, 3), 0.0);
 }
 
 TEST(EvidenceTest, LoadMixtureScalesTooManyNestedConesDown) {
   // Ten formations of one contact fewer inside a two-contact one: their weights would sum past
-  // what the own cone can spare, and are scaled down so that it keeps (1 - η)(1 - q)^2/(1 - q^2).
-  const double eta = 0.2, q = 0.3;
+  // what the own cone can spare, and are scaled down so that it keeps
+  // (1 - η₁ - η₂)(1 - q)^2/(1 - q^2).
+  const double eta1 = 0.2, eta2 = 0.1, q = 0.3;
   std::vector<std::pair<std::size_t, int>> nested;
   for (std::size_t c = 10; c < 20; ++c) nested.emplace_back(c, 1);
-  const std::vector<MixtureTerm> terms = LoadMixture({eta, q}, 0, {1, 2}, nested);
-  EXPECT_NEAR(WeightOf(terms, 0), (1 - eta) * (1 - q) * (1 - q) / (1 - q * q), 1e-15);
-  EXPECT_NEAR(WeightOf(terms, 1), eta / 2, 1e-15);
+  const std::vector<MixtureTerm> terms = LoadMixture({eta1, eta2, q}, 0, {1, 2}, {3, 4}, nested);
+  EXPECT_NEAR(WeightOf(terms, 0), (1 - eta1 - eta2) * (1 - q) * (1 - q) / (1 - q * q), 1e-15);
+  EXPECT_NEAR(WeightOf(terms, 1), eta1 / 2, 1e-15);
+  EXPECT_NEAR(WeightOf(terms, 4), eta2 / 2, 1e-15);
   EXPECT_NEAR(Total(terms), 1.0, 1e-14);
   for (const MixtureTerm& t : terms) EXPECT_GE(t.weight, 0.0);
 }

@@ -542,8 +542,9 @@ TEST(IdentifyCliTest, OptionsOutOfRangeAreRefused) {
   EXPECT_TRUE(FailsWith(Concat(base, {"--single-contact-prior", "-0.2"}), {"single-contact prior"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--unloaded-probability", "1.5"}), {"unloaded probability"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--unloaded-probability", "nan"}), {"unloaded probability"}));
-  EXPECT_TRUE(FailsWith(Concat(base, {"--bandwidth", "0"}), {"bandwidth"}));
-  EXPECT_TRUE(FailsWith(Concat(base, {"--bandwidth", "inf"}), {"bandwidth"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--dominant-contact-prior", "1"}), {"dominant-contact prior"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--single-contact-prior", "0.6", "--dominant-contact-prior", "0.6"}),
+                        {"sum to less than 1"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--solid-angle-directions", "8"}), {"solid-angle directions"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--solid-angle-directions", "lots"}), {"solid-angle-directions"}));
 }

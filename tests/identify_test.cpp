@@ -47,9 +47,8 @@ using testing::PlateHypotheses;
 using testing::PlateLibrary;
 
 constexpr double kTolerance = 1e-9;
-// A posterior against the direct integral of its model: the Identifier's Monte Carlo, the
-// integral's own, and (bounded noise) the slab's smoothing of the hull distance.
-constexpr double kModelTolerance = 0.02;  // measured: 0.011 at most (bounded noise, a 1% share)
+// A posterior against the direct integral of its model: the Monte Carlo errors of both.
+constexpr double kModelTolerance = 0.02;  // measured: 0.015 at most (bounded noise, a 1% share)
 
 const Wrench kHalfWidths = (Wrench() << 0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356).finished();
 
@@ -365,7 +364,7 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormationWithItsConta
   const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);
   const IdentifyResult& result =
-      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 100)));
+      Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 1000)));
   const HypothesisResult& best = result.ranked.front();
   EXPECT_EQ(Best(identifier, result), "vertex-face-x+y-");
   EXPECT_EQ(best.dimension, 3);
@@ -375,7 +374,8 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormationWithItsConta
   EXPECT_NEAR(*best.fit, 1.0, 1e-6);
   // Every other formation that explains the reading does so through this corner's cone, with
   // its mixture's weight on it: the posterior is the corner's weight over the sum of them all
-  // (at 100 N the formations' own spread-out shares add below 0.1%).
+  // (at 1000 N the spread-out cones, the formations' own and their dominant-contact cones, add
+  // below 0.1%).
   double weights = 0;
   for (std::size_t i = 0; i < identifier.size(); ++i) {
     for (const MixtureTerm& t : identifier.mixture(i)) {
@@ -485,9 +485,11 @@ TEST(IdentifyTest, SpecificRefusesModelOptionsOutOfRange) {
     refused([p](IdentifyOptions& o) { o.single_contact_prior = p; }, "single-contact prior");
     refused([p](IdentifyOptions& o) { o.unloaded_probability = p; }, "unloaded probability");
   }
-  for (double h : {0.0, -1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
-    refused([h](IdentifyOptions& o) { o.bandwidth = h; }, "bandwidth");
-  }
+  refused([](IdentifyOptions& o) { o.dominant_contact_prior = -0.1; }, "dominant-contact prior");
+  refused([](IdentifyOptions& o) {
+    o.single_contact_prior = 0.5;
+    o.dominant_contact_prior = 0.5;
+  }, "sum to less than 1");
   refused([](IdentifyOptions& o) { o.solid_angle_directions = 15; }, "solid-angle directions");
   IdentifyOptions zero;
   zero.single_contact_prior = 0;
@@ -721,6 +723,7 @@ TEST(IdentifyModelTest, PosteriorOfNestedConesIsTheDirectIntegralOfTheModel) {
   ASSERT_EQ(pair[1].name(), "vertex-face-x+y-");
   const Library library = CompileLibrary(pair);
   ASSERT_TRUE(library.nesting().StrictlyContains(0, 1));
+  ASSERT_EQ(library.formations()[0].dominant.size(), 2u);
   SensorModel gaussian = PaperSensor();
   gaussian.sigma = kHalfWidths / 3;
   const Vector3 corner(1.25, -4.12, -5), other(1.25, 4.12, -5);
@@ -729,8 +732,9 @@ TEST(IdentifyModelTest, PosteriorOfNestedConesIsTheDirectIntegralOfTheModel) {
     options.samples = 1 << 16;  // the Identifier's Monte Carlo error well below the tolerance
     const Identifier identifier(library, {}, sensor, options);
     Workspace workspace(identifier);
-    // The cones: edge-face x+, the corner (vertex-face x+y-), then the other contact alone.
-    ASSERT_EQ(identifier.cone_count(), 3u);
+    // The cones: edge-face x+, the corner (vertex-face x+y-), the other contact alone, and the
+    // edge-face's two dominant-contact cones.
+    ASSERT_EQ(identifier.cone_count(), 5u);
     std::vector<SpanForm> spans;
     std::vector<FaceForm> faces;
     for (const CompiledFormation& f : library.formations()) {
@@ -742,12 +746,18 @@ TEST(IdentifyModelTest, PosteriorOfNestedConesIsTheDirectIntegralOfTheModel) {
     const ContactFormation single("other", {alone});
     spans.push_back(MakeSpanForm(single));
     faces.push_back(ComputeFaceForm(single));
+    EXPECT_EQ(identifier.cone_name(2), "contact 0 of edge-face-x+");
+    for (std::size_t j = 0; j < 2; ++j) {
+      EXPECT_EQ(identifier.cone_name(3 + j), "contact " + std::to_string(j) + " of edge-face-x+ dominant");
+      spans.push_back(MakeDominantSpanForm(pair[0], j, library.dominant_share()));
+      faces.push_back(library.formations()[0].dominant[j]);
+    }
     // 20 N on the corner, and a share s of it on the other contact, normal forces only.
-    for (const double share : {0.0, 0.002, 0.01, 0.05}) {
+    for (const double share : {0.0, 0.002, 0.01, 0.03, 0.1}) {
       SCOPED_TRACE(::testing::Message() << (sensor.sigma ? "Gaussian" : "uniform") << " noise, share " << share);
       const Wrench g = ReadingOfForce(corner, Vector3(0, 0, 20)) + ReadingOfForce(other, Vector3(0, 0, 20 * share));
       std::vector<double> direct;
-      for (std::size_t c = 0; c < 3; ++c) {
+      for (std::size_t c = 0; c < spans.size(); ++c) {
         direct.push_back(DirectLikelihood(identifier, c, spans[c], faces[c], sensor, -g, 400000, 7 + c));
       }
       // Each formation's mixture of them, then the posterior.

@@ -180,10 +180,10 @@ TEST(LibraryTest, RejectsCorruptChecksum) {
 
 TEST(LibraryTest, RejectsInconsistentPayloadWithValidChecksum) {
   // A damaged file can still carry a matching checksum: its content is validated too. The first
-  // contact's type code sits after the count (4), the name (4 + 9), the arithmetic code (1) and
-  // the contact count (4).
+  // contact's type code sits after the dominant share (8), the count (4), the name (4 + 9), the
+  // arithmetic code (1) and the contact count (4).
   std::string bytes = SavedBytes();
-  const std::size_t type_offset = kHeaderSize + 4 + 4 + std::string("edge-face").size() + 1 + 4;
+  const std::size_t type_offset = kHeaderSize + 8 + 4 + 4 + std::string("edge-face").size() + 1 + 4;
   ASSERT_EQ(bytes[type_offset], static_cast<char>(ContactType::kB));
   bytes[type_offset] = 9;
   PutU32(bytes, kChecksumOffset, Crc32(bytes.substr(kHeaderSize)));
@@ -191,7 +191,7 @@ TEST(LibraryTest, RejectsInconsistentPayloadWithValidChecksum) {
 
   // A count far beyond the file: refused before any allocation.
   std::string counted = SavedBytes();
-  PutU32(counted, kHeaderSize, 0xFFFFFFF0u);
+  PutU32(counted, kHeaderSize + 8, 0xFFFFFFF0u);
   PutU32(counted, kChecksumOffset, Crc32(counted.substr(kHeaderSize)));
   EXPECT_TRUE(Refused(counted, {"corrupt", "count"}));
 }

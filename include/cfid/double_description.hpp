@@ -36,4 +36,12 @@ enum class Arithmetic {
 [[nodiscard]] FaceForm ComputeFaceForm(const ContactFormation& formation,
                                        Arithmetic arithmetic = Arithmetic::kExact);
 
+/// The face form of a dominant-contact cone (MakeDominantSpanForm): cddlib's floating conversion
+/// checked as Arithmetic::kFloating's is, or, when that check fails, the exact double description.
+/// These cones shape the identifier's prior (docs/identification.md) rather than decide what is
+/// consistent, so the floating result is kept when it passes.
+/// @throws cfid::Error as MakeDominantSpanForm does.
+[[nodiscard]] FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant,
+                                               double share);
+
 }  // namespace cfid

@@ -21,8 +21,12 @@ namespace cfid {
 
 /// How a formation's load is shared among its contacts, a priori.
 struct LoadPrior {
-  /// η: the probability that one contact, any of the formation's n equally, carries all of it.
+  /// η₁: the probability that one contact, any of the formation's n equally, carries all of it.
   double single_contact = 0;
+  /// η₂: the probability that one contact, any of the n equally, carries most of it, the others
+  /// together at most the library's dominant share of its normal force (its dominant-contact
+  /// cone, MakeDominantSpanForm).
+  double dominant_contact = 0;
   /// q: otherwise, the probability that each contact, independently, carries none (at least one
   /// carries some).
   double unloaded = 0;
@@ -35,15 +39,19 @@ struct MixtureTerm {
 };
 
 /// The prior of a formation with n = `contacts.size()` contacts as a mixture of the cones that
-/// carry its load: each contact alone (`contacts[j]`, the cone of contact j) with weight η / n;
-/// each formation strictly inside it (`nested`: its cone and its number of contacts m) with
-/// `(1 - η) q^u (1 - q)^(n-u) / (1 - q^n)`, u = max(1, n - m) the contacts it leaves unloaded;
-/// the formation's own cone `own` with the rest. If the nested weights would leave the own cone
-/// less than `(1 - η)(1 - q)^n / (1 - q^n)` (all contacts loaded), they are scaled down to leave
-/// it that. Terms on the same cone are merged; the weights sum to 1.
-/// @pre 0 <= η < 1, 0 <= q < 1, `contacts` non-empty.
+/// carry its load. With n = 1, the formation's own cone `own` alone. Otherwise each contact
+/// alone (`contacts[j]`, the cone of contact j) with weight η₁ / n; each contact's
+/// dominant-contact cone (`dominant[j]`) with η₂ / n; each formation strictly inside it
+/// (`nested`: its cone and its number of contacts m) with
+/// `(1 - η₁ - η₂) q^u (1 - q)^(n-u) / (1 - q^n)`, u = max(1, n - m) the contacts it leaves
+/// unloaded; the own cone with the rest. If the nested weights would leave the own cone less than
+/// `(1 - η₁ - η₂)(1 - q)^n / (1 - q^n)` (all contacts loaded), they are scaled down to leave it
+/// that. Terms on the same cone are merged; the weights sum to 1.
+/// @pre 0 <= η₁, 0 <= η₂, η₁ + η₂ < 1, 0 <= q < 1, `contacts` non-empty, `dominant` parallel
+///   to it when n >= 2.
 [[nodiscard]] std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
                                                    const std::vector<std::size_t>& contacts,
+                                                   const std::vector<std::size_t>& dominant,
                                                    const std::vector<std::pair<std::size_t, int>>& nested);
 
 /// The log of the density of a wrench spread evenly over the directions of a cone of dimension

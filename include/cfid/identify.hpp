@@ -80,11 +80,10 @@ inline constexpr double kMaxReadingBoxes = 1e12;
 inline constexpr double kDefaultTolerance = 2.5;
 
 /// The specific method's defaults, chosen by measurement (docs/results.md): the load prior's
-/// η and q (LoadPrior), the slab half-width h in noise standard deviations, and the directions
-/// per cone of its solid angle.
+/// η₁, η₂ and q (LoadPrior), and the directions per cone of its solid angle.
 inline constexpr double kDefaultSingleContactPrior = 0.1;
-inline constexpr double kDefaultUnloadedProbability = 0.03;
-inline constexpr double kDefaultBandwidth = 0.5;
+inline constexpr double kDefaultDominantContactPrior = 0.1;
+inline constexpr double kDefaultUnloadedProbability = 0.02;
 inline constexpr int kDefaultSolidAngleDirections = 4096;
 
 /// Parameters of the identification.
@@ -109,12 +108,13 @@ struct IdentifyOptions {
   /// Method specific: η, the prior probability that one contact carries all of a formation's
   /// load, in [0, 1).
   double single_contact_prior = kDefaultSingleContactPrior;
+  /// Method specific: η₂, the prior probability that one contact carries most of a formation's
+  /// load, the others together at most the library's dominant share of it (LoadPrior), in
+  /// [0, 1); η₁ + η₂ < 1.
+  double dominant_contact_prior = kDefaultDominantContactPrior;
   /// Method specific: q, the prior probability that a contact carries no load (when the load is
-  /// not on one contact alone), in [0, 1).
+  /// not on one or mostly one contact), in [0, 1).
   double unloaded_probability = kDefaultUnloadedProbability;
-  /// Method specific: h, the half-width in noise standard deviations of the slab around a
-  /// lower-dimensional cone's hull in which samples of F count for it, > 0.
-  double bandwidth = kDefaultBandwidth;
   /// Method specific: the directions drawn for each cone's solid angle, >= 16.
   int solid_angle_directions = kDefaultSolidAngleDirections;
 };
@@ -198,9 +198,11 @@ class Identifier {
   /// The dimension of hypothesis i's cone.
   [[nodiscard]] int dimension(std::size_t i) const { return hypotheses_[i].hull.dimension(); }
   /// Method specific: the cones the priors mix (each hypothesis's own first, in order, then one
-  /// per contact that no one-contact hypothesis already is).
+  /// per contact that no one-contact hypothesis already is, and the hypotheses' dominant-contact
+  /// cones).
   [[nodiscard]] std::size_t cone_count() const { return components_.size(); }
-  /// Cone c's name: its hypothesis's, or `contact j of NAME` for contact j of hypothesis NAME.
+  /// Cone c's name: its hypothesis's, `contact j of NAME` for contact j of hypothesis NAME, or
+  /// `contact j of NAME dominant` for that contact's dominant-contact cone.
   [[nodiscard]] const std::string& cone_name(std::size_t c) const { return components_[c].name; }
   /// Cone c's solid angle within its hull, in the sensor's whitened metric (EstimateSolidAngle).
   [[nodiscard]] const SolidAngle& cone_solid_angle(std::size_t c) const { return components_[c].solid_angle; }
@@ -248,9 +250,11 @@ class Identifier {
   struct Component {
     std::string name;
     WeightedHull noise_hull;  // the hull in the whitened noise metric
-    // Its face form for the samples of F: those whose projection onto the hull is in the cone,
-    // and (bounded noise) within the bandwidth of the hull.
-    BatchedFaceForm slab;
+    // Its face form for the samples of F whose projection onto the hull is in the cone (Gaussian
+    // noise, and a full-dimensional cone under bounded noise).
+    BatchedFaceForm projected;
+    // Bounded noise, a lower-dimensional cone: the slice of the error box by its hull.
+    HullSlice slice;
     SolidAngle solid_angle;
     double log_density;       // LogConeDensity
   };
@@ -259,6 +263,7 @@ class Identifier {
     std::size_t feature_set;
     bool compiled;
     std::optional<FaceForm> face_form;  // the library's, or (method specific) converted when built
+    std::vector<FaceForm> dominant;     // its dominant-contact cones' face forms, likewise
     SpanForm span;
     WeightedCone cone;        // in the error-box weight Q (d_min)
     WeightedCone noise_cone;  // whitened by the noise covariance (d_noise)
@@ -267,16 +272,21 @@ class Identifier {
     std::vector<MixtureTerm> mixture;     // its prior (specific)
     std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
-  // The log density of g's distance to c's hull that goes with the count of its slab: the
-  // Gaussian's for Gaussian noise, the slab's inverse volume for bounded noise.
-  [[nodiscard]] double LogHullDistanceDensity(const Component& c, const Wrench& g) const;
+  // log p(reading | cone c) up to the prior density's part: from the share of the noise set
+  // (Gaussian noise, full-dimensional cones) or of the ball of hull points (bounded noise) that
+  // the cone explains; -infinity when it explains none.
+  [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, Workspace& workspace) const;
   void BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
                           const Library& library);
 
   std::vector<Hypothesis> hypotheses_;
   std::vector<Component> components_;
   MonteCarloSet noise_;  // method specific: sensor errors in C, shifted to each reading
+  // Bounded noise: per hull dimension k < 6, points uniform in the k-ball that holds the slice
+  // of any error box by a hull through its reading's projection (radius sqrt 18 whitened).
+  std::vector<MonteCarloSet> hull_balls_;
   bool gaussian_noise_ = false;
+  double dominant_share_ = kDefaultDominantShare;  // the library's
   std::vector<std::string> feature_set_names_;
   SensorModel sensor_;
   Eigen::Matrix<double, 6, 6> noise_weight_;  // NoiseCovariance(sensor_)^-1

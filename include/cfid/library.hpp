@@ -18,13 +18,21 @@ namespace cfid {
 /// One hypothesis after the offline compile.
 ///
 /// Invariant: `span` is MakeSpanForm(formation) and `face` its face form, computed in
-/// `arithmetic`.
+/// `arithmetic`; `dominant` holds, for a formation of two or more contacts, the face form of
+/// each contact's dominant-contact cone (ComputeDominantFaceForm, with the library's dominant
+/// share), in contact order, and is empty for one contact.
 struct CompiledFormation {
   ContactFormation formation;
   SpanForm span;
   FaceForm face;
   Arithmetic arithmetic;
+  std::vector<FaceForm> dominant;
 };
+
+/// The default dominant share (CompileOptions::dominant_share): in a dominant-contact cone the
+/// other contacts together bear at most this share of the dominant one's normal force. Chosen by
+/// measurement (docs/results.md).
+inline constexpr double kDefaultDominantShare = 0.05;
 
 /// A set of compiled hypotheses with unique names, in the order they were given, and the nesting
 /// of their cones. Immutable once built, so one library can serve several threads.
@@ -34,13 +42,18 @@ class Library {
  public:
   Library() = default;
   /// @param nesting the nesting of the formations' cones (ComputeNesting)
-  /// @throws cfid::Error if two formations share a name or the nesting is of another size.
-  Library(std::vector<CompiledFormation> formations, Nesting nesting);
+  /// @param dominant_share the share the formations' dominant-contact cones were built with
+  /// @throws cfid::Error if two formations share a name, the nesting is of another size, the
+  ///   share is not in (0, 1], or a formation has not one dominant-contact cone per contact
+  ///   (none for one contact).
+  Library(std::vector<CompiledFormation> formations, Nesting nesting, double dominant_share);
 
   const std::vector<CompiledFormation>& formations() const { return formations_; }
   [[nodiscard]] std::size_t size() const { return formations_.size(); }
   /// Which cones lie inside which, decided exactly (nesting.hpp).
   [[nodiscard]] const Nesting& nesting() const { return nesting_; }
+  /// The share the dominant-contact cones were built with (MakeDominantSpanForm).
+  [[nodiscard]] double dominant_share() const { return dominant_share_; }
 
   /// Writes the library to `path` atomically (a temporary file in the same folder, flushed, then
   /// renamed over `path`): an interrupted or failed save leaves any existing file untouched.
@@ -56,21 +69,24 @@ class Library {
  private:
   std::vector<CompiledFormation> formations_;
   Nesting nesting_;
+  double dominant_share_ = kDefaultDominantShare;
 };
 
 /// How to compile a set of hypotheses.
 struct CompileOptions {
   /// The number system of the double description conversion.
   Arithmetic arithmetic = Arithmetic::kExact;
+  /// The dominant-contact cones' share, in (0, 1].
+  double dominant_share = kDefaultDominantShare;
   /// Called after each hypothesis with (number done, total, name of the one just done). May be
   /// empty.
   std::function<void(std::size_t, std::size_t, const std::string&)> progress;
 };
 
-/// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm), then the nesting of their
-/// cones (ComputeNesting).
-/// @throws cfid::Error if two hypotheses share a name or a floating conversion fails its check;
-///   the message names the hypothesis.
+/// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm, and the face forms of its
+/// dominant-contact cones), then the nesting of their cones (ComputeNesting).
+/// @throws cfid::Error if two hypotheses share a name, the dominant share is out of range, or a
+///   floating conversion fails its check; the message names the hypothesis.
 [[nodiscard]] Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
                                      const CompileOptions& options = {});
 

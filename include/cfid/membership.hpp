@@ -43,10 +43,13 @@ class WeightedHull {
   [[nodiscard]] const Eigen::Matrix<double, 6, 6>& projector() const { return projector_; }
   /// Rows `B` with `‖B w‖ = ‖w - P w‖_Q`, one per missing dimension.
   [[nodiscard]] const RowMatrix& complement() const { return complement_; }
+  /// A basis of the hull, 6 x dimension(), orthonormal in Q: coordinates ξ with ‖basis ξ‖_Q = |ξ|.
+  [[nodiscard]] const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis() const { return basis_; }
 
  private:
   Eigen::Matrix<double, 6, 6> projector_ = Eigen::Matrix<double, 6, 6>::Identity();
   RowMatrix complement_ = RowMatrix(0, 6);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> basis_ = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
 /// A face form laid out for testing readings g (external wrenches at C; g is consistent iff
@@ -112,6 +115,42 @@ class BatchedFaceForm {
   std::vector<double> complement_;
   std::vector<double> inequalities_;
   double squared_tolerance_ = 0;
+};
+
+/// For bounded noise, the part of a cone's hull that a reading's error box reaches, inside the
+/// cone: the points `g = p + basis ξ` of the hull (p the reading's projection onto it) with
+/// `-g` in K and g in the box `|R (g - ĝ)|_i <= 1` (R the box's rows). Counts which points ξ of
+/// a fixed set (a ball of the hull's coordinates, the same for every reading) lie there, through
+/// the batched kernel, with the rows the set's bounding box settles decided once.
+///
+/// Immutable once built: one instance serves every thread.
+class HullSlice {
+ public:
+  HullSlice() = default;
+  /// @param face the cone's face form, of dimension k
+  /// @param basis 6 x k: the hull's coordinates (wrench offsets per unit of ξ)
+  /// @param box the rows R of the error box: `|R e|_i <= 1` for every error e it holds
+  /// @param half_widths δg_C: each cone row gets the slack BatchedFaceForm gives it
+  HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis,
+            const Eigen::Matrix<double, 6, 6>& box, const Wrench& half_widths);
+
+  /// The number of points ξ of `points` (k coordinates, then zeros) whose `g = projection +
+  /// basis ξ` lies in the cone (as `-g`) and in the box around `reading`. 0 for a non-finite
+  /// projection or reading.
+  /// @param scratch allocates only if smaller than the rows (16 + the cone's)
+  [[nodiscard]] Eigen::Index Count(const MonteCarloSet& points, const Wrench& projection,
+                                   const Wrench& reading, std::vector<double>& scratch) const;
+
+  /// The doubles Count's scratch needs.
+  [[nodiscard]] std::size_t scratch_size() const { return rows_.size(); }
+
+ private:
+  static constexpr std::size_t kRowStride = BatchedFaceForm::kRowStride;
+  RowMatrix cone_;                   // A
+  Eigen::Matrix<double, 6, 6> box_;  // R
+  // The cone's rows then the box's (each of R's rows, then its negation), kRowStride doubles
+  // each, their offsets before the reading's part.
+  std::vector<double> rows_;
 };
 
 }  // namespace cfid
