@@ -13,7 +13,8 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
   cmd.add_option("--significance", options.significance,
                  "Method specific: goodness of fit below which a formation does not fit")
       ->default_val(options.significance);
-  cmd.add_option("--samples", options.samples, "Monte Carlo samples N (eq. 40)")
+  cmd.add_option("--samples", options.samples,
+                 "Monte Carlo samples N (eq. 40); 0: 4096 for method paper, 2048 for specific")
       ->default_val(options.samples);
   cmd.add_option("--seed", options.seed, "Monte Carlo seed")
       ->default_val(options.seed)

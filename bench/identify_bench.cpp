@@ -16,6 +16,8 @@
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
 #include "cfid/lp.hpp"
+#include "cfid/sensor.hpp"
+#include "cfid/simulate.hpp"
 #include "glpk_membership.hpp"
 
 namespace {
@@ -202,22 +204,48 @@ constexpr auto kPaper = cfid::IdentifyMethod::kPaper;
 constexpr auto kSpecific = cfid::IdentifyMethod::kSpecific;
 
 BENCHMARK_CAPTURE(BM_Identify, paper_unique, kCentreLoad, kPaper, 1e-6, cfid::IdentifyCase::kUnique)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, paper_several_tolerance_1, kCornerLoad, kPaper, 1.0,
                   cfid::IdentifyCase::kSeveral)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, paper_none_vertex_face, kVertexFaceReading, kPaper, 1e-6,
                   cfid::IdentifyCase::kNone)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_centre_load, kCentreLoad, kSpecific,
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_corner_load, kCornerLoad, kSpecific,
-                  cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+                  cfid::kDefaultTolerance, cfid::IdentifyCase::kSeveral)
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kVertexFaceReading, kSpecific,
-                  cfid::kDefaultTolerance, cfid::IdentifyCase::kUnique)
-    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Unit(benchmark::kMicrosecond);
+                  cfid::kDefaultTolerance, cfid::IdentifyCase::kSeveral)
+    ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
+
+// A stream: 2,000 simulated readings of the nine formations (examples/evaluation/plate, uniform
+// noise, seed 1), identified one after the other with the default N; the time is per reading.
+void BM_IdentifyStream(benchmark::State& state, cfid::IdentifyMethod method) {
+  const std::string dir = std::string(CFID_SOURCE_DIR) + "/examples/";
+  const std::vector<cfid::ContactFormation> formations = cfid::LoadHypotheses(dir + "paper/hypotheses.json");
+  const cfid::SensorModel sensor = cfid::LoadSensorModel(dir + "evaluation/plate/sensor-uniform.json");
+  cfid::SimulationOptions simulation;
+  simulation.trials = 2000;
+  simulation.seed = 1;
+  std::vector<cfid::Wrench> readings;
+  for (const cfid::SimulatedReading& r : cfid::Simulate(formations, sensor, simulation)) readings.push_back(r.reading_S);
+  cfid::IdentifyOptions options;
+  options.method = method;
+  const cfid::Identifier identifier(PaperLibrary(), {}, sensor, options);
+  cfid::Workspace workspace(identifier);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cfid::Identify(identifier, workspace, readings[k % readings.size()], k));
+    ++k;
+  }
+  state.counters["readings_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_IdentifyStream, specific, kSpecific)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IdentifyStream, paper, kPaper)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

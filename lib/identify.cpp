@@ -44,6 +44,31 @@ void StableSort(std::vector<Item>& items, Less less) {
   }
 }
 
+// The columns of `points` in the order of a Morton curve through a 16-level grid over their
+// bounding box: the kernel's passes then hold nearby points, which tend to fail a cone's rows
+// together, so that a pass stops early (a count does not depend on the order).
+Eigen::Matrix<double, 6, Eigen::Dynamic> InSpatialOrder(const Eigen::Matrix<double, 6, Eigen::Dynamic>& points) {
+  if (points.cols() == 0) return points;
+  const Wrench lower = points.rowwise().minCoeff();
+  const Wrench extent = (points.rowwise().maxCoeff() - lower).cwiseMax(1e-300);
+  std::vector<std::pair<std::uint32_t, Eigen::Index>> keys;
+  for (Eigen::Index s = 0; s < points.cols(); ++s) {
+    std::uint32_t key = 0;
+    int cell[6];
+    for (int i = 0; i < 6; ++i) {
+      cell[i] = std::min(15, static_cast<int>(16 * (points(i, s) - lower[i]) / extent[i]));
+    }
+    for (int bit = 3; bit >= 0; --bit) {
+      for (int i = 0; i < 6; ++i) key = (key << 1) | ((cell[i] >> bit) & 1);
+    }
+    keys.emplace_back(key, s);
+  }
+  std::sort(keys.begin(), keys.end());
+  Eigen::Matrix<double, 6, Eigen::Dynamic> ordered(6, points.cols());
+  for (std::size_t s = 0; s < keys.size(); ++s) ordered.col(static_cast<Eigen::Index>(s)) = points.col(keys[s].second);
+  return ordered;
+}
+
 }  // namespace
 
 std::string FeatureSetName(const std::string& formation_name) {
@@ -82,9 +107,12 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     out << "tolerance must be finite and >= 0 (got " << options.tolerance << ")";
     throw Error(out.str());
   }
-  CFID_THROW_UNLESS(options.samples >= 1 && options.samples <= kMaxSamples,
-                    "samples must be in [1, " + std::to_string(kMaxSamples) + "] (got " +
+  CFID_THROW_UNLESS(options.samples >= 0 && options.samples <= kMaxSamples,
+                    "samples must be in [1, " + std::to_string(kMaxSamples) + "], or 0 for the method's default (got " +
                         std::to_string(options.samples) + ")");
+  if (options.samples == 0) {
+    options_.samples = options.method == IdentifyMethod::kPaper ? kDefaultPaperSamples : kDefaultSpecificSamples;
+  }
   if (!(options.significance > 0 && options.significance < 1)) {
     std::ostringstream out;
     out << "significance must be in (0, 1) (got " << options.significance << ")";
@@ -235,8 +263,11 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     }
     hypotheses_[i].mixture = LoadMixture(prior, i, contacts, dominant, nested);
   }
-  noise_ = MonteCarloSet(options_.samples);
-  noise_.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
+  MonteCarloSet drawn(options_.samples);
+  drawn.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, drawn.size());
+  for (Eigen::Index s = 0; s < drawn.size(); ++s) errors.col(s) = drawn.sample(s);
+  noise_ = MonteCarloSet::FromSamples(InSpatialOrder(errors));
   if (!gaussian_noise_) {
     internal::RandomStream random(options_.seed ^ kHullBallStream);
     for (int k = 0; k < 6; ++k) {
@@ -246,7 +277,7 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
         for (int i = 0; i < k; ++i) direction[i] = random.Gaussian();
         points.col(s).head(k) = kHullBallRadius * std::pow(random.Uniform(), 1.0 / k) * direction.normalized();
       }
-      hull_balls_.push_back(MonteCarloSet::FromSamples(points));
+      hull_balls_.push_back(MonteCarloSet::FromSamples(InSpatialOrder(points)));
     }
   }
 }

@@ -19,6 +19,8 @@ namespace {
 constexpr double kFacetSlackBoxes = 1e-9;
 // How many inequality rows are applied between two checks for an empty block.
 constexpr std::size_t kRowsPerExitCheck = 4;
+// ... and after each of the first rows, where most passes over spatially ordered samples end.
+constexpr std::size_t kRowsCheckedEach = 8;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
@@ -93,11 +95,13 @@ __attribute__((noinline)) void Excess(const Rows& rows, const Lanes (&samples)[G
                       c[4] * x[g][4] + c[5] * x[g][5];
       worst[g] = v > worst[g] ? v : worst[g];  // not std::max: a select GCC turns into vmaxpd
     }
-    if ((r + 1) % kRowsPerExitCheck == 0) alive = AnyNonPositive(worst);
+    if (r < kRowsCheckedEach || (r + 1) % kRowsPerExitCheck == 0) alive = AnyNonPositive(worst);
   }
   for (int g = 0; g < G; ++g) result[g] = worst[g];
 }
 
+// Applies `rows` to every sample of F, kPassSamples at a time, and hands each pass's excesses to
+// `consume(start, n, worst)` (samples start..start+n-1; lanes beyond n repeat the last sample).
 // Applies `rows` to every sample of F, kPassSamples at a time, and hands each pass's excesses to
 // `consume(start, n, worst)` (samples start..start+n-1; lanes beyond n repeat the last sample).
 template <typename Consume>
@@ -284,14 +288,15 @@ HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen:
     rows_.push_back(offset);
     rows_.resize(rows_.size() + kRowStride - 7, 0.0);
   };
-  // -g in K: -a . (p + basis ξ) <= slack, as (-a basis) . ξ + (-a . p - slack) <= 0.
-  for (Eigen::Index r = 0; r < cone_.rows(); ++r) {
-    push(-(cone_.row(r) * basis), -kFacetSlackBoxes * cone_.row(r).cwiseAbs().dot(half_widths.transpose()));
-  }
-  // In the box: |R_i (p + basis ξ - ĝ)| <= 1, a row for each sign.
+  // In the box: |R_i (p + basis ξ - ĝ)| <= 1, a row for each sign; first, as the box rejects
+  // most of the ball's points.
   for (int i = 0; i < 6; ++i) {
     push(box_.row(i) * basis, -1.0);
     push(-(box_.row(i) * basis), -1.0);
+  }
+  // -g in K: -a . (p + basis ξ) <= slack, as (-a basis) . ξ + (-a . p - slack) <= 0.
+  for (Eigen::Index r = 0; r < cone_.rows(); ++r) {
+    push(-(cone_.row(r) * basis), -kFacetSlackBoxes * cone_.row(r).cwiseAbs().dot(half_widths.transpose()));
   }
 }
 
@@ -301,7 +306,6 @@ Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& project
   if (scratch.size() < rows_.size()) scratch.resize(rows_.size());
   std::copy(rows_.begin(), rows_.end(), scratch.begin());
   double* offset = scratch.data() + 6;
-  for (Eigen::Index r = 0; r < cone_.rows(); ++r, offset += kRowStride) *offset -= cone_.row(r).dot(projection);
   const Wrench off = projection - reading;
   for (int i = 0; i < 6; ++i) {
     const double v = box_.row(i).dot(off);
@@ -310,22 +314,27 @@ Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& project
     *offset -= v;
     offset += kRowStride;
   }
+  for (Eigen::Index r = 0; r < cone_.rows(); ++r, offset += kRowStride) *offset -= cone_.row(r).dot(projection);
   return CountDecidingRows(points, nullptr, 0, scratch.data(), rows_.size() / kRowStride, 0.0);
 }
 
-double BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {
-  double sum = 0;
+BatchedFaceForm::WeightedCount BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {
+  WeightedCount count;
   ForEachPass(F,
               Rows{complement_.data(), complement_.size() / kRowStride, inequalities_.data(),
                    inequalities_.size() / kRowStride, squared_tolerance_},
               [&](Eigen::Index start, Eigen::Index n, const Lanes (&worst)[kGroups]) {
                 for (int g = 0; g < kGroups; ++g) {
                   for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) {
-                    if (worst[g][l] <= 0) sum += weights[start + g * kLanes + l];
+                    if (worst[g][l] <= 0) {
+                      const double w = weights[start + g * kLanes + l];
+                      count.sum += w;
+                      count.sum_of_squares += w * w;
+                    }
                   }
                 }
               });
-  return sum;
+  return count;
 }
 
 }  // namespace cfid

@@ -75,21 +75,25 @@ Directions Draw(const SpanForm& span, int k, const Weight& metric, int direction
     CFID_DEMAND(factor.info() == Eigen::Success);
     const Eigen::MatrixXd L = factor.matrixL();
     const double log_normaliser = 0.5 * (k - 1) * std::log(2 * M_PI) + L.diagonal().array().log().sum();
-    Eigen::VectorXd xi(k - 1);
+    Eigen::MatrixXd xi(k - 1, directions);
     for (int s = 0; s < directions; ++s) {
-      for (int i = 0; i < k - 1; ++i) xi[i] = random.Gaussian();
-      const Eigen::VectorXd t = centre + L * xi;
-      const double stretch = 1 + t.squaredNorm();
-      const double log_density = -log_normaliser - 0.5 * xi.squaredNorm();
-      d.weights[static_cast<std::size_t>(s)] = std::exp(-log_density - 0.5 * k * std::log(stretch)) / sphere;
-      d.readings.col(s) = -(to_wrench * (basis * ((mean + tangent * t) / std::sqrt(stretch))));
+      for (int i = 0; i < k - 1; ++i) xi(i, s) = random.Gaussian();
     }
+    const Eigen::MatrixXd t = (L * xi).colwise() + centre;
+    const Eigen::ArrayXd stretch = 1 + t.colwise().squaredNorm().transpose().array();
+    const Eigen::ArrayXd log_density = -log_normaliser - 0.5 * xi.colwise().squaredNorm().transpose().array();
+    const Eigen::ArrayXd weights = (-log_density - 0.5 * k * stretch.log()).exp() / sphere;
+    std::copy(weights.data(), weights.data() + directions, d.weights.begin());
+    Eigen::MatrixXd u = (tangent * t).colwise() + mean;
+    u.array().rowwise() /= stretch.sqrt().transpose();
+    d.readings = -(to_wrench * (basis * u));
   } else {
-    Eigen::VectorXd xi(k);
+    Eigen::MatrixXd xi(k, directions);
     for (int s = 0; s < directions; ++s) {
-      for (int i = 0; i < k; ++i) xi[i] = random.Gaussian();
-      d.readings.col(s) = -(to_wrench * (basis * xi.normalized()));
+      for (int i = 0; i < k; ++i) xi(i, s) = random.Gaussian();
     }
+    xi.colwise().normalize();
+    d.readings = -(to_wrench * (basis * xi));
   }
   return d;
 }
@@ -125,10 +129,8 @@ SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const 
   const WeightedHull hull(span.generators, metric, k);
   const BatchedFaceForm kernel(face, hull, Wrench::Zero(), kHullTolerance);
   const MonteCarloSet set = MonteCarloSet::FromSamples(d.readings);
-  const double sum = kernel.SumContained(set, d.weights.data());
-  std::vector<double> squares = d.weights;
-  for (double& w : squares) w *= w;
-  return FromSums(k, sum, kernel.SumContained(set, squares.data()), d.weights);
+  const BatchedFaceForm::WeightedCount inside = kernel.SumContained(set, d.weights.data());
+  return FromSums(k, inside.sum, inside.sum_of_squares, d.weights);
 }
 
 }  // namespace cfid

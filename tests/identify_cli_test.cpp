@@ -528,7 +528,7 @@ TEST(IdentifyCliTest, OptionsOutOfRangeAreRefused) {
   const Example example = Examples()[0];
   const std::vector<std::string> base = {"identify", library, "--sensor", example.sensor,
                                          "--wrench", example.wrench};
-  EXPECT_TRUE(FailsWith(Concat(base, {"--samples", "0"}), {"samples"}));
+  EXPECT_TRUE(FailsWith(Concat(base, {"--samples", "16777217"}), {"samples"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--samples", "-3"}), {"samples"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--samples", "many"}), {"samples"}));
   EXPECT_TRUE(FailsWith(Concat(base, {"--tolerance", "-0.1"}), {"tolerance"}));

@@ -166,8 +166,13 @@ TEST(IdentifyTest, RejectsNonFiniteReadingsAndBadOptions) {
   g[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Identify(identifier, workspace, g), Error);
   IdentifyOptions options;
-  options.samples = 0;
+  options.samples = -1;
   EXPECT_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options), Error);
+  // 0 is each method's default N.
+  options.samples = 0;
+  EXPECT_EQ(Identifier(PlateLibrary(), {}, PaperSensor(), options).options().samples, kDefaultSpecificSamples);
+  options.method = IdentifyMethod::kPaper;
+  EXPECT_EQ(Identifier(PlateLibrary(), {}, PaperSensor(), options).options().samples, kDefaultPaperSamples);
   options = IdentifyOptions{};
   options.tolerance = -1;
   EXPECT_THROW(Identifier(PlateLibrary(), {}, PaperSensor(), options), Error);

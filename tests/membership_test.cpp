@@ -308,7 +308,13 @@ TEST(BatchedFaceFormTest, SumContainedAddsTheWeightsOfTheContainedSamples) {
   }
   EXPECT_GT(expected, 0);
   EXPECT_LT(expected, all);
-  EXPECT_EQ(batched.SumContained(F, weights.data()), expected);
+  const BatchedFaceForm::WeightedCount sums = batched.SumContained(F, weights.data());
+  EXPECT_EQ(sums.sum, expected);
+  double squares = 0;
+  for (Eigen::Index k = 0; k < F.size(); ++k) {
+    if (batched.Contains(F.sample(k))) squares += weights[k] * weights[k];
+  }
+  EXPECT_EQ(sums.sum_of_squares, squares);
 }
 
 }  // namespace

@@ -79,6 +79,11 @@ inline constexpr double kMaxReadingBoxes = 1e12;
 /// the paper's membership literally, to within rounding.
 inline constexpr double kDefaultTolerance = 2.5;
 
+/// The default N of each method. The specific method's halves the cost of a reading against the
+/// paper's N with calibration and log loss unchanged within their spread (docs/results.md).
+inline constexpr int kDefaultPaperSamples = 4096;
+inline constexpr int kDefaultSpecificSamples = 2048;
+
 /// The specific method's defaults, chosen by measurement (docs/results.md): the load prior's
 /// η₁, η₂ and q (LoadPrior), and the directions per cone of its solid angle.
 inline constexpr double kDefaultSingleContactPrior = 0.1;
@@ -96,8 +101,10 @@ struct IdentifyOptions {
   /// numerically small; the default lets it hold the readings that noise within the box could
   /// have produced from it.
   double tolerance = kDefaultTolerance;
-  /// N, the size of the Monte Carlo set F (eq. 40), >= 1.
-  int samples = 4096;
+  /// N, the size of the Monte Carlo set F (eq. 40), >= 1; 0 for the method's default,
+  /// kDefaultPaperSamples or kDefaultSpecificSamples (Identifier::options() holds the value
+  /// used).
+  int samples = 0;
   /// Seed of F. Method paper: reading `index` draws its own set, ReadingSeed(seed, index).
   /// Method specific: one set of sensor errors is drawn when the Identifier is built and
   /// shifted to each reading, so that an answer does not depend on the reading's index; the

@@ -99,9 +99,14 @@ class BatchedFaceForm {
   [[nodiscard]] Eigen::Index CountContainedEveryRow(const MonteCarloSet& F, const Wrench& shift,
                                                     std::vector<double>& scratch) const;
 
-  /// The sum of `weights[k]` over the samples k of F that Contains holds (every row applied).
+  /// The sums of `weights[k]` and of `weights[k]²` over the samples k of F that Contains holds
+  /// (every row applied), in one pass.
   /// @pre `weights` has F.size() entries.
-  [[nodiscard]] double SumContained(const MonteCarloSet& F, const double* weights) const;
+  struct WeightedCount {
+    double sum = 0;
+    double sum_of_squares = 0;
+  };
+  [[nodiscard]] WeightedCount SumContained(const MonteCarloSet& F, const double* weights) const;
 
   /// The doubles CountContained's scratch needs.
   [[nodiscard]] std::size_t scratch_size() const { return complement_.size() + inequalities_.size(); }
