@@ -27,6 +27,10 @@ constexpr double kUnboundedTolerance = std::numeric_limits<double>::max();
 // lies within that of the reading's projection.
 const double kHullBallRadius = std::sqrt(18.0);
 constexpr std::uint64_t kHullBallStream = 0x48554c4c42414c4cULL;  // "HULLBALL"
+// A solid angle is re-estimated with 4 times the directions, at most twice, while its relative
+// standard error exceeds this.
+constexpr double kSolidAngleError = 0.1;
+constexpr int kSolidAngleRefinements = 2;
 // The solid angles' directions come from streams of the seed apart from the noise set's.
 constexpr std::uint64_t kSolidAngleStream = 0x534f4c4944414e47ULL;  // "SOLIDANG"
 
@@ -215,8 +219,17 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     } else {
       c.slice = HullSlice(face, c.noise_hull.basis(), box_rows, sensor_.box.half_widths());
     }
-    c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, options_.solid_angle_directions,
-                                       ReadingSeed(options_.seed ^ kSolidAngleStream, stream++));
+    // Thin cones (a dominant-contact cone of many contacts is a sliver) get more directions,
+    // until the estimate's relative standard error is within kSolidAngleError.
+    const std::uint64_t seed = ReadingSeed(options_.seed ^ kSolidAngleStream, stream++);
+    int directions = options_.solid_angle_directions;
+    c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, directions, seed);
+    for (int round = 0; round < kSolidAngleRefinements &&
+                        c.solid_angle.standard_error > kSolidAngleError * c.solid_angle.fraction;
+         ++round) {
+      directions *= 4;
+      c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, directions, seed);
+    }
     c.log_density = LogConeDensity(c.noise_hull.dimension(), c.solid_angle.fraction);
     components_.push_back(std::move(c));
     return components_.size() - 1;
@@ -517,8 +530,11 @@ void Identifier::RankFeatureSets(Workspace& workspace) const {
       sets[seen++] = FeatureSetResult{k, std::nullopt};
     }
     if (r.confidence.has_value()) {
-      std::optional<double>& sum = sets[position[k]].confidence;
-      sum = sum.value_or(0.0) + *r.confidence;
+      // Posteriors add up; the paper method's shares of F are not exclusive, and the largest
+      // stands for the set.
+      std::optional<double>& set = sets[position[k]].confidence;
+      set = options_.method == IdentifyMethod::kSpecific ? set.value_or(0.0) + *r.confidence
+                                                          : std::max(set.value_or(0.0), *r.confidence);
     }
   }
   StableSort(sets, [](const FeatureSetResult& a, const FeatureSetResult& b) {

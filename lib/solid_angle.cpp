@@ -17,9 +17,20 @@ namespace cfid {
 namespace {
 
 constexpr int kMinDirections = 16;
-// The gnomonic proposal needs every generator within 84° of the mean direction (cos 84° = 0.105):
-// beyond that the tangent plane stretches too far for a Gaussian to cover the cone well.
-constexpr double kMinCosine = 0.1;
+// The gnomonic proposal needs every generator in the open hemisphere about its centre; closer
+// than this to its rim, the tangent plane stretches too far, and directions are drawn uniformly.
+constexpr double kMinCosine = 0.01;
+// A cone whose generators all lie within 84° of the centre is narrow: the gnomonic proposal
+// always does better than uniform directions there.
+constexpr double kNarrowCosine = 0.1;
+// A wider cone is first estimated with a 1/kPilotShare of the directions drawn uniformly; if it
+// holds this share of them, uniform directions estimate it (their relative error is then below
+// 7% with 4096 directions).
+constexpr int kPilotShare = 4;
+constexpr double kUniformEnough = 0.05;
+constexpr std::uint64_t kPilotStream = 0x50494c4f54ULL;  // "PILOT"
+// Iterations of the smallest-cap centre.
+constexpr int kCapIterations = 200;
 // The proposal's covariance, relative to that of the generators' gnomonic projections.
 constexpr double kProposalShrink = 0.5;
 // A direction is in the hull up to rounding; this (whitened) distance to it still counts.
@@ -41,22 +52,61 @@ struct Directions {
   std::vector<double> weights;
 };
 
-Directions Draw(const SpanForm& span, int k, const Weight& metric, int directions, std::uint64_t seed) {
-  const Eigen::Matrix<double, 6, 6> Lt = Eigen::LLT<Weight>(metric).matrixU();  // ‖w‖ = ‖L^T w‖
+// The centre of the smallest cap of the sphere that holds the unit columns of G, as the
+// direction of the centre of their smallest enclosing ball (Badoiu and Clarkson's iteration from
+// their mean), or their mean when that holds them with a larger least cosine: the direction the
+// gnomonic proposal is taken about, as far as can be from the cone's farthest generator.
+Eigen::VectorXd CapCentre(const Eigen::MatrixXd& G) {
+  const Eigen::VectorXd mean = G.rowwise().mean();
+  Eigen::VectorXd centre = mean;
+  for (int i = 1; i <= kCapIterations; ++i) {
+    Eigen::Index farthest = 0;
+    (G.colwise() - centre).colwise().squaredNorm().maxCoeff(&farthest);
+    centre += (G.col(farthest) - centre) / (i + 1);
+  }
+  auto least_cosine = [&](const Eigen::VectorXd& u) { return (u.normalized().transpose() * G).minCoeff(); };
+  if (centre.norm() == 0 || (mean.norm() > 0 && least_cosine(mean) >= least_cosine(centre))) return mean.normalized();
+  return centre.normalized();
+}
+
+// How directions are drawn.
+enum class Proposal { kGnomonic, kUniform };
+
+// The generators as unit vectors in whitened hull coordinates, and the hull's basis.
+struct HullGenerators {
+  Eigen::MatrixXd basis;  // 6 x k, whitened, orthonormal
+  Eigen::MatrixXd unit;   // k x K
+};
+
+HullGenerators InHull(const SpanForm& span, int k, const Eigen::Matrix<double, 6, 6>& Lt) {
   const Eigen::MatrixXd Z = Lt * span.generators;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Z, Eigen::ComputeThinU);
-  const Eigen::MatrixXd basis = svd.matrixU().leftCols(k);  // the hull, whitened, orthonormal
-  Eigen::MatrixXd G = basis.transpose() * Z;  // generators in hull coordinates, unit
-  G.colwise().normalize();
-  const Eigen::VectorXd mean = G.rowwise().sum().normalized();
-  const double min_cosine = (mean.transpose() * G).minCoeff();
+  HullGenerators h{svd.matrixU().leftCols(k), Eigen::MatrixXd()};
+  h.unit = h.basis.transpose() * Z;
+  h.unit.colwise().normalize();
+  return h;
+}
+
+// The least cosine between a generator and the gnomonic proposal's centre.
+double LeastCosine(const SpanForm& span, int k, const Weight& metric) {
+  const HullGenerators h = InHull(span, k, Eigen::LLT<Weight>(metric).matrixU());
+  return (CapCentre(h.unit).transpose() * h.unit).minCoeff();
+}
+
+Directions Draw(const SpanForm& span, int k, const Weight& metric, int directions, std::uint64_t seed,
+                Proposal proposal) {
+  const Eigen::Matrix<double, 6, 6> Lt = Eigen::LLT<Weight>(metric).matrixU();  // ‖w‖ = ‖L^T w‖
+  const HullGenerators h = InHull(span, k, Lt);
+  const Eigen::MatrixXd& basis = h.basis;
+  const Eigen::MatrixXd& G = h.unit;
+  const Eigen::VectorXd mean = CapCentre(G);
 
   internal::RandomStream random(seed);
   Directions d{Eigen::Matrix<double, 6, Eigen::Dynamic>(6, directions),
                std::vector<double>(static_cast<std::size_t>(directions), 1.0)};
   const Eigen::Matrix<double, 6, 6> to_wrench = Lt.inverse();
   const double sphere = UnitSphereArea(k);
-  if (min_cosine > kMinCosine) {
+  if (proposal == Proposal::kGnomonic) {
     // Gnomonic proposal: t on the tangent plane at `mean`, u = (mean + t) / |mean + t|, whose
     // surface element is dt / (1 + |t|²)^{k/2}.
     const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(mean).householderQ();
@@ -125,12 +175,22 @@ SolidAngle EstimateSolidAngle(const SpanForm& span, const FaceForm& face, const 
   CheckArguments(metric, directions);
   const int k = face.dimension();
   if (k == 1) return SolidAngle{1, 0.5, 0.0};  // a ray: one of the two points of S^0
-  Directions d = Draw(span, k, metric, directions, seed);
   const WeightedHull hull(span.generators, metric, k);
   const BatchedFaceForm kernel(face, hull, Wrench::Zero(), kHullTolerance);
-  const MonteCarloSet set = MonteCarloSet::FromSamples(d.readings);
-  const BatchedFaceForm::WeightedCount inside = kernel.SumContained(set, d.weights.data());
-  return FromSums(k, inside.sum, inside.sum_of_squares, d.weights);
+  auto estimate = [&](int count, std::uint64_t stream, Proposal proposal) {
+    const Directions d = Draw(span, k, metric, count, stream, proposal);
+    const BatchedFaceForm::WeightedCount inside =
+        kernel.SumContained(MonteCarloSet::FromSamples(d.readings), d.weights.data());
+    return FromSums(k, inside.sum, inside.sum_of_squares, d.weights);
+  };
+  // A narrow cone: the gnomonic proposal. A wide one: uniform directions if a pilot finds it
+  // often enough (then they estimate it better), else the gnomonic proposal if the cone lies
+  // in an open hemisphere.
+  const double least_cosine = LeastCosine(span, k, metric);
+  if (least_cosine > kNarrowCosine) return estimate(directions, seed, Proposal::kGnomonic);
+  const SolidAngle pilot = estimate(directions / kPilotShare, seed ^ kPilotStream, Proposal::kUniform);
+  const bool uniform = least_cosine <= kMinCosine || pilot.fraction >= kUniformEnough;
+  return estimate(directions, seed, uniform ? Proposal::kUniform : Proposal::kGnomonic);
 }
 
 }  // namespace cfid

@@ -1,55 +1,111 @@
 #!/usr/bin/env bash
-# Reproduces the accuracy tables of docs/results.md: both evaluation sets, both noise models, both
-# methods, and the paper method's tolerance sweep. Usage: scripts/evaluate.sh [TRIALS] [SEED]
-# (defaults 2000 and 1). Confusion-matrix plots go to build/evaluation/.
+# Reproduces the accuracy and calibration tables of docs/results.md: the hand-written evaluation
+# sets and the hypotheses the bundled scenes generate, both noise models, three ways of sharing
+# the load, both methods; then the peg on the floor alone and against each wall; then the paper
+# method's tolerance sweep. Usage: scripts/evaluate.sh [TRIALS] [SEED] (defaults 2000 and 1).
+# Libraries, readings and plots go to build/evaluation/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 trials=${1:-2000}
 seed=${2:-1}
 scripts/build.sh >/dev/null
+cfid=build/cfid
 out=build/evaluation
 mkdir -p "$out"
 
-# set name, hypotheses file, folder of the sensor files
+# name, hypotheses file, folder of the sensor files
+"$cfid" hypothesize examples/scenes/block-on-plate.json -o "$out/block-on-plate.json" >/dev/null
+"$cfid" hypothesize examples/scenes/peg-in-hole.json -o "$out/peg-in-hole-61.json" >/dev/null
 sets=("plate examples/paper/hypotheses.json examples/evaluation/plate"
-      "peg-in-hole examples/evaluation/peg-in-hole/hypotheses.json examples/evaluation/peg-in-hole")
+      "peg-in-hole examples/evaluation/peg-in-hole/hypotheses.json examples/evaluation/peg-in-hole"
+      "block-on-plate-generated $out/block-on-plate.json examples/evaluation/plate"
+      "peg-in-hole-generated $out/peg-in-hole-61.json examples/evaluation/peg-in-hole")
+# The default sharing the priors were chosen on, and two they were not.
+sharings=("dominant,dirichlet:1,dirichlet:4" "dirichlet:0.3" "dominant,dirichlet:2,dirichlet:2")
 
-# One table row from `cfid evaluate` text output: overall, ambiguous share, the rest.
+# One table row from `cfid evaluate --json`.
 row() {
-  awk '/^top-1 accuracy/ {a=$3 " " $4} /^inherently ambiguous/ {b=$3} /^top-1 on the rest/ {c=$5 " " $6}
-       /^method/ {r=substr($9, 2)} END {printf "%s | %s | %s | %.0f", a, b, c, r}'
+  python3 -c '
+import json, sys
+e = json.load(sys.stdin)
+p, f = e["scores"]["pose"]["all"], e["scores"]["formation"]["all"]
+# The log loss over the readings whose truth has a confidence: all of them with the specific
+# method, only the Monte Carlo candidates of case several with the paper method.
+loss = "%.3f" % p["log_loss"]
+if p["log_loss_readings"] != e["readings"]:
+    loss += " (%d)" % p["log_loss_readings"]
+print("%d | %.4f | %.4f | %.4f | %.4f | %s | %d | %.4f | %.0f" % (
+    e["readings"], p["accuracy"], f["accuracy"], p["expected_calibration_error"],
+    f["expected_calibration_error"], loss, p["unique"], p["unique_precision"],
+    e["readings_per_second"]))'
 }
 
-echo "| set | noise | method | top-1 | ambiguous share | top-1 on the rest | readings/s |"
-echo "|---|---|---|---|---|---|---|"
+echo "Over all readings, the ambiguous ones included (seed $seed):"
+echo
+echo "| set | noise | load sharing | method | readings | top-1 | top-1 formation | ECE | ECE formation | log loss | unique | unique precision | readings/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for entry in "${sets[@]}"; do
   read -r name hypotheses folder <<<"$entry"
-  build/cfid compile "$hypotheses" -o "$out/$name.cfidlib" >/dev/null
+  "$cfid" compile "$hypotheses" -o "$out/$name.cfidlib" >/dev/null 2>&1
   for noise in uniform gaussian; do
     sensor="$folder/sensor-$noise.json"
-    data="$out/$name-$noise"
-    build/cfid simulate "$hypotheses" --sensor "$sensor" --trials "$trials" --seed "$seed" -o "$data" >/dev/null
-    for method in specific paper; do
-      line=$(build/cfid evaluate "$out/$name.cfidlib" --sensor "$sensor" --input "$data/readings.csv" \
-               --truth "$data/truth.csv" --method "$method" --plot "$data/confusion-$method.svg" | row)
-      echo "| $name | $noise | $method | $line |"
+    for sharing in "${sharings[@]}"; do
+      data="$out/$name-$noise-${sharing//[:,]/_}"
+      "$cfid" simulate "$hypotheses" --sensor "$sensor" --trials "$trials" --seed "$seed" \
+        --load-sharing "$sharing" -o "$data" >/dev/null
+      for method in specific paper; do
+        plot=()
+        if [ "$sharing" = "${sharings[0]}" ]; then plot=(--plot "$data/confusion-$method.svg"); fi
+        line=$("$cfid" evaluate "$out/$name.cfidlib" --sensor "$sensor" --input "$data/readings.csv" \
+                 --truth "$data/truth.csv" --method "$method" --json "${plot[@]}" | row)
+        echo "| $name | $noise | $sharing | $method | $line |"
+      done
     done
   done
 done
 
 echo
-echo "Paper method, top-1 on the readings that are not inherently ambiguous, by tolerance:"
+echo "The generated peg-in-hole formations at the nominal pose that touch the floor, each drawn"
+echo "alone with the load spread over its contacts (dirichlet:4), method specific: the share named"
+echo "as the formation drawn."
+echo
+echo "| formation | noise | named right |"
+echo "|---|---|---|"
+python3 - "$out/peg-in-hole-61.json" "$out/floor-and-walls.json" <<'EOF'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["hypotheses"] = [h for h in d["hypotheses"] if h["name"].endswith("@o0") and "floor" in h["name"]
+                   and len(h["contacts"]) <= 8]
+json.dump(d, open(sys.argv[2], "w"))
+EOF
+"$cfid" compile "$out/floor-and-walls.json" -o "$out/floor-and-walls.cfidlib" >/dev/null 2>&1
+python3 -c 'import json, sys; print("\n".join(h["name"] for h in json.load(open(sys.argv[1]))["hypotheses"]))' \
+  "$out/floor-and-walls.json" | while read -r formation; do
+  for noise in uniform gaussian; do
+    sensor=examples/evaluation/peg-in-hole/sensor-$noise.json
+    "$cfid" simulate "$out/floor-and-walls.json" --sensor "$sensor" --trials "$trials" --seed "$seed" \
+      --formation "$formation" --load-sharing dirichlet:4 -o "$out/floor-and-walls-sim" >/dev/null
+    accuracy=$("$cfid" evaluate "$out/floor-and-walls.cfidlib" --sensor "$sensor" \
+                 --input "$out/floor-and-walls-sim/readings.csv" --truth "$out/floor-and-walls-sim/truth.csv" \
+                 --json | python3 -c 'import json, sys; print("%.4f" % json.load(sys.stdin)["accuracy"])')
+    echo "| $formation | $noise | $accuracy |"
+  done
+done
+
+echo
+echo "Paper method, top-1 on the readings that are not inherently ambiguous, by tolerance"
+echo "(the hand-written sets, the default load sharing):"
 echo
 tolerances=(1e-6 1 1.5 2 2.5 3 4)
 printf "| set | noise |"; printf " %s |" "${tolerances[@]}"; echo
 printf "|---|---|"; printf -- "---|%.0s" "${tolerances[@]}"; echo
-for entry in "${sets[@]}"; do
+for entry in "${sets[@]:0:2}"; do
   read -r name hypotheses folder <<<"$entry"
   for noise in uniform gaussian; do
-    data="$out/$name-$noise"
+    data="$out/$name-$noise-${sharings[0]//[:,]/_}"
     printf "| %s | %s |" "$name" "$noise"
     for t in "${tolerances[@]}"; do
-      build/cfid evaluate "$out/$name.cfidlib" --sensor "$folder/sensor-$noise.json" \
+      "$cfid" evaluate "$out/$name.cfidlib" --sensor "$folder/sensor-$noise.json" \
         --input "$data/readings.csv" --truth "$data/truth.csv" --method paper --tolerance "$t" |
         awk '/^top-1 on the rest/ {printf " %s |", $5}'
     done

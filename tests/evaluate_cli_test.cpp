@@ -6,6 +6,7 @@
 // `cfid: error: ...`.
 
 #include <cstddef>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -374,6 +375,32 @@ TEST(EvaluateCli, JsonIsConsistent) {
     // The plate's names have no pose: every formation is its own feature set.
     EXPECT_EQ(e["feature_sets"].get<std::vector<std::string>>(), names);
     EXPECT_EQ(e["scores"]["formation"]["all"]["correct"], e["scores"]["pose"]["all"]["correct"]);
+  }
+}
+
+
+// scripts/calibration.py scores identify's records on its own: the same top-1, ECE, log loss
+// and unique precision as cfid evaluate, for both methods.
+TEST(EvaluateCli, CalibrationScriptAgreesWithEvaluate) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = SimulateInto("sim", kPlateHypotheses, kPlateUniform, 300, 9);
+  for (const std::vector<std::string>& method :
+       {std::vector<std::string>{}, std::vector<std::string>{"--method", "paper"}}) {
+    std::vector<std::string> identify = {"identify", library, "--sensor", kPlateUniform, "--input",
+                                         dir + "/readings.csv"};
+    identify.insert(identify.end(), method.begin(), method.end());
+    const std::string records = WriteTestFile("records.jsonl", RunOk(identify));
+    const std::string scores_path = TestPath("scores.json");
+    const std::string command = std::string("python3 ") + CFID_SOURCE_DIR + "/scripts/calibration.py '" +
+                                records + "' '" + dir + "/truth.csv' --json > '" + scores_path + "'";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command;
+    const json script = json::parse(ReadTestFile(scores_path));
+    const json e = EvaluateJson(library, kPlateUniform, dir, method)["scores"]["pose"]["all"];
+    for (const char* key : {"accuracy", "expected_calibration_error", "log_loss", "unique_precision"}) {
+      EXPECT_NEAR(script[key].get<double>(), e[key].get<double>(), 1e-12) << key;
+    }
+    EXPECT_EQ(script["unique"], e["unique"]);
+    EXPECT_EQ(script["calibrated_readings"], e["calibrated_readings"]);
   }
 }
 

@@ -558,6 +558,24 @@ TEST(IdentifyTest, FeatureSetsSumTheConfidencesOfTheirPoses) {
   EXPECT_NEAR(*result.feature_sets[0].confidence + *result.feature_sets[1].confidence, 1.0, 1e-12);
   // The two poses share the corner nearly evenly.
   EXPECT_GT(*result.ranked[1].confidence, 0.2);
+
+  // The paper method's confidences are shares of F in overlapping cones: the set takes the
+  // largest of its poses'.
+  IdentifyOptions paper = PaperMethod();
+  paper.tolerance = kDefaultTolerance;
+  const Identifier shares(library, {}, PaperSensor(), paper);
+  Workspace paper_workspace(shares);
+  const IdentifyResult& r = Identify(shares, paper_workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), Vector3(0, 0, 20)));
+  ASSERT_EQ(r.identify_case, IdentifyCase::kSeveral);
+  double largest = 0;
+  for (const HypothesisResult& h : r.ranked) {
+    if (shares.feature_set(h.hypothesis) == 0 && h.confidence) largest = std::max(largest, *h.confidence);
+  }
+  for (const FeatureSetResult& f : r.feature_sets) {
+    if (f.feature_set == 0) {
+      EXPECT_EQ(*f.confidence, largest);
+    }
+  }
 }
 
 TEST(IdentifyTest, SpecificPullIsNone) {

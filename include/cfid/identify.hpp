@@ -86,8 +86,8 @@ inline constexpr int kDefaultSpecificSamples = 2048;
 
 /// The specific method's defaults, chosen by measurement (docs/results.md): the load prior's
 /// η₁, η₂ and q (LoadPrior), and the directions per cone of its solid angle.
-inline constexpr double kDefaultSingleContactPrior = 0.1;
-inline constexpr double kDefaultDominantContactPrior = 0.1;
+inline constexpr double kDefaultSingleContactPrior = 0.05;
+inline constexpr double kDefaultDominantContactPrior = 0.15;
 inline constexpr double kDefaultUnloadedProbability = 0.02;
 inline constexpr int kDefaultSolidAngleDirections = 4096;
 
@@ -162,7 +162,9 @@ struct HypothesisResult {
 struct FeatureSetResult {
   /// Index of the feature set in Identifier::feature_set_name().
   std::size_t feature_set = 0;
-  /// The sum of its formations' confidences (those that have one); empty when none has.
+  /// Method specific: the sum of its formations' confidences (the posterior of the set).
+  /// Method paper: the largest of them (the shares of F in cones overlap, so they do not add).
+  /// Empty when none of them has one.
   std::optional<double> confidence;
 };
 
@@ -179,8 +181,8 @@ struct IdentifyResult {
   /// order of `ranked`: a vertex-face answer lists face-face, which explains the reading too
   /// with three corners unloaded.
   std::vector<std::size_t> also_consistent;
-  /// Every feature set (FeatureSetName), by summed confidence, best first; ties (and sets with
-  /// no confidence) in the order of their best formation in `ranked`.
+  /// Every feature set (FeatureSetName), by confidence (FeatureSetResult), best first; ties (and
+  /// sets with no confidence) in the order of their best formation in `ranked`.
   std::vector<FeatureSetResult> feature_sets;
 };
 

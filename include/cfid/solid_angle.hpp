@@ -30,12 +30,12 @@ struct SolidAngle {
 /// `‖w‖² = w^T metric w`, from `directions` directions drawn from a seeded proposal and tested
 /// by the batched face-form kernel (BatchedFaceForm::SumContained).
 ///
-/// In whitened coordinates `z = L^T w` (`L L^T = metric`), restricted to the hull: a pointed
-/// cone whose generators all lie within 84° of their mean direction μ is sampled by its
-/// gnomonic projection (directions `μ + t`, t Gaussian on the tangent plane with the mean and
-/// covariance of the generators' projections), each weighted by its exact density, so that a
-/// narrow cone costs as little as a wide one; any other cone by directions uniform on the
-/// sphere. The estimate is unbiased either way, and never 0: a cone that no direction lands in
+/// In whitened coordinates `z = L^T w` (`L L^T = metric`), restricted to the hull: a cone whose
+/// generators all lie within 89.4° of a direction μ (the centre of the smallest cap that holds
+/// them, or their mean) is sampled by its gnomonic projection (directions `μ + t`, t Gaussian on
+/// the tangent plane with the mean and half the covariance of the generators' projections), each
+/// weighted by its exact density, so that a narrow cone costs as little as a wide one; any other
+/// cone by directions uniform on the sphere. The estimate is unbiased either way, and never 0: a cone that no direction lands in
 /// counts as holding the direction of least weight.
 /// @param face K's face form (its dimension is the hull's)
 /// @param metric symmetric positive definite
