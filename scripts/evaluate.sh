@@ -65,30 +65,33 @@ for entry in "${sets[@]}"; do
 done
 
 echo
-echo "The generated peg-in-hole formations at the nominal pose that touch the floor, each drawn"
-echo "alone with the load spread over its contacts (dirichlet:4), method specific: the share named"
-echo "as the formation drawn."
+echo "The generated peg-in-hole formations at the nominal pose that touch the floor (the peg on the"
+echo "floor alone, and on the floor against each wall), each drawn alone with the load spread over"
+echo "its contacts (dirichlet:4) and identified among all 61 formations, method specific: the share"
+echo "named as the formation drawn, and the share whose best formation touches the same walls (none"
+echo "for the floor alone)."
 echo
-echo "| formation | noise | named right |"
-echo "|---|---|---|"
-python3 - "$out/peg-in-hole-61.json" "$out/floor-and-walls.json" <<'EOF'
+echo "| formation | noise | named right | its walls named |"
+echo "|---|---|---|---|"
+python3 -c '
 import json, sys
-d = json.load(open(sys.argv[1]))
-d["hypotheses"] = [h for h in d["hypotheses"] if h["name"].endswith("@o0") and "floor" in h["name"]
-                   and len(h["contacts"]) <= 8]
-json.dump(d, open(sys.argv[2], "w"))
-EOF
-"$cfid" compile "$out/floor-and-walls.json" -o "$out/floor-and-walls.cfidlib" >/dev/null 2>&1
-python3 -c 'import json, sys; print("\n".join(h["name"] for h in json.load(open(sys.argv[1]))["hypotheses"]))' \
-  "$out/floor-and-walls.json" | while read -r formation; do
+for h in json.load(open(sys.argv[1]))["hypotheses"]:
+    if h["name"].endswith("@o0") and "floor" in h["name"] and len(h["contacts"]) <= 8:
+        print(h["name"])' "$out/peg-in-hole-61.json" | while read -r formation; do
   for noise in uniform gaussian; do
     sensor=examples/evaluation/peg-in-hole/sensor-$noise.json
-    "$cfid" simulate "$out/floor-and-walls.json" --sensor "$sensor" --trials "$trials" --seed "$seed" \
-      --formation "$formation" --load-sharing dirichlet:4 -o "$out/floor-and-walls-sim" >/dev/null
-    accuracy=$("$cfid" evaluate "$out/floor-and-walls.cfidlib" --sensor "$sensor" \
-                 --input "$out/floor-and-walls-sim/readings.csv" --truth "$out/floor-and-walls-sim/truth.csv" \
-                 --json | python3 -c 'import json, sys; print("%.4f" % json.load(sys.stdin)["accuracy"])')
-    echo "| $formation | $noise | $accuracy |"
+    sim="$out/floor-and-walls-sim"
+    "$cfid" simulate "$out/peg-in-hole-61.json" --sensor "$sensor" --trials "$trials" --seed "$seed" \
+      --formation "$formation" --load-sharing dirichlet:4 -o "$sim" >/dev/null
+    "$cfid" identify "$out/peg-in-hole-generated.cfidlib" --sensor "$sensor" --input "$sim/readings.csv" \
+      >"$sim/identify.jsonl"
+    shares=$(python3 -c '
+import json, re, sys
+walls = lambda name: set(re.findall(r"wall_\w+", name))
+best = [json.loads(line)["best"] for line in open(sys.argv[2])]
+print("%.4f | %.4f" % (sum(b == sys.argv[1] for b in best) / len(best),
+                       sum(walls(b) == walls(sys.argv[1]) for b in best) / len(best)))' "$formation" "$sim/identify.jsonl")
+    echo "| $formation | $noise | $shares |"
   done
 done
 

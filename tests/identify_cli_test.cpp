@@ -292,7 +292,7 @@ TEST(IdentifyCliTest, SpecificMethodNamesTheVertexFaceReadingsCornerAndItsAltern
   EXPECT_TRUE(ValidRecord(r, 0, "specific"));  // the default method
   EXPECT_EQ(r["best"], "vertex-face-x+y-");
   EXPECT_EQ(r["hypotheses"][0]["dimension"], 3);
-  // Not unique: the prior gives loads on one corner of the others a share (measured 0.85).
+  // Not unique: the prior gives loads on one corner of the others a share (measured 0.75).
   EXPECT_EQ(r["case"], "several");
   EXPECT_GT(r["hypotheses"][0]["confidence"].get<double>(), 0.7);
   std::set<std::string> also;

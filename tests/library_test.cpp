@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -263,6 +265,34 @@ TEST(LibraryTest, RejectsADamagedNestingWithValidChecksum) {
     PutU32(damaged, kChecksumOffset, Crc32(damaged.substr(kHeaderSize)));
     EXPECT_TRUE(Refused(damaged, {"corrupt", "nesting", message}));
   }
+}
+
+// The dominant share opens the payload; the Library's invariants refuse it outside (0, 1].
+TEST(LibraryTest, RejectsADamagedDominantShareWithValidChecksum) {
+  const auto with_share = [](double share) {
+    std::string damaged = SavedBytes();
+    std::memcpy(&damaged[kHeaderSize], &share, sizeof share);
+    PutU32(damaged, kChecksumOffset, Crc32(damaged.substr(kHeaderSize)));
+    return damaged;
+  };
+  for (const double share : {0.0, -0.05, 1.5}) {
+    SCOPED_TRACE(share);
+    EXPECT_TRUE(Refused(with_share(share), {"corrupt", "dominant share"}));
+  }
+  EXPECT_TRUE(Refused(with_share(std::numeric_limits<double>::quiet_NaN()), {"corrupt", "not finite"}));
+}
+
+// A formation of n >= 2 contacts has one dominant-contact cone per contact, one contact none.
+TEST(LibraryTest, RefusesDominantConesThatDoNotMatchTheContacts) {
+  std::vector<CompiledFormation> formations = SmallLibrary().formations();
+  ASSERT_EQ(formations[0].dominant.size(), 2u);
+  formations[0].dominant.pop_back();
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Library(formations, SmallLibrary().nesting(), SmallLibrary().dominant_share()); },
+      {"edge-face", "1 dominant-contact cones", "2 contacts"}));
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Library(SmallLibrary().formations(), SmallLibrary().nesting(), 0.0); },
+      {"dominant share", "(0, 1]"}));
 }
 
 TEST(LibraryTest, RejectsMissingFile) {

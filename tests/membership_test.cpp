@@ -30,6 +30,20 @@ SensorModel SensorInC(const Wrench& half_widths) {
 
 Weight DefaultWeight() { return kHalfWidths.cwiseAbs2().cwiseInverse().asDiagonal(); }
 
+// A random formation of `contacts` contacts (8-sided pyramids, mu 0.3, normals within 60° of +z)
+// with its span form, face form and hull in the default weight.
+struct RandomCone {
+  RandomCone(int contacts, std::mt19937_64& rng, Arithmetic arithmetic = Arithmetic::kExact)
+      : formation(RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng)),
+        span(MakeSpanForm(formation)),
+        face(ComputeFaceForm(formation, arithmetic)),
+        hull(span.generators, DefaultWeight(), face.dimension()) {}
+  ContactFormation formation;
+  SpanForm span;
+  FaceForm face;
+  WeightedHull hull;
+};
+
 // Samples g with -g in K within tolerance, counted with Eigen on the definition, without the
 // kernel: the hull distance, then the face form on the projection.
 Eigen::Index DirectCount(const FaceForm& face, const WeightedHull& hull, const MonteCarloSet& F,
@@ -47,17 +61,14 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
   const SensorModel sensor = SensorInC(kHalfWidths);
   MonteCarloSet F(5000);
   for (int contacts : {1, 2, 4}) {
-    const ContactFormation formation = RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng);
-    const FaceForm face = ComputeFaceForm(formation);
-    const SpanForm span = MakeSpanForm(formation);
+    const RandomCone cone(contacts, rng);
     // A reading on the cone's boundary region: minus a sparse combination of generators.
-    Eigen::VectorXd c = Eigen::VectorXd::Zero(span.generators.cols());
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(cone.span.generators.cols());
     c[0] = 5;
     c[c.size() - 1] = 3;
-    const Wrench g_hat = -(span.generators * c);
-    const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+    const Wrench g_hat = -(cone.span.generators * c);
     for (const double tolerance : {0.0, 0.5, 2.0}) {
-      const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
+      const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, tolerance);
       for (const Eigen::Index n : {1, 255, 256, 257, 1000, 4096}) {
         SCOPED_TRACE(::testing::Message() << contacts << " contacts, tolerance " << tolerance
                                           << ", N " << n);
@@ -69,7 +80,7 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
         EXPECT_EQ(blocked, single);
         EXPECT_EQ(batched.CountContainedEveryRow(F, Wrench::Zero(), scratch), single);
         // The definition computed another way may differ on samples within rounding of a facet.
-        EXPECT_NEAR(blocked, DirectCount(face, hull, F, tolerance), 1);
+        EXPECT_NEAR(blocked, DirectCount(cone.face, cone.hull, F, tolerance), 1);
       }
     }
   }
@@ -138,11 +149,6 @@ TEST(BatchedFaceFormTest, RejectsANegativeTolerance) {
   EXPECT_THROW(BatchedFaceForm(Quadrant(), QuadrantHull(), kHalfWidths, std::nan("")), Error);
 }
 
-}  // namespace
-}  // namespace cfid
-
-namespace cfid {
-namespace {
 
 // Contains and CountContained run one compiled routine, so they agree bit for bit even for
 // readings on the edge of the tolerance: a 1-contact cone (3 complement rows) and readings at
@@ -150,24 +156,21 @@ namespace {
 // answers (it did while Contains was a specialised copy).
 TEST(BatchedFaceFormTest, ContainsAndTheBatchedCountAgreeAtTheToleranceEdge) {
   std::mt19937_64 rng(11);
-  const ContactFormation formation = RandomFormation({1, 8, 0.3, M_PI / 3}, rng);
-  const SpanForm span = MakeSpanForm(formation);
-  const FaceForm face = ComputeFaceForm(formation, Arithmetic::kFloating);
-  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+  const RandomCone cone(1, rng, Arithmetic::kFloating);
   const double tolerance = 0.5;
-  const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, tolerance);
   std::mt19937_64 engine(5);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const Eigen::Index n = 20000;
   Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, n);
   for (Eigen::Index s = 0; s < n; ++s) {
-    Eigen::VectorXd c(span.generators.cols());
+    Eigen::VectorXd c(cone.span.generators.cols());
     for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = unit(engine);
-    const Wrench inside = span.generators * c;
+    const Wrench inside = cone.span.generators * c;
     // A direction off the hull with weighted length 1, then scaled to τ (1 ± 1e-15).
     Wrench off = Wrench::NullaryExpr([&](Eigen::Index) { return unit(engine) - 0.5; });
-    off -= hull.Project(off);
-    off /= hull.Distance(off);
+    off -= cone.hull.Project(off);
+    off /= cone.hull.Distance(off);
     samples.col(s) = -(inside + tolerance * (1 + (unit(engine) - 0.5) * 4e-15) * off);
   }
   const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
@@ -192,13 +195,10 @@ TEST(BatchedFaceFormTest, ContainsAndTheBatchedCountAgreeAtTheToleranceEdge) {
 // samples count).
 TEST(BatchedFaceFormTest, NonFiniteSamplesAreNeverContained) {
   std::mt19937_64 rng(12);
-  const ContactFormation formation = RandomFormation({4, 8, 0.3, M_PI / 3}, rng);
-  const SpanForm span = MakeSpanForm(formation);
-  const FaceForm face = ComputeFaceForm(formation, Arithmetic::kFloating);
-  ASSERT_EQ(face.dimension(), 6);
-  const WeightedHull hull(span.generators, DefaultWeight(), 6);
-  const BatchedFaceForm batched(face, hull, kHalfWidths, 0.0);
-  const Wrench h0 = span.generators.col(0);
+  const RandomCone cone(4, rng, Arithmetic::kFloating);
+  ASSERT_EQ(cone.face.dimension(), 6);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, 0.0);
+  const Wrench h0 = cone.span.generators.col(0);
   Eigen::Matrix<double, 6, Eigen::Dynamic> outside(6, 64);
   for (Eigen::Index s = 0; s < outside.cols(); ++s) outside.col(s) = h0;  // g = h0: -g not in K
   ASSERT_FALSE(batched.Contains(h0));
@@ -217,11 +217,6 @@ TEST(BatchedFaceFormTest, NonFiniteSamplesAreNeverContained) {
   EXPECT_FALSE(batched.Contains(-Wrench::Constant(std::numeric_limits<double>::infinity())));
 }
 
-}  // namespace
-}  // namespace cfid
-
-namespace cfid {
-namespace {
 
 // Readings of every kind against cones of every dimension, with and without a shift and for
 // several tolerances: the count that decides rows from the set's bounding box is the count that
@@ -235,20 +230,17 @@ TEST(BatchedFaceFormTest, PrunedCountIsTheEveryRowCount) {
   std::vector<double> scratch;
   std::size_t decided_at_once = 0, straddled = 0;
   for (int contacts : {1, 2, 4}) {
-    const ContactFormation formation = RandomFormation({contacts, 8, 0.3, M_PI / 3}, rng);
-    const FaceForm face = ComputeFaceForm(formation);
-    const SpanForm span = MakeSpanForm(formation);
-    const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
+    const RandomCone cone(contacts, rng);
     for (const double tolerance : {0.0, 1.0, 2.5}) {
-      const BatchedFaceForm batched(face, hull, kHalfWidths, tolerance);
+      const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, tolerance);
       for (int trial = 0; trial < 40; ++trial) {
         // Inside, on the boundary (one generator), outside (its negation), far, and at zero.
-        Eigen::VectorXd c = Eigen::VectorXd::Zero(span.generators.cols());
+        Eigen::VectorXd c = Eigen::VectorXd::Zero(cone.span.generators.cols());
         std::uniform_real_distribution<double> unit(0.0, 1.0);
         const int kind = trial % 5;
         for (Eigen::Index k = 0; k < c.size(); ++k) c[k] = kind == 0 ? unit(rng) : 0.0;
         c[trial % c.size()] += kind == 4 ? 0.0 : 0.05 + 3 * unit(rng);
-        Wrench g_hat = -(span.generators * c);
+        Wrench g_hat = -(cone.span.generators * c);
         if (kind == 2) g_hat = -g_hat;
         if (kind == 3) g_hat *= 1e3;
         const SensorModel& sensor = trial % 2 == 0 ? uniform : gaussian;
@@ -269,15 +261,12 @@ TEST(BatchedFaceFormTest, PrunedCountIsTheEveryRowCount) {
 // row, which random draws do not hit).
 TEST(BatchedFaceFormTest, AShiftCountsAsTheShiftedSamples) {
   std::mt19937_64 rng(32);
-  const ContactFormation formation = RandomFormation({2, 8, 0.3, M_PI / 3}, rng);
-  const FaceForm face = ComputeFaceForm(formation);
-  const SpanForm span = MakeSpanForm(formation);
-  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
-  const BatchedFaceForm batched(face, hull, kHalfWidths, 2.0);
+  const RandomCone cone(2, rng);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, 2.0);
   MonteCarloSet noise(4096), F(4096);
   const SensorModel sensor = SensorInC(kHalfWidths);
   noise.Draw(sensor, Wrench::Zero(), 4096, 5);
-  const Wrench g_hat = -(span.generators.col(0) * 2 + span.generators.col(9) * 0.5);
+  const Wrench g_hat = -(cone.span.generators.col(0) * 2 + cone.span.generators.col(9) * 0.5);
   F.Draw(sensor, g_hat, 4096, 5);  // the same errors, around g_hat
   std::vector<double> scratch;
   const Eigen::Index shifted = batched.CountContained(noise, g_hat, scratch);
@@ -288,17 +277,14 @@ TEST(BatchedFaceFormTest, AShiftCountsAsTheShiftedSamples) {
 
 TEST(BatchedFaceFormTest, SumContainedAddsTheWeightsOfTheContainedSamples) {
   std::mt19937_64 rng(33);
-  const ContactFormation formation = RandomFormation({4, 8, 0.3, M_PI / 3}, rng);
-  const FaceForm face = ComputeFaceForm(formation);
-  const SpanForm span = MakeSpanForm(formation);
-  const WeightedHull hull(span.generators, DefaultWeight(), face.dimension());
-  const BatchedFaceForm batched(face, hull, kHalfWidths, 0.0);
+  const RandomCone cone(4, rng);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, 0.0);
   // Around a reading scaled so that part of the set is inside: the first scale that is.
   MonteCarloSet F(777);
   std::vector<double> weights(777);
   double expected = 0, all = 0;
   for (double scale = 1e-3; scale < 1e3 && (expected == 0 || expected == all); scale *= 1.5) {
-    F.Draw(SensorInC(10 * kHalfWidths), -scale * span.generators.rowwise().sum(), 777, 8);
+    F.Draw(SensorInC(10 * kHalfWidths), -scale * cone.span.generators.rowwise().sum(), 777, 8);
     expected = all = 0;
     for (Eigen::Index k = 0; k < F.size(); ++k) {
       weights[k] = 1.0 + static_cast<double>(k);

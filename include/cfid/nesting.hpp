@@ -61,11 +61,11 @@ class Nesting {
 /// first evaluated in floating point with a proven bound on its error (the rows of an exact face
 /// form are its exact rows rounded once; the generators are formed from exactly representable
 /// points and pyramid edges); only products within that bound of zero, which include every
-/// generator that lies on a facet, are decided with the facet's exact normal (rebuilt as the
-/// rational null space of the generators tight on it and checked against all of them) and the
-/// exact generator. For a formation compiled with Arithmetic::kFloating, whose rows only passed
-/// a 1e-7 check, products beyond 1e-6 of the generator's norm are taken as decided in floating
-/// point; the rest are decided exactly as above.
+/// generator that lies on a facet, are decided with the face form's exact rows (those the
+/// compile's exact conversion produced) and the exact generator. For a formation compiled with
+/// Arithmetic::kFloating, whose rows only passed a 1e-7 check, no exact rows exist: a product
+/// within 1e-6 of the generator's norm counts as zero (the generator on the facet), one beyond
+/// it has the sign it shows.
 [[nodiscard]] Nesting ComputeNesting(const std::vector<CompiledFormation>& formations);
 
 }  // namespace cfid
