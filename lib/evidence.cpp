@@ -71,7 +71,9 @@ std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
   const double available = std::max(0.0, rest - all_loaded);
   const double scale = nested_sum > available ? available / nested_sum : 1.0;
   for (std::size_t k = 0; k < nested.size(); ++k) add(nested[k].first, scale * nested_weights[k]);
-  add(own, rest - scale * nested_sum);
+  // When the nested weights are scaled down, the own cone gets exactly its floor (a difference
+  // would cancel to rounding, even below zero, as q nears 1).
+  add(own, scale < 1.0 ? all_loaded : std::max(all_loaded, rest - nested_sum));
   return terms;
 }
 

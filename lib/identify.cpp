@@ -227,7 +227,7 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     for (int round = 0; round < kSolidAngleRefinements &&
                         c.solid_angle.standard_error > kSolidAngleError * c.solid_angle.fraction;
          ++round) {
-      directions *= 4;
+      directions = std::min(4 * directions, kMaxSamples);
       c.solid_angle = EstimateSolidAngle(span, face, noise_weight_, directions, seed);
     }
     c.log_density = LogConeDensity(c.noise_hull.dimension(), c.solid_angle.fraction);
@@ -434,9 +434,10 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
   const double lp_tolerance = LpTolerance(g);
   const double norm = std::sqrt(g.dot(noise_weight_ * g));
   const double minus_infinity = -std::numeric_limits<double>::infinity();
-  // Each cone's likelihood (docs/identification.md): the share of F's samples, shifted to the
-  // reading, that it explains, times the density of the hull distance (the slab's volume's
-  // inverse, or in closed form for Gaussian noise), times its prior density.
+  // Each cone's likelihood (docs/identification.md): under Gaussian noise the share of the noise
+  // set, shifted to the reading, whose projection lies in the cone times the closed-form density
+  // of the hull distance; under bounded noise the measure of the box's slice by the hull inside
+  // the cone (a full-dimensional cone: the share of the noise set in it); times its prior density.
   for (std::size_t k = 0; k < components_.size(); ++k) {
     const Component& c = components_[k];
     workspace.component_log_likelihood_[k] =
@@ -465,7 +466,7 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     if (largest > minus_infinity) {
       double sum = 0;
       for (const MixtureTerm& t : h.mixture) {
-        sum += t.weight * std::exp(workspace.component_log_likelihood_[t.component] - largest);
+        if (t.weight > 0) sum += t.weight * std::exp(workspace.component_log_likelihood_[t.component] - largest);
       }
       log_likelihood = largest + std::log(sum);
     }
@@ -530,11 +531,12 @@ void Identifier::RankFeatureSets(Workspace& workspace) const {
       sets[seen++] = FeatureSetResult{k, std::nullopt};
     }
     if (r.confidence.has_value()) {
-      // Posteriors add up; the paper method's shares of F are not exclusive, and the largest
-      // stands for the set.
+      // Posteriors add up (capped at 1, since rounded posteriors can sum to 1 + 2^-52); the
+      // paper method's shares of F are not exclusive, and the largest stands for the set.
       std::optional<double>& set = sets[position[k]].confidence;
-      set = options_.method == IdentifyMethod::kSpecific ? set.value_or(0.0) + *r.confidence
-                                                          : std::max(set.value_or(0.0), *r.confidence);
+      set = options_.method == IdentifyMethod::kSpecific
+                ? std::min(1.0, set.value_or(0.0) + *r.confidence)
+                : std::max(set.value_or(0.0), *r.confidence);
     }
   }
   StableSort(sets, [](const FeatureSetResult& a, const FeatureSetResult& b) {

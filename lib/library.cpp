@@ -224,6 +224,14 @@ Library::Library(std::vector<CompiledFormation> formations, Nesting nesting, dou
     CFID_THROW_UNLESS(f.dominant.size() == (n >= 2 ? n : 0),
                       "hypothesis " + Printable(f.formation.name()) + " has " + std::to_string(f.dominant.size()) +
                           " dominant-contact cones for its " + std::to_string(n) + " contacts");
+    // A dominant-contact cone spans its formation's hull (its generators are contact j's edges
+    // and each other edge plus a multiple of j's normal, which j's edges span).
+    for (const FaceForm& d : f.dominant) {
+      CFID_THROW_UNLESS(d.dimension() == f.face.dimension(),
+                        "hypothesis " + Printable(f.formation.name()) + " has a dominant-contact cone of dimension " +
+                            std::to_string(d.dimension()) + " in its cone of dimension " +
+                            std::to_string(f.face.dimension()));
+    }
   }
   CFID_THROW_UNLESS(nesting_.size() == formations_.size(),
                     "the nesting relation is of " + std::to_string(nesting_.size()) +

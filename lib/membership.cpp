@@ -102,8 +102,6 @@ __attribute__((noinline)) void Excess(const Rows& rows, const Lanes (&samples)[G
 
 // Applies `rows` to every sample of F, kPassSamples at a time, and hands each pass's excesses to
 // `consume(start, n, worst)` (samples start..start+n-1; lanes beyond n repeat the last sample).
-// Applies `rows` to every sample of F, kPassSamples at a time, and hands each pass's excesses to
-// `consume(start, n, worst)` (samples start..start+n-1; lanes beyond n repeat the last sample).
 template <typename Consume>
 void ForEachPass(const MonteCarloSet& F, const Rows& rows, Consume consume) {
   const double* component[6];
@@ -199,7 +197,7 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, double* complement, std::
     const RowRange range = RangeOverBox(row, lower, upper);
     if (range.low > 0) return 0;
     if (range.high > 0) {
-      std::copy(row, row + BatchedFaceForm::kRowStride, inequalities + kept * BatchedFaceForm::kRowStride);
+      if (kept != r) std::copy(row, row + BatchedFaceForm::kRowStride, inequalities + kept * BatchedFaceForm::kRowStride);
       ++kept;
     }
   }

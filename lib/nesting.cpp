@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <optional>
+#include <utility>
 
 #include "cfid/error.hpp"
 #include "cfid/library.hpp"
@@ -56,42 +57,65 @@ class Generators {
   std::vector<RationalVector6> exact_;
 };
 
-// Whether every generator of `inner` satisfies the face form of `outer`. `outer_rows` are outer's
-// exact rows (in the order of its stored rows), computed here if missing and needed.
-bool Inside(const CompiledFormation& inner, Generators& inner_generators,
-            const CompiledFormation& outer, std::optional<RationalFaceRows>& outer_rows) {
-  if (inner.face.dimension() > outer.face.dimension()) return false;
-  const RowMatrix& A = outer.face.inequalities();
-  const RowMatrix& E = outer.face.equalities();
-  const bool exact = outer.arithmetic == Arithmetic::kExact;
-  auto rows = [&]() -> const RationalFaceRows& {
-    if (!outer_rows.has_value()) {
-      outer_rows = internal::ExactFaceRows(outer.formation, internal::ExactMethod::kAuto);
-    }
-    return *outer_rows;
-  };
-  for (Eigen::Index k = 0; k < inner_generators.columns().cols(); ++k) {
-    const Wrench h = inner_generators.columns().col(k);
-    const double bound = exact ? inner_generators.error_bound(k) : kFloatingZero * h.norm();
-    // A product beyond the bound has the sign it shows; within it, an exact row decides (for a
-    // floating face form, it is zero).
+// A formation's exact face rows beside their rounding, row for row (ToFaceForm).
+struct ExactRows {
+  explicit ExactRows(RationalFaceRows exact) : rows(std::move(exact)), unit(internal::ToFaceForm(rows)) {}
+  RationalFaceRows rows;
+  FaceForm unit;
+};
+
+enum class Verdict { kInside, kOutside, kUndecided };
+
+// Whether every generator satisfies `face`'s rows. A product beyond its bound has the sign it
+// shows; one within it is decided by the exact row of the same index when `exact` is given,
+// counts as zero when `floating` (a floating face form has no exact rows), and is otherwise
+// left undecided.
+Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceRows* exact, bool floating) {
+  const RowMatrix& A = face.inequalities();
+  const RowMatrix& E = face.equalities();
+  bool undecided = false;
+  for (Eigen::Index k = 0; k < generators.columns().cols(); ++k) {
+    const Wrench h = generators.columns().col(k);
+    const double bound = floating ? kFloatingZero * h.norm() : generators.error_bound(k);
     for (Eigen::Index r = 0; r < E.rows(); ++r) {
       const double v = E.row(r).dot(h);
-      if (std::abs(v) > bound) return false;
-      if (exact && sgn(Dot(rows().equalities[static_cast<std::size_t>(r)], inner_generators.exact(k))) != 0) {
-        return false;
+      if (std::abs(v) > bound) return Verdict::kOutside;
+      if (exact != nullptr) {
+        if (sgn(Dot(exact->equalities[static_cast<std::size_t>(r)], generators.exact(k))) != 0) return Verdict::kOutside;
+      } else {
+        undecided = undecided || !floating;
       }
     }
     for (Eigen::Index r = 0; r < A.rows(); ++r) {
       const double v = A.row(r).dot(h);
-      if (v > bound) return false;
-      if (v >= -bound && exact &&
-          sgn(Dot(rows().inequalities[static_cast<std::size_t>(r)], inner_generators.exact(k))) > 0) {
-        return false;
+      if (v > bound) return Verdict::kOutside;
+      if (v < -bound) continue;
+      if (exact != nullptr) {
+        if (sgn(Dot(exact->inequalities[static_cast<std::size_t>(r)], generators.exact(k))) > 0) return Verdict::kOutside;
+      } else {
+        undecided = undecided || !floating;
       }
     }
   }
-  return true;
+  return undecided ? Verdict::kUndecided : Verdict::kInside;
+}
+
+// Whether every generator of `inner` satisfies the face form of `outer`. `outer_rows` are outer's
+// exact rows, computed here if missing and needed. The stored rows screen first; where they
+// cannot decide, the exact rows and their own rounding do, since a library written by another
+// build need not list its facets in the order the exact conversion here produces.
+bool Inside(const CompiledFormation& inner, Generators& inner_generators,
+            const CompiledFormation& outer, std::optional<ExactRows>& outer_rows) {
+  if (inner.face.dimension() > outer.face.dimension()) return false;
+  if (outer.arithmetic == Arithmetic::kFloating) {
+    return Screen(inner_generators, outer.face, nullptr, true) == Verdict::kInside;
+  }
+  if (!outer_rows.has_value()) {
+    const Verdict verdict = Screen(inner_generators, outer.face, nullptr, false);
+    if (verdict != Verdict::kUndecided) return verdict == Verdict::kInside;
+    outer_rows.emplace(*internal::ExactFaceRows(outer.formation, internal::ExactMethod::kAuto));
+  }
+  return Screen(inner_generators, outer_rows->unit, &outer_rows->rows, false) == Verdict::kInside;
 }
 
 }  // namespace
@@ -106,12 +130,16 @@ Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
   std::vector<Generators> generators;
   generators.reserve(formations.size());
   for (const CompiledFormation& f : formations) generators.emplace_back(f);
+  std::vector<std::optional<ExactRows>> exact_rows(formations.size());
+  for (std::size_t j = 0; j < formations.size(); ++j) {
+    if (rows[j].has_value()) exact_rows[j].emplace(std::move(*rows[j]));
+  }
   std::vector<std::vector<std::uint32_t>> containers(formations.size());
   for (std::size_t i = 0; i < formations.size(); ++i) {
     for (std::size_t j = 0; j < formations.size(); ++j) {
       const bool inside = i < settled && j < settled
                               ? i != j && known->Contains(j, i)
-                              : i != j && Inside(formations[i], generators[i], formations[j], rows[j]);
+                              : i != j && Inside(formations[i], generators[i], formations[j], exact_rows[j]);
       if (inside) containers[i].push_back(static_cast<std::uint32_t>(j));
     }
   }

@@ -65,7 +65,9 @@ std::vector<double> DrawShares(std::size_t n, const std::vector<LoadSharing>& sh
   }
   double sum = 0;
   for (double& s : shares) sum += (s = Gamma(way.concentration, random));
-  if (!(sum > 0)) {  // every Gamma variate underflowed (α far below 1): the largest one's contact
+  if (!(sum > 0)) {
+    // Every Gamma variate underflowed (α far below 1): the limit of such shares, all of the
+    // load on one contact, drawn uniformly.
     std::fill(shares.begin(), shares.end(), 0.0);
     shares[random.Index(n)] = 1;
     return shares;

@@ -156,15 +156,22 @@ void CheckArguments(const Weight& metric, int directions) {
                     "the metric must be positive definite");
 }
 
-// The estimate from Σ w and Σ w² over the directions inside; a cone no direction landed in
-// counts as holding the direction of least weight, so that the fraction is never 0.
+// The estimate from Σ w and Σ w² over the directions inside. A cone no direction landed in
+// counts as holding the direction of least weight, so that the fraction is never 0: an upper
+// bound of the order of the estimate's resolution, whose standard error is taken as the
+// fraction itself (unknown to within its own size), so that the caller knows to refine it.
 SolidAngle FromSums(int k, double sum, double sum_of_squares, const std::vector<double>& weights) {
   const int directions = static_cast<int>(weights.size());
   SolidAngle result;
   result.dimension = k;
-  result.fraction = (sum > 0 ? sum : *std::min_element(weights.begin(), weights.end())) / directions;
-  result.standard_error =
-      std::sqrt(std::max(0.0, sum_of_squares / directions - result.fraction * result.fraction) / directions);
+  if (sum > 0) {
+    result.fraction = sum / directions;
+    result.standard_error =
+        std::sqrt(std::max(0.0, sum_of_squares / directions - result.fraction * result.fraction) / directions);
+  } else {
+    result.fraction = *std::min_element(weights.begin(), weights.end()) / directions;
+    result.standard_error = result.fraction;
+  }
   return result;
 }
 

@@ -578,6 +578,36 @@ TEST(IdentifyTest, FeatureSetsSumTheConfidencesOfTheirPoses) {
   }
 }
 
+// Three poses of one corner hold all the posterior of a corner load (the opposite corner's cone is
+// out of the noise's reach): their sum, a sum of normalised posteriors, is a probability all the same
+// (rounding once gave 1 + 2^-52, which evaluate refused).
+TEST(IdentifyTest, AFeatureSetsConfidenceNeverExceedsOne) {
+  std::vector<ContactFormation> hypotheses;
+  for (int pose = 0; pose < 3; ++pose) {
+    std::vector<Contact> contacts = PlateHypotheses()[6].contacts();
+    contacts[0].point.x() += 0.002 * pose;
+    hypotheses.emplace_back("corner@o" + std::to_string(pose), contacts);
+  }
+  hypotheses.push_back(PlateHypotheses()[8]);  // the opposite corner
+  const Library library = CompileLibrary(hypotheses);
+  const Identifier identifier(library, {}, PaperSensor());
+  Workspace workspace(identifier);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::size_t whole = 0;
+  for (std::size_t k = 0; k < 400; ++k) {
+    const Vector3 f(2 * unit(rng), 2 * unit(rng), 20 + 10 * unit(rng));
+    const IdentifyResult& result = Identify(identifier, workspace, ReadingOfForce(Vector3(1.25, -4.12, -5), f), k);
+    for (const FeatureSetResult& set : result.feature_sets) {
+      ASSERT_TRUE(set.confidence.has_value());
+      ASSERT_GE(*set.confidence, 0.0) << k;
+      ASSERT_LE(*set.confidence, 1.0) << k;
+      whole += *set.confidence == 1.0;
+    }
+  }
+  EXPECT_GT(whole, 100u);  // readings where the three poses share the whole posterior were tested
+}
+
 TEST(IdentifyTest, SpecificPullIsNone) {
   const Identifier identifier(PlateLibrary(), {}, PaperSensor());
   Workspace workspace(identifier);

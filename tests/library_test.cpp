@@ -293,6 +293,12 @@ TEST(LibraryTest, RefusesDominantConesThatDoNotMatchTheContacts) {
   EXPECT_TRUE(ThrowsErrorWith(
       [&] { (void)Library(SmallLibrary().formations(), SmallLibrary().nesting(), 0.0); },
       {"dominant share", "(0, 1]"}));
+  // A dominant-contact cone outside its formation's hull: here of dimension 0 (six equalities).
+  std::vector<CompiledFormation> flat = SmallLibrary().formations();
+  flat[0].dominant[1] = FaceForm(RowMatrix(0, 6), RowMatrix::Identity(6, 6));
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)Library(flat, SmallLibrary().nesting(), SmallLibrary().dominant_share()); },
+      {"edge-face", "dominant-contact cone of dimension 0", "dimension 5"}));
 }
 
 TEST(LibraryTest, RejectsMissingFile) {

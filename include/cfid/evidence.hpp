@@ -60,9 +60,9 @@ struct MixtureTerm {
 /// @pre 1 <= dimension <= 6, fraction > 0.
 [[nodiscard]] double LogConeDensity(int dimension, double fraction);
 
-/// `log V_m(h)`, the log volume of the m-ball of radius h (0 for m = 0): the slab of half-width
-/// h around a cone's hull in which the Monte Carlo set's samples count for it under bounded
-/// noise.
+/// `log V_m(h)`, the log volume of the m-ball of radius h (0 for m = 0): under bounded noise,
+/// the ball within a cone's hull whose uniform points measure the slice of the error box
+/// (HullSlice, radius √18 in whitened units).
 /// @pre 0 <= m <= 6, h > 0.
 [[nodiscard]] double LogBallVolume(int m, double h);
 

@@ -20,7 +20,7 @@ namespace cfid {
 /// Invariant: `span` is MakeSpanForm(formation) and `face` its face form, computed in
 /// `arithmetic`; `dominant` holds, for a formation of two or more contacts, the face form of
 /// each contact's dominant-contact cone (ComputeDominantFaceForm, with the library's dominant
-/// share), in contact order, and is empty for one contact.
+/// share), in contact order, each of `face`'s dimension, and is empty for one contact.
 struct CompiledFormation {
   ContactFormation formation;
   SpanForm span;
@@ -45,7 +45,7 @@ class Library {
   /// @param dominant_share the share the formations' dominant-contact cones were built with
   /// @throws cfid::Error if two formations share a name, the nesting is of another size, the
   ///   share is not in (0, 1], or a formation has not one dominant-contact cone per contact
-  ///   (none for one contact).
+  ///   (none for one contact), each of its own cone's dimension.
   Library(std::vector<CompiledFormation> formations, Nesting nesting, double dominant_share);
 
   const std::vector<CompiledFormation>& formations() const { return formations_; }

@@ -142,7 +142,7 @@ class HullSlice {
   /// The number of points ξ of `points` (k coordinates, then zeros) whose `g = projection +
   /// basis ξ` lies in the cone (as `-g`) and in the box around `reading`. 0 for a non-finite
   /// projection or reading.
-  /// @param scratch allocates only if smaller than the rows (16 + the cone's)
+  /// @param scratch allocates only if smaller than the rows (the box's 12 and the cone's)
   [[nodiscard]] Eigen::Index Count(const MonteCarloSet& points, const Wrench& projection,
                                    const Wrench& reading, std::vector<double>& scratch) const;
 
@@ -151,9 +151,9 @@ class HullSlice {
 
  private:
   static constexpr std::size_t kRowStride = BatchedFaceForm::kRowStride;
-  RowMatrix cone_;                   // A
-  Eigen::Matrix<double, 6, 6> box_;  // R
-  // The cone's rows then the box's (each of R's rows, then its negation), kRowStride doubles
+  RowMatrix cone_;                                              // A
+  Eigen::Matrix<double, 6, 6> box_ = Eigen::Matrix<double, 6, 6>::Zero();  // R
+  // The box's rows (each of R's rows, then its negation) then the cone's, kRowStride doubles
   // each, their offsets before the reading's part.
   std::vector<double> rows_;
 };

@@ -19,7 +19,8 @@ struct SolidAngle {
   /// `Ω / |S^{k-1}|`, in (0, 1]: 2^-k for an orthant, α / 2π for a planar wedge of angle α, 1/2
   /// for a ray (k = 1, the sphere S^0 being two points).
   double fraction = 0;
-  /// The Monte Carlo standard error of `fraction` (0 when it is exact).
+  /// The Monte Carlo standard error of `fraction` (0 when it is exact; `fraction` itself when
+  /// no direction landed in the cone).
   double standard_error = 0;
 };
 
@@ -31,12 +32,15 @@ struct SolidAngle {
 /// by the batched face-form kernel (BatchedFaceForm::SumContained).
 ///
 /// In whitened coordinates `z = L^T w` (`L L^T = metric`), restricted to the hull: a cone whose
-/// generators all lie within 89.4° of a direction μ (the centre of the smallest cap that holds
-/// them, or their mean) is sampled by its gnomonic projection (directions `μ + t`, t Gaussian on
-/// the tangent plane with the mean and half the covariance of the generators' projections), each
-/// weighted by its exact density, so that a narrow cone costs as little as a wide one; any other
-/// cone by directions uniform on the sphere. The estimate is unbiased either way, and never 0: a cone that no direction lands in
-/// counts as holding the direction of least weight.
+/// generators all lie within 84.3° (cos 0.1) of a direction μ (the centre of the smallest cap
+/// that holds them) is sampled by its gnomonic projection (directions `μ + t`, t Gaussian on the
+/// tangent plane with the mean and half the covariance of the generators' projections), each
+/// weighted by its exact density, so that a narrow cone costs as little as a wide one. A wider
+/// cone is first estimated from a quarter of the directions drawn uniformly on the sphere; if
+/// they find it in 5% of the sphere or more, or if it reaches beyond 89.4° (cos 0.01) of μ,
+/// uniform directions estimate it, else the gnomonic proposal does. The estimate is unbiased,
+/// and never 0: a cone that no direction lands in counts as holding the direction of least
+/// weight, with a standard error equal to that fraction.
 /// @param face K's face form (its dimension is the hull's)
 /// @param metric symmetric positive definite
 /// @param directions the sample size, >= 16
