@@ -1,8 +1,9 @@
 // cfid identify [LIBRARY] [--hypotheses FILE.json] --sensor SENSOR.json
 //               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv | --input -)
 //               [--method specific|paper] [--significance A]
-//               [--samples N] [--seed S] [--tolerance T]
+//               [--samples N] [--seed S] [--tolerance T] [--top K] [--no-prune]
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -32,6 +33,7 @@ struct IdentifyArgs {
   std::string input;
   std::string method;
   IdentifyOptions options;
+  int top = 0;  // hypotheses and feature sets listed per record; 0 for all
 };
 
 template <typename T>
@@ -46,13 +48,19 @@ nlohmann::ordered_json FiniteOrNull(const std::optional<double>& value) {
 }
 
 // One JSON Lines record (SPEC §4); also_consistent, best_feature_set, feature_sets, and per
-// hypothesis dimension, d_min_box, d_noise, fit and log_likelihood are cfid's additions.
+// hypothesis dimension, d_min_box, d_noise, fit and log_likelihood are cfid's additions. Lists
+// the `top` best hypotheses and feature sets (all for 0): with hundreds of formations, writing
+// every one costs more than identifying the reading.
 std::string ResultLine(const Identifier& identifier, const IdentifyResult& result,
-                       std::size_t index) {
+                       std::size_t index, int top) {
+  auto listed = [top](std::size_t size) {
+    return top == 0 ? size : std::min(size, static_cast<std::size_t>(top));
+  };
   std::vector<std::size_t> rank(identifier.size());
   for (std::size_t k = 0; k < result.ranked.size(); ++k) rank[result.ranked[k].hypothesis] = k;
   nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
-  for (const HypothesisResult& h : result.ranked) {
+  for (std::size_t k = 0; k < listed(result.ranked.size()); ++k) {
+    const HypothesisResult& h = result.ranked[k];
     hypotheses.push_back({{"name", identifier.name(h.hypothesis)},
                           {"dimension", h.dimension},
                           {"nominal_in_cone", h.nominal_in_cone},
@@ -69,7 +77,8 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
     also.push_back({{"name", identifier.name(j)}, {"confidence", OrNull(result.ranked[rank[j]].confidence)}});
   }
   nlohmann::ordered_json sets = nlohmann::ordered_json::array();
-  for (const FeatureSetResult& f : result.feature_sets) {
+  for (std::size_t k = 0; k < listed(result.feature_sets.size()); ++k) {
+    const FeatureSetResult& f = result.feature_sets[k];
     sets.push_back({{"name", identifier.feature_set_name(f.feature_set)}, {"confidence", OrNull(f.confidence)}});
   }
   const nlohmann::ordered_json line = {
@@ -86,7 +95,7 @@ std::string ResultLine(const Identifier& identifier, const IdentifyResult& resul
 // `--input -`: readings from standard input, each answered (and flushed) as soon as its line
 // arrives, for a sensor driver piped into cfid. A bad line stops the stream there with exit
 // status 2, after the answers to the lines before it.
-void StreamIdentify(const Identifier& identifier) {
+void StreamIdentify(const Identifier& identifier, int top) {
   ReadingsCsvStream stream(std::cin, "standard input");
   Workspace workspace(identifier);
   for (std::size_t i = 0;; ++i) {
@@ -97,7 +106,7 @@ void StreamIdentify(const Identifier& identifier) {
     } catch (const Error& e) {
       throw Error("standard input: line " + std::to_string(stream.line()) + ": " + e.what());
     }
-    const std::string line = ResultLine(identifier, Identify(identifier, workspace, *reading, i), i) + "\n";
+    const std::string line = ResultLine(identifier, Identify(identifier, workspace, *reading, i), i, top) + "\n";
     std::fwrite(line.data(), 1, line.size(), stdout);
     std::fflush(stdout);
   }
@@ -113,7 +122,7 @@ void RunIdentify(const IdentifyArgs& args) {
   const SensorModel sensor = LoadSensorModel(args.sensor);
   const Identifier identifier(library, uncompiled, sensor, WithMethod(args.options, args.method));
   if (args.input == "-") {
-    StreamIdentify(identifier);
+    StreamIdentify(identifier, args.top);
     return;
   }
   const std::vector<Wrench> readings = args.input.empty()
@@ -130,7 +139,7 @@ void RunIdentify(const IdentifyArgs& args) {
   Workspace workspace(identifier);
   std::string out;
   for (std::size_t i = 0; i < readings.size(); ++i) {
-    out += ResultLine(identifier, Identify(identifier, workspace, readings[i], i), i);
+    out += ResultLine(identifier, Identify(identifier, workspace, readings[i], i), i, args.top);
     out += '\n';
     if (out.size() > (1 << 16)) {
       std::fwrite(out.data(), 1, out.size(), stdout);
@@ -157,6 +166,17 @@ void AddIdentifyCommand(CLI::App& app) {
                                 "CSV of sensor-frame readings with header fx,fy,fz,mx,my,mz; - "
                                 "reads standard input and answers each line as it arrives");
   wrench->excludes(input);
+  cmd->add_option("--top", args->top,
+                  "List only the K best hypotheses and feature sets in each record; 0 lists all")
+      ->option_text("K")
+      ->default_val(0)
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            const bool digits = !text.empty() && text.size() <= 9 &&
+                                text.find_first_not_of("0123456789") == std::string::npos;
+            return digits ? "" : "K is a whole number from 0 to 999999999 (got " + text + ")";
+          },
+          "K"));
   AddIdentifyOptions(*cmd, args->method, args->options);
   cmd->callback([args, wrench, input] {
     if (wrench->count() + input->count() != 1) throw Error("give exactly one of --wrench and --input");

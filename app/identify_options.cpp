@@ -36,6 +36,9 @@ void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& opt
   cmd.add_option("--tolerance", options.tolerance,
                  "Membership tolerance in error-box units (docs/identification.md)")
       ->default_val(options.tolerance);
+  cmd.add_flag_callback("--no-prune", [&options] { options.prune = false; },
+                        "Compute every field of every hypothesis: no cone skipped by its distance bound, "
+                        "d_noise solved for all (the same answer, slower; docs/identification.md)");
 }
 
 CLI::Validator SeedValidator() {

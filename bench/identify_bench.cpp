@@ -4,7 +4,9 @@
 /// contacts with m = 4, 8 and 16; the pieces of case none; and the latency of one reading against
 /// the nine hypotheses of examples/paper/ for each method and N. Never asserted in a unit test.
 
+#include <cstdlib>
 #include <map>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -247,10 +249,63 @@ void BM_IdentifyStream(benchmark::State& state, cfid::IdentifyMethod method) {
 BENCHMARK_CAPTURE(BM_IdentifyStream, specific, kSpecific)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_IdentifyStream, paper, kPaper)->Unit(benchmark::kMicrosecond);
 
+// Cost per reading against the number of formations: for each library of CFID_BENCH_SCALE
+// (`LIBRARY=SENSOR` entries separated by `;`, as scripts/bench-scale.sh sets it), 500 simulated
+// readings of its formations (seed 1) identified in turn by each method, with and without
+// pruning (IdentifyOptions::prune); counters `formations` and `readings_per_second`.
+void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
+                      cfid::IdentifyMethod method, bool prune) {
+  const cfid::Library library = cfid::Library::Load(library_path);
+  const cfid::SensorModel sensor = cfid::LoadSensorModel(sensor_path);
+  std::vector<cfid::ContactFormation> formations;
+  for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  cfid::SimulationOptions simulation;
+  simulation.trials = 500;
+  simulation.seed = 1;
+  std::vector<cfid::Wrench> readings;
+  for (const cfid::SimulatedReading& r : cfid::Simulate(formations, sensor, simulation)) readings.push_back(r.reading_S);
+  cfid::IdentifyOptions options;
+  options.method = method;
+  options.prune = prune;
+  const cfid::Identifier identifier(library, {}, sensor, options);
+  cfid::Workspace workspace(identifier);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cfid::Identify(identifier, workspace, readings[k % readings.size()], k));
+    ++k;
+  }
+  state.counters["formations"] = static_cast<double>(library.size());
+  state.counters["readings_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void RegisterScale() {
+  const char* scale = std::getenv("CFID_BENCH_SCALE");
+  if (scale == nullptr) return;
+  std::stringstream entries(scale);
+  std::string entry;
+  while (std::getline(entries, entry, ';')) {
+    const std::size_t equals = entry.find('=');
+    if (equals == std::string::npos) continue;
+    const std::string library = entry.substr(0, equals), sensor = entry.substr(equals + 1);
+    const std::string stem = library.substr(library.find_last_of('/') + 1);
+    for (cfid::IdentifyMethod method : {kSpecific, kPaper}) {
+      for (bool prune : {false, true}) {
+        benchmark::RegisterBenchmark(("BM_IdentifyScale/" + stem + "/" + cfid::to_string(method) +
+                                      (prune ? "/pruned" : "/every_field")).c_str(),
+                                     BM_IdentifyScale, library, sensor, method, prune)
+            ->Unit(benchmark::kMicrosecond)
+            ->MinTime(2.0);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   RegisterPerSample();
+  RegisterScale();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -34,19 +34,13 @@ constexpr int kSolidAngleRefinements = 2;
 // The solid angles' directions come from streams of the seed apart from the noise set's.
 constexpr std::uint64_t kSolidAngleStream = 0x534f4c4944414e47ULL;  // "SOLIDANG"
 
+// Pruning's margins: the whitened hull distance less this share of the reading's norm (its
+// rounding), and a fit proven below the significance by this relative margin.
+constexpr double kBoundRelativeMargin = 1e-9;
+constexpr double kFitMargin = 1e-9;
+
 // Relative tolerance on the LP optima, which are in the units of the reading.
 constexpr double kLpRelativeTolerance = 1e-9;
-
-// A stable insertion sort: no allocation (std::stable_sort may allocate), and the lists are short.
-template <typename Item, typename Less>
-void StableSort(std::vector<Item>& items, Less less) {
-  for (std::size_t i = 1; i < items.size(); ++i) {
-    Item item = items[i];
-    std::size_t j = i;
-    for (; j > 0 && less(item, items[j - 1]); --j) items[j] = items[j - 1];
-    items[j] = item;
-  }
-}
 
 // The columns of `points` in the order of a Morton curve through a 16-level grid over their
 // bounding box: the kernel's passes then hold nearby points, which tend to fail a cone's rows
@@ -175,13 +169,14 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     WeightedHull hull(span.generators, sensor.Q, face != nullptr ? face->dimension() : -1);
     BatchedFaceForm batched =
         face != nullptr ? BatchedFaceForm(*face, hull, sensor.box.half_widths(), options.tolerance) : BatchedFaceForm();
+    EnclosingCircularCone bound(span.generators, hull);
     const auto [set, is_new] = feature_sets.emplace(FeatureSetName(formation.name()), feature_sets.size());
     if (is_new) feature_set_names_.push_back(set->first);
     hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr,
                                      face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
                                      std::move(dominant), std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull),
-                                     std::move(batched), {}, {}});
+                                     std::move(batched), std::move(bound), {}, {}});
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
@@ -211,7 +206,8 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
           : Eigen::Matrix<double, 6, 6>(sensor_.box.half_widths().cwiseInverse().asDiagonal());
   auto add_component = [&](std::string name, const SpanForm& span, const FaceForm& face) {
     Component c{std::move(name), WeightedHull(span.generators, noise_weight_, face.dimension()),
-                BatchedFaceForm(), HullSlice(), SolidAngle(), 0.0};
+                BatchedFaceForm(), HullSlice(), SolidAngle(), 0.0, EnclosingCircularCone()};
+    c.bound = EnclosingCircularCone(span.generators, c.noise_hull);
     if (gaussian_noise_ || face.dimension() == 6) {
       // Every sample's projection onto the hull is tested (the hull distance's density is in
       // closed form for Gaussian noise, and there is none for a full-dimensional cone).
@@ -281,7 +277,9 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
   Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, drawn.size());
   for (Eigen::Index s = 0; s < drawn.size(); ++s) errors.col(s) = drawn.sample(s);
   noise_ = MonteCarloSet::FromSamples(InSpatialOrder(errors));
+  noise_reach_ = std::sqrt((errors.transpose() * noise_weight_).cwiseProduct(errors.transpose()).rowwise().sum().maxCoeff());
   if (!gaussian_noise_) {
+    hull_ball_reach_ = kHullBallRadius;
     internal::RandomStream random(options_.seed ^ kHullBallStream);
     for (int k = 0; k < 6; ++k) {
       Eigen::Matrix<double, 6, Eigen::Dynamic> points = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, k == 0 ? 0 : options_.samples);
@@ -316,6 +314,7 @@ Workspace::Workspace(const Identifier& identifier)
   feature_set_position_.resize(identifier.feature_set_count());
   component_log_likelihood_.resize(identifier.components_.size());
   rank_of_.resize(identifier.size());
+  d_noise_bound_.resize(identifier.size());
   result_.ranked.resize(identifier.size());
   result_.feature_sets.resize(identifier.feature_set_count());
   result_.also_consistent.reserve(max_containers);
@@ -343,6 +342,7 @@ double Identifier::LpTolerance(const Wrench& g) const {
 }
 
 bool Identifier::Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const {
+  if (options_.prune && h.bound.WithinHull(-x) > 0) return false;
   if (h.face_form.has_value()) return h.face.Contains(x);
   return h.hull.Distance(x) <= options_.tolerance &&
          LpContains(h.span, -h.hull.Project(x), lp_tolerance);
@@ -364,8 +364,9 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
     inside += ranked[i].nominal_in_cone;
   }
   // Nominal members first, in library order.
-  StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
-    return a.nominal_in_cone && !b.nominal_in_cone;
+  std::sort(ranked.begin(), ranked.end(), [](const HypothesisResult& a, const HypothesisResult& b) {
+    if (a.nominal_in_cone != b.nominal_in_cone) return a.nominal_in_cone;
+    return a.hypothesis < b.hypothesis;
   });
 
   if (inside == 1) {
@@ -384,9 +385,10 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
         r.box_feasible = LpBoxFeasible(h.span, sensor_.box, g, lp_tolerance);
       }
     }
-    StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+    std::sort(ranked.begin(), ranked.end(), [](const HypothesisResult& a, const HypothesisResult& b) {
       if (*a.box_feasible != *b.box_feasible) return *a.box_feasible;
-      return *a.d_min < *b.d_min;
+      if (*a.d_min != *b.d_min) return *a.d_min < *b.d_min;
+      return a.hypothesis < b.hypothesis;
     });
   } else {
     workspace.result_.identify_case = IdentifyCase::kSeveral;
@@ -402,9 +404,10 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
       }
       ranked[k].confidence = static_cast<double>(count) / static_cast<double>(F.size());
     }
-    StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+    std::sort(ranked.begin(), ranked.end(), [](const HypothesisResult& a, const HypothesisResult& b) {
       if (a.nominal_in_cone != b.nominal_in_cone) return a.nominal_in_cone;
-      return a.nominal_in_cone && *a.confidence > *b.confidence;
+      if (a.nominal_in_cone && *a.confidence != *b.confidence) return *a.confidence > *b.confidence;
+      return a.hypothesis < b.hypothesis;
     });
   }
 }
@@ -429,8 +432,23 @@ double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, Works
   return std::log(static_cast<double>(count) / static_cast<double>(points)) + log_measure;
 }
 
+void Identifier::SolveFit(Workspace& workspace, HypothesisResult& r, bool bounded) const {
+  if (r.fit.has_value()) return;
+  const int dof = ResidualDegreesOfFreedom(r.dimension);
+  if (bounded) {
+    // The fit decreases with the distance: at the bound it is already below the significance
+    // (with a margin for the rounding of both), so the solve could not make it fit.
+    const double bound = workspace.d_noise_bound_[r.hypothesis];
+    if (ChiSquareUpperTail(dof, bound * bound) < options_.significance * (1 - kFitMargin)) return;
+  }
+  const double d = hypotheses_[r.hypothesis].noise_cone.Distance(workspace.reading_, workspace.distance_);
+  r.d_noise = d;
+  r.fit = ChiSquareUpperTail(dof, d * d);
+}
+
 void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
   const Wrench g = sensor_.frame.ToC(g_hat_S);
+  workspace.reading_ = g;
   const double lp_tolerance = LpTolerance(g);
   const double norm = std::sqrt(g.dot(noise_weight_ * g));
   const double minus_infinity = -std::numeric_limits<double>::infinity();
@@ -438,14 +456,25 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
   // set, shifted to the reading, whose projection lies in the cone times the closed-form density
   // of the hull distance; under bounded noise the measure of the box's slice by the hull inside
   // the cone (a full-dimensional cone: the share of the noise set in it); times its prior density.
+  // Pruned: a cone whose distance from the reading (within its hull for the projected samples,
+  // in all for the slice) is proven beyond every sample's reach explains none.
   for (std::size_t k = 0; k < components_.size(); ++k) {
     const Component& c = components_[k];
+    bool reachable = true;
+    if (options_.prune) {
+      const double within = c.bound.WithinHull(-g);
+      const double to_hull = std::max(0.0, c.noise_hull.Distance(g) - kBoundRelativeMargin * norm);
+      reachable = gaussian_noise_ || c.noise_hull.dimension() == 6
+                      ? within <= noise_reach_
+                      : to_hull * to_hull + within * within <= hull_ball_reach_ * hull_ball_reach_;
+      if (k < hypotheses_.size()) workspace.d_noise_bound_[k] = std::sqrt(to_hull * to_hull + within * within);
+    }
     workspace.component_log_likelihood_[k] =
-        LogNoiseLikelihood(c, g, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm);
+        reachable ? LogNoiseLikelihood(c, g, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm)
+                  : minus_infinity;
   }
   auto& ranked = workspace.result_.ranked;
   double best = minus_infinity;
-  bool any_fits = false;
   for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
     const Hypothesis& h = hypotheses_[i];
     HypothesisResult& r = ranked[i];
@@ -453,10 +482,7 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     r.hypothesis = i;
     r.dimension = h.hull.dimension();
     r.nominal_in_cone = Contains(h, g, lp_tolerance);
-    const double d = h.noise_cone.Distance(g, workspace.distance_);
-    r.d_noise = d;
-    r.fit = ChiSquareUpperTail(ResidualDegreesOfFreedom(r.dimension), d * d);
-    any_fits = any_fits || *r.fit >= options_.significance;
+    if (!options_.prune) SolveFit(workspace, r, false);
     // log Σ w_c L_c over the mixture, scaled by its largest term.
     double largest = minus_infinity;
     for (const MixtureTerm& t : h.mixture) {
@@ -477,6 +503,7 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
   const bool explained = best > minus_infinity;
   if (!explained) {
     for (HypothesisResult& r : ranked) {
+      SolveFit(workspace, r, false);
       const Component& c = components_[r.hypothesis];
       r.confidence = LogClosedFormLikelihood(*r.d_noise, r.dimension, c.solid_angle.fraction, norm);
       best = std::max(best, *r.confidence);
@@ -488,12 +515,18 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     total += *r.confidence;
   }
   for (HypothesisResult& r : ranked) r.confidence = *r.confidence / total;
-  StableSort(ranked, [](const HypothesisResult& a, const HypothesisResult& b) {
+  std::sort(ranked.begin(), ranked.end(), [](const HypothesisResult& a, const HypothesisResult& b) {
     if (*a.confidence != *b.confidence) return *a.confidence > *b.confidence;
     if (a.dimension != b.dimension) return a.dimension < b.dimension;
-    return *a.d_noise < *b.d_noise;
+    return a.hypothesis < b.hypothesis;
   });
-  const HypothesisResult& first = ranked.front();
+  HypothesisResult& first = ranked.front();
+  SolveFit(workspace, first, false);
+  bool any_fits = *first.fit >= options_.significance;
+  for (std::size_t k = 1; !any_fits && k < ranked.size(); ++k) {
+    SolveFit(workspace, ranked[k], true);
+    any_fits = ranked[k].fit.has_value() && *ranked[k].fit >= options_.significance;
+  }
   workspace.result_.identify_case =
       !(explained && any_fits) ? IdentifyCase::kNone
       : (*first.fit >= options_.significance && *first.confidence >= kDecisiveConfidence)
@@ -504,12 +537,13 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
 void Identifier::ListAlsoConsistent(Workspace& workspace) const {
   std::vector<std::size_t>& also = workspace.result_.also_consistent;
   also.clear();
-  const std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
+  std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
   for (std::size_t k = 0; k < ranked.size(); ++k) workspace.rank_of_[ranked[k].hypothesis] = k;
   for (std::size_t j : hypotheses_[ranked.front().hypothesis].containers) {
-    const HypothesisResult& r = ranked[workspace.rank_of_[j]];
+    HypothesisResult& r = ranked[workspace.rank_of_[j]];
+    if (options_.method == IdentifyMethod::kSpecific) SolveFit(workspace, r, true);
     const bool fits = options_.method == IdentifyMethod::kSpecific
-                          ? *r.fit >= options_.significance
+                          ? r.fit.has_value() && *r.fit >= options_.significance
                           : r.nominal_in_cone || r.box_feasible.value_or(false);
     if (fits) also.push_back(j);
   }
@@ -539,8 +573,10 @@ void Identifier::RankFeatureSets(Workspace& workspace) const {
                 : std::max(set.value_or(0.0), *r.confidence);
     }
   }
-  StableSort(sets, [](const FeatureSetResult& a, const FeatureSetResult& b) {
-    return a.confidence.value_or(-1.0) > b.confidence.value_or(-1.0);
+  std::sort(sets.begin(), sets.end(), [&](const FeatureSetResult& a, const FeatureSetResult& b) {
+    const double x = a.confidence.value_or(-1.0), y = b.confidence.value_or(-1.0);
+    if (x != y) return x > y;
+    return position[a.feature_set] < position[b.feature_set];
   });
 }
 

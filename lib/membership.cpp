@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "cfid/error.hpp"
@@ -21,6 +22,11 @@ constexpr double kFacetSlackBoxes = 1e-9;
 constexpr std::size_t kRowsPerExitCheck = 4;
 // ... and after each of the first rows, where most passes over spatially ordered samples end.
 constexpr std::size_t kRowsCheckedEach = 8;
+// EnclosingCircularCone: no bound past 89.9 degrees (it would be nearly useless), and its margins,
+// a thousand times the facet slack for facets that meet at angles above a milliradian.
+const double kLeastBoundedCosine = std::cos(89.9 * 3.14159265358979323846 / 180);
+constexpr double kBoundRelativeMargin = 1e-9;
+constexpr double kBoundAbsoluteMargin = 1e-6;
 // Relative singular-value threshold of the numerical rank (the LP route's hulls).
 constexpr double kRankThreshold = 1e-9;
 
@@ -153,37 +159,53 @@ double* ShiftedRows(const std::vector<double>& from, const Wrench& shift, double
   return to;
 }
 
-// The range of `row . x + row[6]` over the box [lower, upper], widened by a bound on the
-// rounding of both this computation and the kernel's (16 units in the last place of the largest
-// magnitude involved, against at most 7 roundings in either).
+// A box [lower, upper] as its centre c, half widths h and largest magnitudes |c| + h.
+struct Box {
+  explicit Box(const MonteCarloSet& F)
+      : centre(0.5 * (F.lower() + F.upper())),
+        half(0.5 * (F.upper() - F.lower())),
+        magnitude(centre.cwiseAbs() + half) {}
+  Wrench centre;
+  Wrench half;
+  Wrench magnitude;
+};
+
+// The range of `row . x + row[6]` over the box, `row . c + row[6] ± |row| . h`, widened by a
+// bound on the rounding of both this computation (with that of c and h, at most 10 units in the
+// last place of the largest magnitude involved, |row[6]| + |row| . (|c| + h)) and the kernel's
+// (at most 7): 32 of them.
 struct RowRange {
   double low;
   double high;
 };
-RowRange RangeOverBox(const double* row, const Wrench& lower, const Wrench& upper) {
-  double low = row[6], high = row[6], magnitude = std::abs(row[6]);
+RowRange RangeOverBox(const double* row, const Box& box) {
+  double middle = row[6], spread = 0, magnitude = std::abs(row[6]);
   for (int i = 0; i < 6; ++i) {
-    const double a = row[i] * lower[i], b = row[i] * upper[i];
-    low += std::min(a, b);
-    high += std::max(a, b);
-    magnitude += std::max(std::abs(a), std::abs(b));
+    const double a = std::abs(row[i]);
+    middle += row[i] * box.centre[i];
+    spread += a * box.half[i];
+    magnitude += a * box.magnitude[i];
   }
-  const double margin = 16 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
-  return RowRange{low - margin, high + margin};
+  const double margin = 32 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
+  return RowRange{middle - spread - margin, middle + spread + margin};
 }
 
-// The count of CountPasses(F, rows), after deciding what F's bounding box settles for the whole
-// set (F finite): the hull distance when its squares' sum is below τ² everywhere or above it
-// everywhere (the kernel's sum of squares rounds by at most 7 ulps more), and each inequality row
-// that every sample satisfies (dropped) or violates (the count is 0). The rows kept are moved
-// to the front of `inequalities`.
-Eigen::Index CountDecidingRows(const MonteCarloSet& F, double* complement, std::size_t complement_rows,
-                               double* inequalities, std::size_t inequality_rows, double squared_tolerance) {
-  const Wrench& lower = F.lower();
-  const Wrench& upper = F.upper();
+// The count of CountPasses over the rows `row(r, out)` writes (kRowStride doubles each; the
+// complement rows first, then the inequality rows), after deciding what F's bounding box settles
+// for the whole set (F finite): the hull distance when its squares' sum is below τ² everywhere
+// or above it everywhere (the kernel's sum of squares rounds by at most 7 ulps more), and each
+// inequality row that every sample satisfies (dropped) or violates (the count is 0, found
+// before the rows after it are even written: most cones a reading cannot reach end at one of
+// their first rows). The rows kept go to `scratch`, the complement rows first.
+template <typename WriteRow>
+Eigen::Index CountDecidingRows(const MonteCarloSet& F, std::size_t complement_rows, std::size_t inequality_rows,
+                               double squared_tolerance, WriteRow row, double* scratch) {
+  constexpr std::size_t kStride = BatchedFaceForm::kRowStride;
+  const Box box(F);
   double least = 0, most = 0;
   for (std::size_t r = 0; r < complement_rows; ++r) {
-    const RowRange range = RangeOverBox(complement + r * BatchedFaceForm::kRowStride, lower, upper);
+    row(r, scratch + r * kStride);
+    const RowRange range = RangeOverBox(scratch + r * kStride, box);
     const double nearest = range.low > 0 ? range.low : range.high < 0 ? -range.high : 0.0;
     least += nearest * nearest;
     most += std::max(range.low * range.low, range.high * range.high);
@@ -191,18 +213,17 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, double* complement, std::
   const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
   if (least > squared_tolerance * sum_rounding) return 0;
   const std::size_t kept_complement = most * sum_rounding < squared_tolerance ? 0 : complement_rows;
+  double* const inequalities = scratch + complement_rows * kStride;
   std::size_t kept = 0;
   for (std::size_t r = 0; r < inequality_rows; ++r) {
-    const double* row = inequalities + r * BatchedFaceForm::kRowStride;
-    const RowRange range = RangeOverBox(row, lower, upper);
+    double* const to = inequalities + kept * kStride;
+    row(complement_rows + r, to);
+    const RowRange range = RangeOverBox(to, box);
     if (range.low > 0) return 0;
-    if (range.high > 0) {
-      if (kept != r) std::copy(row, row + BatchedFaceForm::kRowStride, inequalities + kept * BatchedFaceForm::kRowStride);
-      ++kept;
-    }
+    kept += range.high > 0;
   }
   if (kept_complement == 0 && kept == 0) return F.size();
-  return CountPasses(F, Rows{complement, kept_complement, inequalities, kept, squared_tolerance});
+  return CountPasses(F, Rows{scratch, kept_complement, inequalities, kept, squared_tolerance});
 }
 
 }  // namespace
@@ -225,6 +246,42 @@ WeightedHull::WeightedHull(const GeneratorMatrix& generators, const Weight& Q, i
   projector_ = Lt.inverse() * range * range.transpose() * Lt;
   complement_ = U.rightCols(6 - dimension).transpose() * Lt;
   basis_ = Lt.inverse() * range;
+}
+
+EnclosingCircularCone::EnclosingCircularCone(const GeneratorMatrix& generators, const WeightedHull& hull) {
+  // ξ = B^-1 P x: the basis is orthonormal in the weight, so ξ's length is P x's weighted norm.
+  const Eigen::MatrixXd basis = hull.basis();
+  if (basis.cols() == 0) return;
+  coordinates_.topRows(basis.cols()) = basis.completeOrthogonalDecomposition().pseudoInverse() * hull.projector();
+  Eigen::Matrix<double, 6, Eigen::Dynamic> units(6, generators.cols());
+  Eigen::Index n = 0;
+  for (Eigen::Index j = 0; j < generators.cols(); ++j) {
+    const Wrench xi = coordinates_ * generators.col(j);
+    if (xi.norm() > 0) units.col(n++) = xi.normalized();
+  }
+  if (n == 0) return;
+  const Wrench sum = units.leftCols(n).rowwise().sum();
+  if (!(sum.norm() > 1e-9 * static_cast<double>(n))) return;
+  axis_ = sum.normalized();
+  // The cosine less a rounding margin: the circular cone must contain every generator.
+  cos_ = (axis_.transpose() * units.leftCols(n)).minCoeff() - 1e-12;
+  if (!(cos_ > kLeastBoundedCosine)) return;
+  sin_ = std::sqrt(1 - cos_ * cos_);
+  bounded_ = true;
+}
+
+double EnclosingCircularCone::WithinHull(const Wrench& x) const {
+  if (!bounded_) return 0;
+  const Wrench xi = coordinates_ * x;
+  const double length = xi.norm();
+  const double t = axis_.dot(xi);                            // along the axis
+  const double r = std::sqrt(std::max(0.0, length * length - t * t));  // across it
+  // With φ the angle from the axis and θ the half-angle: 0 for φ <= θ, |ξ| sin(φ - θ) up to a
+  // right angle beyond the boundary, |ξ| (the apex is nearest) past it.
+  const double beyond = r * cos_ - t * sin_;
+  if (!(beyond > 0)) return 0;
+  const double distance = t * cos_ + r * sin_ >= 0 ? beyond : length;
+  return std::max(0.0, distance - kBoundRelativeMargin * length - kBoundAbsoluteMargin);
 }
 
 BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
@@ -270,11 +327,14 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F, const Wrenc
                                              std::vector<double>& scratch) const {
   if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
   if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
-  double* const complement = scratch.data();
-  double* const inequalities = ShiftedRows(complement_, shift, complement);
-  ShiftedRows(inequalities_, shift, inequalities);
-  return CountDecidingRows(F, complement, complement_.size() / kRowStride, inequalities,
-                           inequalities_.size() / kRowStride, squared_tolerance_);
+  const std::size_t complement_rows = complement_.size() / kRowStride;
+  return CountDecidingRows(
+      F, complement_rows, inequalities_.size() / kRowStride, squared_tolerance_,
+      [&](std::size_t r, double* to) {
+        ShiftRow(r < complement_rows ? &complement_[r * kRowStride] : &inequalities_[(r - complement_rows) * kRowStride],
+                 shift, to);
+      },
+      scratch.data());
 }
 
 HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis,
@@ -302,18 +362,22 @@ Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& project
                               std::vector<double>& scratch) const {
   if (!projection.allFinite() || !reading.allFinite()) return 0;
   if (scratch.size() < rows_.size()) scratch.resize(rows_.size());
-  std::copy(rows_.begin(), rows_.end(), scratch.begin());
-  double* offset = scratch.data() + 6;
+  // The offsets' reading parts: R (p - ĝ) for the box's rows (with each sign), -A p for the
+  // cone's, added as each row is written.
   const Wrench off = projection - reading;
-  for (int i = 0; i < 6; ++i) {
-    const double v = box_.row(i).dot(off);
-    *offset += v;
-    offset += kRowStride;
-    *offset -= v;
-    offset += kRowStride;
-  }
-  for (Eigen::Index r = 0; r < cone_.rows(); ++r, offset += kRowStride) *offset -= cone_.row(r).dot(projection);
-  return CountDecidingRows(points, nullptr, 0, scratch.data(), rows_.size() / kRowStride, 0.0);
+  return CountDecidingRows(
+      points, 0, rows_.size() / kRowStride, 0.0,
+      [&](std::size_t r, double* to) {
+        std::copy(&rows_[r * kRowStride], &rows_[(r + 1) * kRowStride], to);
+        const Eigen::Index i = static_cast<Eigen::Index>(r);
+        if (i < 12) {
+          const double v = box_.row(i / 2).dot(off);
+          to[6] += i % 2 == 0 ? v : -v;
+        } else {
+          to[6] -= cone_.row(i - 12).dot(projection);
+        }
+      },
+      scratch.data());
 }
 
 BatchedFaceForm::WeightedCount BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {

@@ -182,12 +182,18 @@ const std::vector<std::string> kSpecificMethod = {"--method", "specific"};
     bool any_fits = false, any_explained = false;
     for (std::size_t k = 0; k < hypotheses.size(); ++k) {
       const json& h = hypotheses[k];
-      if (!h["confidence"].is_number() || !h["d_noise"].is_number() || !h["fit"].is_number()) {
-        return fail() << "specific: confidence, d_noise or fit is not a number";
+      // Pruning leaves d_noise and fit unsolved where they cannot change the answer, never the
+      // best formation's.
+      if (!h["confidence"].is_number() || h["d_noise"].is_number() != h["fit"].is_number() ||
+          !IsNumberOrNull(h["d_noise"]) || (k == 0 && !h["fit"].is_number())) {
+        return fail() << "specific: confidence is not a number, or d_noise and fit are not both numbers or "
+                         "both null, or the best formation's are null";
       }
-      if (!(h["fit"].get<double>() >= 0 && h["fit"].get<double>() <= 1)) return fail() << "fit outside [0, 1]";
+      if (h["fit"].is_number() && !(h["fit"].get<double>() >= 0 && h["fit"].get<double>() <= 1)) {
+        return fail() << "fit outside [0, 1]";
+      }
       total += h["confidence"].get<double>();
-      any_fits = any_fits || h["fit"].get<double>() >= 1e-6;
+      any_fits = any_fits || (h["fit"].is_number() && h["fit"].get<double>() >= 1e-6);
       if (!IsNumberOrNull(h["log_likelihood"])) return fail() << "log_likelihood is neither a number nor null";
       any_explained = any_explained || h["log_likelihood"].is_number();
       if (k > 0 && hypotheses[k - 1]["confidence"].get<double>() < h["confidence"].get<double>()) {
@@ -680,6 +686,54 @@ TEST(IdentifyCliTest, HugeReadingIsAnsweredOrRefused) {
       {"identify", "--hypotheses", kHypotheses, "--sensor", f.gaussian, "--input", f.huge_csv}));
   EXPECT_TRUE(AnsweredOrRefused(
       {"identify", f.library, "--sensor", example.sensor, "--wrench", "1e20,0,0,0,0,0"}));
+}
+
+
+// --no-prune computes every field and changes no answer; --top K lists the K best hypotheses and
+// feature sets, the same as the first K of the whole record.
+TEST(IdentifyCliTest, NoPruneAndTopKeepTheAnswer) {
+  const std::string library = CompilePaper();
+  for (const Example& example : Examples()) {
+    SCOPED_TRACE(example.name);
+    const std::vector<std::string> base = {"identify", library, "--sensor", example.sensor, "--input", example.csv};
+    const json pruned = ParseLines(RunOk(base)).at(0);
+    const json full = ParseLines(RunOk(Concat(base, {"--no-prune"}))).at(0);
+    const json top = ParseLines(RunOk(Concat(base, {"--top", "2"}))).at(0);
+    EXPECT_TRUE(ValidRecord(full, 0, "specific"));
+    for (const char* field : {"case", "best", "also_consistent", "best_feature_set", "feature_sets"}) {
+      EXPECT_EQ(pruned[field], full[field]) << field;
+    }
+    ASSERT_EQ(pruned["hypotheses"].size(), full["hypotheses"].size());
+    for (std::size_t k = 0; k < full["hypotheses"].size(); ++k) {
+      const json& a = pruned["hypotheses"][k];
+      const json& b = full["hypotheses"][k];
+      EXPECT_TRUE(b["d_noise"].is_number() && b["fit"].is_number());
+      for (const char* field : {"name", "dimension", "nominal_in_cone", "log_likelihood", "confidence"}) {
+        EXPECT_EQ(a[field], b[field]) << field;
+      }
+      if (a["d_noise"].is_number()) {
+        EXPECT_EQ(a["d_noise"], b["d_noise"]);
+      }
+    }
+    ASSERT_EQ(top["hypotheses"].size(), 2u);
+    ASSERT_EQ(top["feature_sets"].size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(top["hypotheses"][k], pruned["hypotheses"][k]);
+      EXPECT_EQ(top["feature_sets"][k], pruned["feature_sets"][k]);
+    }
+    EXPECT_EQ(top["best"], pruned["best"]);
+    EXPECT_EQ(top["also_consistent"], pruned["also_consistent"]);
+  }
+}
+
+TEST(IdentifyCliTest, RefusesBadTop) {
+  const std::string library = CompilePaper();
+  const Example example = Examples()[0];
+  for (const char* bad : {"-1", "x", "1e3", "2.5", ""}) {
+    EXPECT_TRUE(FailsWith({"identify", library, "--sensor", example.sensor, "--wrench", example.wrench, "--top", bad},
+                          {"--top"}))
+        << bad;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,9 @@
 #include "cfid/evidence.hpp"
 #include "cfid/hypotheses.hpp"
 #include "cfid/identify.hpp"
+#include "cfid/hypothesize.hpp"
+#include "cfid/scene.hpp"
+#include "cfid/simulate.hpp"
 #include "cfid/solid_angle.hpp"
 #include "evaluation_sets.hpp"
 #include "test_files.hpp"
@@ -404,7 +407,9 @@ TEST(IdentifyTest, SpecificForceExactlyAtACornerIsTheVertexFormationWithItsConta
 }
 
 TEST(IdentifyTest, SpecificConfidencesSumToOneAndAreSortedDecreasing) {
-  const Identifier identifier(PlateLibrary(), {}, PaperSensor());
+  IdentifyOptions every_field;
+  every_field.prune = false;
+  const Identifier identifier(PlateLibrary(), {}, PaperSensor(), every_field);
   Workspace workspace(identifier);
   std::vector<Wrench> readings = RandomReadings(45, 37);
   readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));  // none
@@ -827,6 +832,94 @@ TEST(IdentifyModelTest, PosteriorOfNestedConesIsTheDirectIntegralOfTheModel) {
       EXPECT_NEAR(corner_confidence, expected, kModelTolerance) << "direct " << expected;
     }
   }
+}
+
+
+// Pruning (IdentifyOptions::prune) changes no answer: the case, the ranking with every
+// confidence, log-likelihood and nominal test, the alternatives and the feature sets are those
+// of the identifier that computes everything, and every d_noise, fit and paper distance it does
+// compute is the same number. On the bundled hand-written sets and the formations the bundled
+// block-on-plate scene generates, both noise models, both methods, simulated readings (light
+// and heavy loads) and readings far from every cone.
+void ExpectSameAnswer(const IdentifyResult& pruned, const IdentifyResult& full) {
+  EXPECT_EQ(pruned.identify_case, full.identify_case);
+  ASSERT_EQ(pruned.ranked.size(), full.ranked.size());
+  for (std::size_t k = 0; k < full.ranked.size(); ++k) {
+    SCOPED_TRACE(::testing::Message() << "rank " << k);
+    const HypothesisResult& a = pruned.ranked[k];
+    const HypothesisResult& b = full.ranked[k];
+    ASSERT_EQ(a.hypothesis, b.hypothesis);
+    EXPECT_EQ(a.dimension, b.dimension);
+    EXPECT_EQ(a.nominal_in_cone, b.nominal_in_cone);
+    EXPECT_EQ(a.confidence, b.confidence);
+    EXPECT_EQ(a.log_likelihood, b.log_likelihood);
+    EXPECT_EQ(a.box_feasible, b.box_feasible);
+    EXPECT_EQ(a.d_min, b.d_min);
+    EXPECT_EQ(a.d_min_box, b.d_min_box);
+    EXPECT_EQ(a.d_noise.has_value(), a.fit.has_value());
+    if (a.d_noise.has_value()) {
+      EXPECT_EQ(a.d_noise, b.d_noise);
+      EXPECT_EQ(a.fit, b.fit);
+    } else if (b.fit.has_value()) {
+      // Left unsolved: proven not to fit, or not needed (not the best, nor one of its containers).
+      EXPECT_NE(k, 0u);
+    }
+  }
+  EXPECT_EQ(pruned.also_consistent, full.also_consistent);
+  ASSERT_EQ(pruned.feature_sets.size(), full.feature_sets.size());
+  for (std::size_t k = 0; k < full.feature_sets.size(); ++k) {
+    EXPECT_EQ(pruned.feature_sets[k].feature_set, full.feature_sets[k].feature_set);
+    EXPECT_EQ(pruned.feature_sets[k].confidence, full.feature_sets[k].confidence);
+  }
+}
+
+TEST(IdentifyTest, PruningChangesNoAnswer) {
+  std::vector<ContactFormation> generated;
+  for (const GeneratedFormation& g :
+       Hypothesize(LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/block-on-plate.json")).formations) {
+    generated.push_back(g.formation);
+  }
+  const Library generated_library = CompileLibrary(generated);
+  struct Set {
+    const char* name;
+    const std::vector<ContactFormation>* formations;
+    const Library* library;
+    std::string sensors;
+  };
+  const std::vector<Set> sets = {{"plate", &PlateHypotheses(), &PlateLibrary(), testing::kPlateDir},
+                                 {"peg-in-hole", &testing::PegHypotheses(), &testing::PegLibrary(), testing::kPegDir},
+                                 {"block-on-plate generated", &generated, &generated_library, testing::kPlateDir}};
+  std::size_t pruned_cones = 0;
+  for (const Set& set : sets) {
+    for (const char* noise : {"uniform", "gaussian"}) {
+      const SensorModel sensor = LoadSensorModel(set.sensors + "/sensor-" + noise + ".json");
+      SimulationOptions simulation;
+      simulation.trials = 150;
+      simulation.seed = 11;
+      simulation.min_normal_force = 0.5;
+      std::vector<Wrench> readings;
+      for (const SimulatedReading& r : Simulate(*set.formations, sensor, simulation)) readings.push_back(r.reading_S);
+      readings.push_back(Wrench::Zero());
+      readings.push_back(ReadingOfForce(Vector3(0, 0, -5), Vector3(0, 0, -10)));  // pulls: none fits
+      for (IdentifyMethod method : {IdentifyMethod::kSpecific, IdentifyMethod::kPaper}) {
+        SCOPED_TRACE(::testing::Message() << set.name << " " << noise << " " << to_string(method));
+        IdentifyOptions options;
+        options.method = method;
+        const Identifier pruning(*set.library, {}, sensor, options);
+        options.prune = false;
+        const Identifier full(*set.library, {}, sensor, options);
+        Workspace a(pruning), b(full);
+        for (std::size_t i = 0; i < readings.size(); ++i) {
+          SCOPED_TRACE(::testing::Message() << "reading " << i);
+          const IdentifyResult& p = Identify(pruning, a, readings[i], i);
+          ExpectSameAnswer(p, Identify(full, b, readings[i], i));
+          for (const HypothesisResult& r : p.ranked) pruned_cones += method == IdentifyMethod::kSpecific && !r.d_noise;
+          if (::testing::Test::HasFailure()) return;
+        }
+      }
+    }
+  }
+  EXPECT_GT(pruned_cones, 1000u);  // pruning left most distances unsolved
 }
 
 }  // namespace

@@ -124,6 +124,14 @@ struct IdentifyOptions {
   double unloaded_probability = kDefaultUnloadedProbability;
   /// Method specific: the directions drawn for each cone's solid angle, >= 16.
   int solid_angle_directions = kDefaultSolidAngleDirections;
+  /// Skip the work that cannot change the answer (docs/identification.md, "Pruning"): a cone
+  /// that a proven lower bound on its distance puts out of the reach of every sample is not
+  /// counted (its count is 0) nor tested nominally (the reading is not in it), and the
+  /// specific method solves for d_noise only where the goodness of fit decides something (the
+  /// best formation, the ones that may contain it and fit, and any needed to tell whether
+  /// anything fits). The answer is the same as without pruning; the fields left uncomputed
+  /// are empty. false computes every field of every hypothesis.
+  bool prune = true;
 };
 
 /// What identification found for one hypothesis. Fields a case or method does not compute are
@@ -145,10 +153,12 @@ struct HypothesisResult {
   /// the box (eqs. 34–39).
   std::optional<double> d_min_box;
   /// Method specific: the whitened distance from the reading to the cone of consistent
-  /// readings, in noise standard deviations (the distance with Q = NoiseCovariance^-1).
+  /// readings, in noise standard deviations (the distance with Q = NoiseCovariance^-1). Empty
+  /// when pruning (IdentifyOptions::prune) left it unsolved: then the goodness of fit is proven
+  /// below the significance, or is not needed for the answer.
   std::optional<double> d_noise;
   /// Method specific: the goodness of fit, P(chi-square >= d_noise²) with
-  /// ResidualDegreesOfFreedom(dimension) degrees of freedom.
+  /// ResidualDegreesOfFreedom(dimension) degrees of freedom; empty with d_noise.
   std::optional<double> fit;
   /// Method specific: `log p(reading | formation)` under the model, up to a constant common to
   /// all formations; -infinity when no sample of F is explained by any cone of its mixture.
@@ -168,7 +178,9 @@ struct FeatureSetResult {
   std::optional<double> confidence;
 };
 
-/// The answer for one reading: the case and every hypothesis, best first. With the specific
+/// The answer for one reading: the case and every hypothesis, best first (by confidence, then
+/// the lower dimension, then the library's order; method paper: as section 5.3 ranks each
+/// case, then the library's order). With the specific
 /// method the case is `none` when no formation fits (no sample of F is explained by any cone,
 /// or no goodness of fit reaches the significance), `unique` when the best formation fits and
 /// its confidence is at least kDecisiveConfidence, `several` otherwise.
@@ -252,6 +264,9 @@ class Identifier {
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
   // Fills the result's also_consistent list for the best formation.
   void ListAlsoConsistent(Workspace& workspace) const;
+  // Method specific: solves for r's d_noise and fit unless they are known, or (`bounded`) the
+  // lower bound on d_noise proves the fit below the significance.
+  void SolveFit(Workspace& workspace, HypothesisResult& r, bool bounded) const;
   // Fills the result's feature sets from its ranked hypotheses.
   void RankFeatureSets(Workspace& workspace) const;
 
@@ -266,6 +281,7 @@ class Identifier {
     HullSlice slice;
     SolidAngle solid_angle;
     double log_density;       // LogConeDensity
+    EnclosingCircularCone bound;  // in the noise metric
   };
   struct Hypothesis {
     std::string name;
@@ -278,6 +294,7 @@ class Identifier {
     WeightedCone noise_cone;  // whitened by the noise covariance (d_noise)
     WeightedHull hull;
     BatchedFaceForm face;  // empty without a face form
+    EnclosingCircularCone bound;  // in Q, for the nominal test
     std::vector<MixtureTerm> mixture;     // its prior (specific)
     std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
@@ -295,6 +312,10 @@ class Identifier {
   // of any error box by a hull through its reading's projection (radius sqrt 18 whitened).
   std::vector<MonteCarloSet> hull_balls_;
   bool gaussian_noise_ = false;
+  // The largest whitened norm of a sample of noise_, and its hull balls' radius: no sample
+  // reaches a cone farther than that from the reading (with no hull ball, 0).
+  double noise_reach_ = 0;
+  double hull_ball_reach_ = 0;
   double dominant_share_ = kDefaultDominantShare;  // the library's
   std::vector<std::string> feature_set_names_;
   SensorModel sensor_;
@@ -317,6 +338,8 @@ class Workspace {
   DistanceWorkspace distance_;
   std::vector<std::size_t> feature_set_position_;  // a set's place in result_.feature_sets
   std::vector<double> component_log_likelihood_;
+  std::vector<double> d_noise_bound_;
+  Wrench reading_ = Wrench::Zero();  // the reading in C  // method specific, per hypothesis: a lower bound on d_noise
   std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   IdentifyResult result_;
 };

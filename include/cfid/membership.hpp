@@ -52,6 +52,39 @@ class WeightedHull {
   Eigen::Matrix<double, 6, Eigen::Dynamic> basis_ = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
+/// A circular cone around a cone K in the coordinates of K's linear hull (orthonormal in the
+/// hull's weight): its axis is the mean of K's unit generators, its half-angle the largest angle
+/// between the axis and a generator. It contains K, so the distance to it bounds the distance
+/// to K from below in a few dozen operations, without touching K's face form: what lets
+/// identification skip the cones a reading cannot reach (docs/identification.md, "Pruning").
+///
+/// Immutable once built: one instance serves every thread.
+class EnclosingCircularCone {
+ public:
+  /// Bounds nothing: WithinHull is always 0.
+  EnclosingCircularCone() = default;
+  /// @param generators K's generators, in `hull`
+  /// @param hull K's WeightedHull. A cone whose generators are not within 89.9 degrees of their
+  ///   mean direction (one that holds a line, or nearly) gets no bound.
+  EnclosingCircularCone(const GeneratorMatrix& generators, const WeightedHull& hull);
+
+  /// A lower bound on the distance from `P x` (x's projection onto the hull) to K, in the
+  /// hull's weight: 0 inside the circular cone, else the distance to it, less a margin of
+  /// 1e-9 relative and 1e-6 absolute that covers the rounding of this bound and the facet slack
+  /// the membership tests give (BatchedFaceForm). Never above the true distance; 0 when there
+  /// is no bound.
+  [[nodiscard]] double WithinHull(const Wrench& x) const;
+
+ private:
+  // ξ = M x in the first rows (the hull's dimension), zero rows after: fixed sizes, so that a
+  // bound allocates nothing.
+  Eigen::Matrix<double, 6, 6> coordinates_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> axis_ = Eigen::Matrix<double, 6, 1>::Zero();  // unit, in ξ
+  double cos_ = 1;
+  double sin_ = 0;
+  bool bounded_ = false;
+};
+
 /// A face form laid out for testing readings g (external wrenches at C; g is consistent iff
 /// `-g` is in K) within a tolerance (see the file comment): first the hull distance, from the
 /// rows of B (a lower-dimensional cone rejects most samples there), then the inequality rows
