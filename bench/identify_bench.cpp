@@ -223,20 +223,21 @@ BENCHMARK_CAPTURE(BM_Identify, specific_vertex_face, kVertexFaceReading, kSpecif
                   cfid::kDefaultTolerance, cfid::IdentifyCase::kSeveral)
     ->ArgName("N")->RangeMultiplier(4)->Range(256, 16384)->Arg(2048)->Unit(benchmark::kMicrosecond);
 
-// A stream: 2,000 simulated readings of the nine formations (examples/evaluation/plate, uniform
-// noise, seed 1), identified one after the other with the default N; the time is per reading.
-void BM_IdentifyStream(benchmark::State& state, cfid::IdentifyMethod method) {
-  const std::string dir = std::string(CFID_SOURCE_DIR) + "/examples/";
-  const std::vector<cfid::ContactFormation> formations = cfid::LoadHypotheses(dir + "paper/hypotheses.json");
-  const cfid::SensorModel sensor = cfid::LoadSensorModel(dir + "evaluation/plate/sensor-uniform.json");
+// `trials` sensor-frame readings of `formations` (seed 1, the default loads).
+std::vector<cfid::Wrench> SimulatedReadings(const std::vector<cfid::ContactFormation>& formations,
+                                            const cfid::SensorModel& sensor, int trials) {
   cfid::SimulationOptions simulation;
-  simulation.trials = 2000;
+  simulation.trials = trials;
   simulation.seed = 1;
   std::vector<cfid::Wrench> readings;
   for (const cfid::SimulatedReading& r : cfid::Simulate(formations, sensor, simulation)) readings.push_back(r.reading_S);
-  cfid::IdentifyOptions options;
-  options.method = method;
-  const cfid::Identifier identifier(PaperLibrary(), {}, sensor, options);
+  return readings;
+}
+
+// The benchmark's iterations identify `readings` one after the other, cycling; counter
+// `readings_per_second`.
+void IdentifyInTurn(benchmark::State& state, const cfid::Identifier& identifier,
+                    const std::vector<cfid::Wrench>& readings) {
   cfid::Workspace workspace(identifier);
   std::size_t k = 0;
   for (auto _ : state) {
@@ -245,6 +246,18 @@ void BM_IdentifyStream(benchmark::State& state, cfid::IdentifyMethod method) {
   }
   state.counters["readings_per_second"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// A stream: 2,000 simulated readings of the nine formations (examples/evaluation/plate, uniform
+// noise, seed 1), identified one after the other with the default N; the time is per reading.
+void BM_IdentifyStream(benchmark::State& state, cfid::IdentifyMethod method) {
+  const std::string dir = std::string(CFID_SOURCE_DIR) + "/examples/";
+  const std::vector<cfid::ContactFormation> formations = cfid::LoadHypotheses(dir + "paper/hypotheses.json");
+  const cfid::SensorModel sensor = cfid::LoadSensorModel(dir + "evaluation/plate/sensor-uniform.json");
+  cfid::IdentifyOptions options;
+  options.method = method;
+  const cfid::Identifier identifier(PaperLibrary(), {}, sensor, options);
+  IdentifyInTurn(state, identifier, SimulatedReadings(formations, sensor, 2000));
 }
 BENCHMARK_CAPTURE(BM_IdentifyStream, specific, kSpecific)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_IdentifyStream, paper, kPaper)->Unit(benchmark::kMicrosecond);
@@ -259,24 +272,12 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
   const cfid::SensorModel sensor = cfid::LoadSensorModel(sensor_path);
   std::vector<cfid::ContactFormation> formations;
   for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
-  cfid::SimulationOptions simulation;
-  simulation.trials = 500;
-  simulation.seed = 1;
-  std::vector<cfid::Wrench> readings;
-  for (const cfid::SimulatedReading& r : cfid::Simulate(formations, sensor, simulation)) readings.push_back(r.reading_S);
   cfid::IdentifyOptions options;
   options.method = method;
   options.prune = prune;
   const cfid::Identifier identifier(library, {}, sensor, options);
-  cfid::Workspace workspace(identifier);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(cfid::Identify(identifier, workspace, readings[k % readings.size()], k));
-    ++k;
-  }
+  IdentifyInTurn(state, identifier, SimulatedReadings(formations, sensor, 500));
   state.counters["formations"] = static_cast<double>(library.size());
-  state.counters["readings_per_second"] =
-      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void RegisterScale() {

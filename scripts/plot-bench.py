@@ -1,29 +1,23 @@
 #!/usr/bin/env python3
 """Plots `cfid bench --json` output: ns per sample against the number of face-form rows, the
-face-form kernel beside each LP and the measured FMA limit, log scales, drawn by gnuplot.
+face-form kernel beside each LP and the measured FMA limit, log scales, drawn by plotting.
 
 Usage: scripts/plot-bench.py BENCH.json OUT.svg   (or OUT.png)
 """
-import json
-import os
-import subprocess
 import sys
-import tempfile
+
+import plotting
 
 FIELDS = ("rows", "kernel_ns_per_sample", "plain_loop_ns_per_sample", "cddlib_lp_us_per_sample",
           "glpk_lp_us_per_sample", "fma_limit_ns_per_sample")
 
 
 def fail(message):
-    sys.exit("plot-bench: error: " + message)
+    plotting.fail("plot-bench", message)
 
 
 def load(path):
-    try:
-        with open(path) as f:
-            bench = json.load(f)
-    except (OSError, ValueError) as e:
-        fail(f"{path}: {e}")
+    bench = plotting.load_json(path, "plot-bench")
     if not isinstance(bench, dict) or bench.get("format") != "cfid-bench/1":
         fail(f"{path}: not cfid bench --json output (format cfid-bench/1)")
     cones = bench.get("cones")
@@ -50,10 +44,8 @@ def main():
                                c["cddlib_lp_us_per_sample"] * 1e3, c["glpk_lp_us_per_sample"] * 1e3,
                                c["fma_limit_ns_per_sample"])
         for c in cones)
-    terminal = "svg size 800,560" if out.endswith(".svg") else "pngcairo size 800,560"
-    # gnuplot writes to standard output; the picture is written beside OUT and renamed over it.
     script = f"""
-set terminal {terminal} font 'sans,11'
+set terminal {plotting.terminal(out)} font 'sans,11'
 set title 'cfid bench: one cone membership test per sample (FMA peak {bench["fma_gflops"]:.0f} GFLOP/s)'
 set xlabel 'rows of the face form (inequalities + equalities)'
 set ylabel 'ns per sample'
@@ -69,22 +61,7 @@ plot $d using 1:4 with linespoints pt 7 title "cddlib LP", \\
      $d using 1:2 with linespoints pt 13 lw 2 title "face form, batched kernel", \\
      $d using 1:6 with lines dt 2 lw 2 title "FMA limit (12 flops per row)"
 """
-    try:
-        picture = subprocess.run(["gnuplot"], input=script.encode(), capture_output=True, check=True).stdout
-    except FileNotFoundError:
-        fail("gnuplot is not installed (Debian: apt-get install gnuplot-nox)")
-    except subprocess.CalledProcessError as e:
-        lines = e.stderr.decode(errors="replace").strip().splitlines()
-        fail("gnuplot failed" + (": " + lines[-1] if lines else ""))
-    if not picture:
-        fail("gnuplot drew nothing")
-    folder = os.path.dirname(os.path.abspath(out))
-    try:
-        with tempfile.NamedTemporaryFile(dir=folder, delete=False, suffix=".tmp") as f:
-            f.write(picture)
-        os.replace(f.name, out)
-    except OSError as e:
-        fail(f"{out}: {e}")
+    plotting.draw(script, out, "plot-bench")
 
 
 if __name__ == "__main__":
