@@ -5,6 +5,7 @@ add_library(cfid
   contact.cpp
   distance.cpp
   double_description.cpp
+  exact_predicates.cpp
   error.cpp
   error_box.cpp
   evaluate.cpp

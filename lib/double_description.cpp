@@ -12,6 +12,7 @@
 
 #include "cdd_adapter.hpp"
 #include "exact_face_form.hpp"
+#include "exact_predicates.hpp"
 #include "cfid/error.hpp"
 
 namespace cfid {
@@ -95,9 +96,14 @@ std::vector<RationalVector6> NullSpace(std::vector<RationalVector6> vectors) {
 namespace {
 
 using internal::Dot;
+using internal::DotSign;
 using internal::ExactGenerators;
+using internal::IntegerNullVector;
+using internal::IntegerRank;
+using internal::IntegerVector6;
 using internal::MakePrimitive;
 using internal::NullSpace;
+using internal::PrimitiveInteger;
 using internal::RationalFaceRows;
 using internal::RationalVector6;
 
@@ -112,31 +118,51 @@ int ExactRank(std::vector<RationalVector6> vectors) {
   throw InternalError("exact face form of '" + formation + "' failed its check: " + what);
 }
 
-void VerifyExact(const std::string& name, const std::vector<RationalVector6>& generators,
+std::vector<IntegerVector6> PrimitiveIntegers(const std::vector<RationalVector6>& vectors) {
+  std::vector<IntegerVector6> out;
+  out.reserve(vectors.size());
+  for (const RationalVector6& v : vectors) out.push_back(PrimitiveInteger(v));
+  return out;
+}
+
+std::vector<const IntegerVector6*> Pointers(const std::vector<IntegerVector6>& vectors) {
+  std::vector<const IntegerVector6*> out;
+  out.reserve(vectors.size());
+  for (const IntegerVector6& v : vectors) out.push_back(&v);
+  return out;
+}
+
+// Every sign and rank here is exact; the rows and generators are taken as primitive integer
+// vectors (the same rays and hyperplanes), so the filtered DotSign and fraction-free IntegerRank
+// decide them, rational arithmetic being needed nowhere.
+void VerifyExact(const std::string& name, const std::vector<RationalVector6>& generator_rows,
                  const RationalFaceRows& face) {
-  const int dimension = 6 - static_cast<int>(face.equalities.size());
-  if (ExactRank(face.equalities) != static_cast<int>(face.equalities.size())) {
+  const std::vector<IntegerVector6> generators = PrimitiveIntegers(generator_rows);
+  const std::vector<IntegerVector6> equalities = PrimitiveIntegers(face.equalities);
+  const int dimension = 6 - static_cast<int>(equalities.size());
+  if (IntegerRank(Pointers(equalities)) != static_cast<int>(equalities.size())) {
     FailExactCheck(name, "dependent equalities");
   }
-  if (ExactRank(generators) != dimension) FailExactCheck(name, "dimension differs from rank(H)");
-  for (const RationalVector6& e : face.equalities) {
-    for (const RationalVector6& h : generators) {
-      if (sgn(Dot(e, h)) != 0) FailExactCheck(name, "a generator violates an equality");
+  if (IntegerRank(Pointers(generators)) != dimension) FailExactCheck(name, "dimension differs from rank(H)");
+  for (const IntegerVector6& e : equalities) {
+    for (const IntegerVector6& h : generators) {
+      if (DotSign(e, h) != 0) FailExactCheck(name, "a generator violates an equality");
     }
   }
   std::set<std::vector<bool>> tight_sets;
-  for (const RationalVector6& a : face.inequalities) {
-    std::vector<RationalVector6> tight;
+  for (const RationalVector6& row : face.inequalities) {
+    const IntegerVector6 a = PrimitiveInteger(row);
+    std::vector<const IntegerVector6*> tight;
     std::vector<bool> signature(generators.size());
     for (std::size_t k = 0; k < generators.size(); ++k) {
-      const int sign = sgn(Dot(a, generators[k]));
+      const int sign = DotSign(a, generators[k]);
       if (sign > 0) FailExactCheck(name, "a generator violates an inequality");
       if (sign == 0) {
-        tight.push_back(generators[k]);
+        tight.push_back(&generators[k]);
         signature[k] = true;
       }
     }
-    if (ExactRank(std::move(tight)) != dimension - 1) FailExactCheck(name, "an inequality is not a facet");
+    if (IntegerRank(tight) != dimension - 1) FailExactCheck(name, "an inequality is not a facet");
     if (!tight_sets.insert(std::move(signature)).second) FailExactCheck(name, "a repeated facet");
   }
 }
@@ -329,6 +355,9 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
   if (E.rows() != 6 - rank || A.rows() == 0) return std::nullopt;
   A.rowwise().normalize();
 
+  const std::vector<IntegerVector6> integer_generators = PrimitiveIntegers(generators);
+  const std::vector<IntegerVector6> integer_equalities = PrimitiveIntegers(face.equalities);
+  const std::vector<const IntegerVector6*> equality_pointers = Pointers(integer_equalities);
   std::map<std::vector<int>, int> ridge_count;
   for (Eigen::Index f = 0; f < A.rows(); ++f) {
     std::vector<int> tight;
@@ -342,20 +371,20 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
     std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first, rank);
     if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators);
     if (!ridges.has_value()) return std::nullopt;
-    std::vector<RationalVector6> constraints = face.equalities;
-    for (const int k : tight) constraints.push_back(generators[k]);
-    std::vector<RationalVector6> normal = NullSpace(std::move(constraints));
-    if (normal.size() != 1) return std::nullopt;
-    RationalVector6& a = normal.front();
+    std::vector<const IntegerVector6*> constraints = equality_pointers;
+    for (const int k : tight) constraints.push_back(&integer_generators[k]);
+    std::optional<IntegerVector6> normal = IntegerNullVector(constraints);
+    if (!normal.has_value()) return std::nullopt;
     // Orient the normal outward (a . h <= 0), then check every generator exactly.
-    const auto outside = std::find_if(generators.begin(), generators.end(),
-                                      [&](const RationalVector6& h) { return sgn(Dot(a, h)) != 0; });
-    if (outside == generators.end()) return std::nullopt;
-    if (sgn(Dot(a, *outside)) > 0) {
-      for (mpq_class& x : a) x = -x;
-    }
-    for (std::size_t k = 0; k < generators.size(); ++k) {
-      const int sign = sgn(Dot(a, generators[k]));
+    std::vector<int> signs(integer_generators.size());
+    for (std::size_t k = 0; k < integer_generators.size(); ++k) signs[k] = DotSign(*normal, integer_generators[k]);
+    const auto outside = std::find_if(signs.begin(), signs.end(), [](int sign) { return sign != 0; });
+    if (outside == signs.end()) return std::nullopt;
+    const int orientation = -*outside;
+    RationalVector6 a;
+    for (int i = 0; i < 6; ++i) a[i] = orientation * normal->exact()[i];
+    for (std::size_t k = 0; k < signs.size(); ++k) {
+      const int sign = orientation * signs[k];
       const bool is_tight = std::binary_search(tight.begin(), tight.end(), static_cast<int>(k));
       if (sign > 0 || is_tight != (sign == 0)) return std::nullopt;
     }
