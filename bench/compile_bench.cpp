@@ -2,8 +2,11 @@
 /// Offline-compile benchmark (SPEC §5): the cost of one hypothesis's span-to-face conversion,
 /// cfid::ComputeFaceForm, in exact (GMP) and floating (double) arithmetic, side by side.
 ///
-/// Formations: 1, 2, 4 and 8 random contacts (m = 8, mu = 0.3) and the paper's face-face cone.
-/// Speed is reported here and never asserted in a unit test.
+/// Formations: 1 to 8 random contacts (m = 8, mu = 0.3), the paper's face-face cone, and two
+/// degenerate cones as generated scenes produce them (cddlib's floating conversion fails on the
+/// first, the exact path then runs the exact double description): the peg on the floor against
+/// a wall (eight contacts, four coplanar per face, two points shared) and four symmetric
+/// four-sided pyramids. Speed is reported here and never asserted in a unit test.
 
 #include <exception>
 #include <functional>
@@ -88,15 +91,51 @@ void Register(const std::string& suffix, const cfid::ContactFormation& formation
   // iteration and the fast cases hundreds or thousands. Pass --benchmark_min_time=<s> to change.
 }
 
+cfid::Contact PointContact(const cfid::Vector3& point, const cfid::Vector3& normal, int sides) {
+  cfid::Contact c;
+  c.type = cfid::ContactType::kB;
+  c.point = point;
+  c.normal = normal;
+  c.mu = 0.3;
+  c.pyramid_sides = sides;
+  return c;
+}
+
+/// The paper's peg (2.5 x 8.24 x 10 cm) on the floor at its bottom corners and against the wall
+/// x = 1.25 at that face's corners.
+cfid::ContactFormation FloorAndWall() {
+  std::vector<cfid::Contact> contacts;
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    contacts.push_back(PointContact(cfid::Vector3(x, y, -5), cfid::Vector3::UnitZ(), kPyramidSides));
+  }
+  for (const auto& [y, z] : {std::pair{4.12, -5.0}, {-4.12, -5.0}, {-4.12, 5.0}, {4.12, 5.0}}) {
+    contacts.push_back(PointContact(cfid::Vector3(1.25, y, z), -cfid::Vector3::UnitX(), kPyramidSides));
+  }
+  return cfid::ContactFormation("floor-and-wall", std::move(contacts));
+}
+
+/// Four-sided pyramids at the corners of a square, mirror-symmetric in both axes.
+cfid::ContactFormation SymmetricPyramids() {
+  std::vector<cfid::Contact> contacts;
+  for (const auto& [x, y] : {std::pair{1.0, 1.0}, {1.0, -1.0}, {-1.0, -1.0}, {-1.0, 1.0}}) {
+    contacts.push_back(PointContact(cfid::Vector3(x, y, -2), cfid::Vector3::UnitZ(), 4));
+  }
+  return cfid::ContactFormation("symmetric-pyramids", std::move(contacts));
+}
+
 void RegisterAll() {
   // Every method of the same formation is registered next to the others, so the console table
   // shows them on adjacent lines.
-  for (int n = 1; n <= kMaxRandomContacts; n *= 2) {
+  for (int n = 1; n <= kMaxRandomContacts; ++n) {
     const cfid::ContactFormation formation = cfid::bench::RandomFormation(n, kPyramidSides);
     for (const Method& m : Methods()) Register("", formation, m, n);
   }
   const cfid::ContactFormation face_face = cfid::bench::PaperFaceFace();
   for (const Method& m : Methods()) Register("/paper_face_face", face_face, m, 0);
+  const cfid::ContactFormation floor_and_wall = FloorAndWall();
+  for (const Method& m : Methods()) Register("/floor_and_wall", floor_and_wall, m, 0);
+  const cfid::ContactFormation pyramids = SymmetricPyramids();
+  for (const Method& m : Methods()) Register("/symmetric_pyramids", pyramids, m, 0);
 }
 
 }  // namespace

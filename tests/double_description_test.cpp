@@ -228,6 +228,60 @@ TEST(DoubleDescriptionTest, CertifiedFloatingMatchesExactDoubleDescription) {
   EXPECT_GE(certified, 4);
 }
 
+// Degenerate cones, as generated scenes are full of: four coplanar contacts per face (the peg
+// on the floor against a wall, the corners shared), a symmetric four-sided pyramid at each
+// corner, and repeated contacts. Whichever exact route a cone takes (the filtered certificate of
+// the floating result, or the exact double description when cddlib's floating conversion fails
+// or its result does not certify), the rows are the exact double description's.
+TEST(DoubleDescriptionTest, DegenerateConesGiveTheExactDoubleDescriptionsRows) {
+  using internal::ExactFaceRows;
+  using internal::ExactMethod;
+  std::vector<Contact> floor_and_wall;
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    floor_and_wall.push_back(PointContact(Vector3(x, y, -5), Vector3::UnitZ(), 0.3));
+  }
+  for (const auto& [y, z] : {std::pair{4.12, -5.0}, {-4.12, -5.0}, {-4.12, 5.0}, {4.12, 5.0}}) {
+    floor_and_wall.push_back(PointContact(Vector3(1.25, y, z), -Vector3::UnitX(), 0.3));
+  }
+  std::vector<Contact> pyramids;
+  for (const auto& [x, y] : {std::pair{1.0, 1.0}, {1.0, -1.0}, {-1.0, -1.0}, {-1.0, 1.0}}) {
+    pyramids.push_back(PointContact(Vector3(x, y, -2), Vector3::UnitZ(), 0.5, 4));
+  }
+  const Contact once = PointContact(Vector3(0.5, -0.25, -1), Vector3(0, 0.6, 0.8), 0.3);
+  const std::vector<ContactFormation> formations = {
+      ContactFormation("floor-and-wall", floor_and_wall),
+      ContactFormation("floor", std::vector<Contact>(floor_and_wall.begin(), floor_and_wall.begin() + 4)),
+      ContactFormation("symmetric-pyramids", pyramids),
+      ContactFormation("repeated", {once, once, PointContact(Vector3(0.5, -0.25, -1), Vector3::UnitZ(), 0.3)}),
+  };
+  for (const ContactFormation& formation : formations) {
+    SCOPED_TRACE(formation.name());
+    const internal::RationalFaceRows by_dd = *ExactFaceRows(formation, ExactMethod::kDoubleDescription);
+    const internal::RationalFaceRows by_auto = *ExactFaceRows(formation, ExactMethod::kAuto);
+    ASSERT_EQ(by_auto.inequalities.size(), by_dd.inequalities.size());
+    ASSERT_EQ(by_auto.equalities.size(), by_dd.equalities.size());
+    // The same hyperplanes exactly: every row of one is a positive multiple of a row of the other.
+    const FaceForm dd_unit = internal::ToFaceForm(by_dd);
+    const FaceForm auto_unit = internal::ToFaceForm(by_auto);
+    for (const internal::RationalVector6& a : by_auto.inequalities) {
+      const bool found = std::any_of(by_dd.inequalities.begin(), by_dd.inequalities.end(),
+                                     [&](const internal::RationalVector6& b) {
+                                       int pivot = 0;
+                                       while (sgn(b[pivot]) == 0) ++pivot;
+                                       const mpq_class ratio = a[pivot] / b[pivot];
+                                       if (sgn(ratio) <= 0) return false;
+                                       for (int i = 0; i < 6; ++i) {
+                                         if (a[i] != ratio * b[i]) return false;
+                                       }
+                                       return true;
+                                     });
+      EXPECT_TRUE(found);
+    }
+    EXPECT_TRUE(CompareMatrices(RowSpaceProjector(dd_unit.equalities()),
+                                RowSpaceProjector(auto_unit.equalities()), 1e-12));
+  }
+}
+
 // Face-form membership against LP membership (w = H c, c >= 0, solved by cddlib's LP without
 // the face form), on unit wrenches, for random cones of 1 to 8 contacts. Points within the band
 // |violation| <= kBand of the boundary are not compared: there either answer is right.
