@@ -32,9 +32,11 @@ enum class ExactMethod {
   /// facet set proved complete by its ridges (see double_description.cpp).
   kCertifiedFloating,
   /// kCertifiedFloating, falling back to kDoubleDescription when the certificate fails.
-  /// Measured (bench/compile_bench.cpp) it is 4-7x faster than kDoubleDescription for random
-  /// cones of 32 and 64 generators and about as fast for small ones; the paper's symmetric
-  /// face-face cone, whose short rationals cddlib converts fast, costs 1.4x more.
+  /// Measured (bench/compile_bench.cpp, CPU time on one core) with the filtered predicates
+  /// (exact_predicates.hpp): 49 ms against 18 ms for cddlib's floating conversion on 8 random
+  /// contacts (1.5 s by kDoubleDescription); the paper's symmetric face-face cone costs 35 ms
+  /// against 1.8 ms, nearly all of it the small exact conversions that list the ridges of its
+  /// facets that are not direct sums of pyramid faces (RidgesByDoubleDescription).
   kAuto,
 };
 
