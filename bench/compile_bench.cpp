@@ -3,10 +3,10 @@
 /// cfid::ComputeFaceForm, in exact (GMP) and floating (double) arithmetic, side by side.
 ///
 /// Formations: 1 to 8 random contacts (m = 8, mu = 0.3), the paper's face-face cone, and two
-/// degenerate cones as generated scenes produce them (cddlib's floating conversion fails on the
-/// first, the exact path then runs the exact double description): the peg on the floor against
-/// a wall (eight contacts, four coplanar per face, two points shared) and four symmetric
-/// four-sided pyramids. Speed is reported here and never asserted in a unit test.
+/// degenerate cones as generated scenes produce them: the peg on the floor against a wall (eight
+/// contacts, four coplanar per face, two points shared) and four symmetric four-sided pyramids,
+/// whose facets are mostly not direct sums of pyramid faces (the certificate then lists their
+/// ridges by small exact conversions). Speed is reported here and never asserted in a unit test.
 
 #include <exception>
 #include <functional>
