@@ -15,6 +15,7 @@ add_library(cfid
   identify.cpp
   json_reader.cpp
   library.cpp
+  parallel_compile.cpp
   lp.cpp
   membership.cpp
   nesting.cpp

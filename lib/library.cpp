@@ -14,6 +14,7 @@
 #include "exact_face_form.hpp"
 #include "file_io.hpp"
 #include "nesting_exact.hpp"
+#include "parallel_compile.hpp"
 
 namespace cfid {
 namespace {
@@ -72,7 +73,8 @@ class ByteWriter {
 // Reader of the payload; every read is bounds-checked, so a damaged file is an error, not a crash.
 class ByteReader {
  public:
-  ByteReader(const std::string& bytes, const std::string& path) : bytes_(bytes), path_(path) {}
+  ByteReader(const std::string& bytes, const std::string& path, const char* kind = "library file")
+      : bytes_(bytes), path_(path), kind_(kind) {}
   std::uint8_t U8() {
     Need(1);
     return static_cast<std::uint8_t>(bytes_[offset_++]);
@@ -116,7 +118,7 @@ class ByteReader {
   }
   bool AtEnd() const { return offset_ == bytes_.size(); }
   [[noreturn]] void Fail(const std::string& what) const {
-    throw Error(path_ + ": corrupt library file: " + what);
+    throw Error(path_ + ": corrupt " + kind_ + ": " + what);
   }
 
  private:
@@ -125,6 +127,7 @@ class ByteReader {
   }
   const std::string& bytes_;
   const std::string& path_;
+  const char* kind_;
   std::size_t offset_ = 0;
 };
 
@@ -313,35 +316,107 @@ Library Library::Load(const std::string& path) {
   }
 }
 
-Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
-                       const CompileOptions& options) {
-  std::vector<CompiledFormation> compiled;
-  compiled.reserve(hypotheses.size());
-  std::set<std::string> names;  // checked before the first conversion, not after the last
+void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options) {
+  std::set<std::string> names;
   for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
   CFID_THROW_UNLESS(options.dominant_share > 0 && options.dominant_share <= 1,
                     "the dominant share must be in (0, 1] (got " + std::to_string(options.dominant_share) + ")");
-  // The exact rows, kept for the nesting test.
+  CFID_THROW_UNLESS(options.jobs >= 1, "the number of compile jobs must be at least 1");
+}
+
+Library CompileLibrary(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options) {
+  CheckCompileInput(hypotheses, options);  // before the first conversion, not after the last
+  if (options.jobs > 1 && hypotheses.size() > 1) return internal::CompileInProcesses(hypotheses, options);
+  FormationShare share;
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+    share.Compile(hypotheses[i], i, options);
+    if (options.progress) options.progress(i + 1, hypotheses.size(), hypotheses[i].name());
+  }
+  return AssembleLibrary(share.formations(), share.NestedIn(share.formations()), options.dominant_share);
+}
+
+struct FormationShare::ExactRows {
   std::vector<std::optional<internal::RationalFaceRows>> rows;
-  for (const ContactFormation& formation : hypotheses) {
-    SpanForm span = MakeSpanForm(formation);
+};
+
+FormationShare::FormationShare() : rows_(std::make_unique<ExactRows>()) {}
+FormationShare::~FormationShare() = default;
+FormationShare::FormationShare(FormationShare&&) noexcept = default;
+FormationShare& FormationShare::operator=(FormationShare&&) noexcept = default;
+
+void FormationShare::Compile(const ContactFormation& formation, std::size_t index, const CompileOptions& options) {
+  std::optional<internal::RationalFaceRows> rows;
+  std::optional<FaceForm> face;
+  std::vector<FaceForm> dominant;
+  try {
     if (options.arithmetic == Arithmetic::kExact) {
-      rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
-    } else {
-      rows.emplace_back();
+      rows = internal::ExactFaceRows(formation, internal::ExactMethod::kAuto);
     }
-    FaceForm face = rows.back().has_value() ? internal::ToFaceForm(*rows.back())
-                                            : ComputeFaceForm(formation, options.arithmetic);
-    std::vector<FaceForm> dominant;
+    face = rows.has_value() ? internal::ToFaceForm(*rows) : ComputeFaceForm(formation, options.arithmetic);
     for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
       dominant.push_back(ComputeDominantFaceForm(formation, c, options.dominant_share));
     }
-    compiled.push_back(CompiledFormation{formation, std::move(span), std::move(face), options.arithmetic,
-                                         std::move(dominant)});
-    if (options.progress) options.progress(compiled.size(), hypotheses.size(), formation.name());
+  } catch (const Error& e) {
+    // cddlib's failures do not know the formation; a compile of many must say which one failed.
+    throw Error("hypothesis " + Printable(formation.name()) + ": " + e.what());
   }
-  Nesting nesting = internal::ComputeNesting(compiled, std::move(rows));
-  return Library(std::move(compiled), std::move(nesting), options.dominant_share);
+  CompiledFormation compiled{formation, MakeSpanForm(formation), std::move(*face), options.arithmetic,
+                             std::move(dominant)};
+  // Appended only once everything is computed, so a failure leaves the share as it was.
+  formations_.reserve(formations_.size() + 1);
+  indices_.reserve(indices_.size() + 1);
+  rows_->rows.reserve(rows_->rows.size() + 1);
+  formations_.push_back(std::move(compiled));
+  indices_.push_back(index);
+  rows_->rows.push_back(std::move(rows));
+}
+
+std::vector<std::vector<std::uint32_t>> FormationShare::NestedIn(const std::vector<CompiledFormation>& all) const {
+  std::vector<internal::NestingColumn> columns;
+  columns.reserve(indices_.size());
+  for (std::size_t k = 0; k < indices_.size(); ++k) {
+    CFID_THROW_UNLESS(indices_[k] < all.size(), "formation index " + std::to_string(indices_[k]) +
+                                                    " of the share is beyond the " + std::to_string(all.size()) +
+                                                    " formations of the compile");
+    columns.push_back(internal::NestingColumn{indices_[k], rows_->rows[k]});
+  }
+  return internal::ComputeNestedIn(all, std::move(columns));
+}
+
+std::string SerializeFormations(const std::vector<CompiledFormation>& formations) {
+  ByteWriter out;
+  out.U32(static_cast<std::uint32_t>(formations.size()));
+  for (const CompiledFormation& f : formations) WriteFormation(out, f);
+  return std::move(out.bytes());
+}
+
+std::vector<CompiledFormation> ParseFormations(const std::string& bytes, const std::string& source) {
+  ByteReader in(bytes, source, "formation data");
+  std::vector<CompiledFormation> formations;
+  const std::uint32_t count = in.Count(1);
+  formations.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
+  if (!in.AtEnd()) in.Fail("trailing bytes after the formations");
+  return formations;
+}
+
+Library AssembleLibrary(std::vector<CompiledFormation> formations,
+                        const std::vector<std::vector<std::uint32_t>>& nested_in, double dominant_share) {
+  CFID_THROW_UNLESS(nested_in.size() == formations.size(),
+                    "the nesting has " + std::to_string(nested_in.size()) + " columns for " +
+                        std::to_string(formations.size()) + " formations");
+  // Transposed column by column in ascending order, each container list comes out ascending.
+  std::vector<std::vector<std::uint32_t>> containers(formations.size());
+  for (std::size_t j = 0; j < nested_in.size(); ++j) {
+    for (std::size_t k = 0; k < nested_in[j].size(); ++k) {
+      const std::uint32_t i = nested_in[j][k];
+      CFID_THROW_UNLESS(i < formations.size() && i != j && (k == 0 || nested_in[j][k - 1] < i),
+                        "the nesting column of formation " + std::to_string(j) +
+                            " is not an ascending list of other formations");
+      containers[i].push_back(static_cast<std::uint32_t>(j));
+    }
+  }
+  return Library(std::move(formations), Nesting(std::move(containers)), dominant_share);
 }
 
 }  // namespace cfid

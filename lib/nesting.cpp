@@ -146,6 +146,26 @@ Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
   return Nesting(std::move(containers));
 }
 
+std::vector<std::vector<std::uint32_t>> ComputeNestedIn(const std::vector<CompiledFormation>& formations,
+                                                        std::vector<NestingColumn> columns) {
+  std::vector<Generators> generators;
+  generators.reserve(formations.size());
+  for (const CompiledFormation& f : formations) generators.emplace_back(f);
+  std::vector<std::vector<std::uint32_t>> nested(columns.size());
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::size_t j = columns[c].outer;
+    CFID_DEMAND(j < formations.size());
+    std::optional<ExactRows> exact_rows;
+    if (columns[c].rows.has_value()) exact_rows.emplace(std::move(*columns[c].rows));
+    for (std::size_t i = 0; i < formations.size(); ++i) {
+      if (i != j && Inside(formations[i], generators[i], formations[j], exact_rows)) {
+        nested[c].push_back(static_cast<std::uint32_t>(i));
+      }
+    }
+  }
+  return nested;
+}
+
 }  // namespace internal
 
 Nesting::Nesting(std::vector<std::vector<std::uint32_t>> containers)

@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <sys/stat.h>
@@ -15,7 +17,10 @@
 
 #include "cfid/contact.hpp"
 #include "cfid/error.hpp"
+#include "cfid/hypotheses.hpp"
+#include "cfid/hypothesize.hpp"
 #include "cfid/library.hpp"
+#include "cfid/scene.hpp"
 #include "test_files.hpp"
 
 namespace cfid {
@@ -362,6 +367,173 @@ TEST(LibraryTest, ContactsWhoseGeneratorsWouldOverflowAreRefusedBeforeCompiling)
                                                         Vector3(0, 0, 1), 1e300, 8)});
       },
       {"contacts[0].mu", "too large"}));
+}
+
+// The bundled paper example's nine formations.
+std::vector<ContactFormation> PaperHypotheses() {
+  return LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json");
+}
+
+// The 61 formations `cfid hypothesize examples/scenes/peg-in-hole.json` generates, in its order.
+std::vector<ContactFormation> PegFormations() {
+  std::vector<ContactFormation> formations;
+  const Scene scene = LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json");
+  for (const GeneratedFormation& g : Hypothesize(scene).formations) formations.push_back(g.formation);
+  return formations;
+}
+
+// A generated set that compiles in about a second: the peg formations of at most four contacts
+// at the second orientation (faces and edges on the floor or a wall), whose cones nest: two
+// corners on the floor lie in those two on the floor and two on a wall.
+std::vector<ContactFormation> SmallGeneratedSet() {
+  std::vector<ContactFormation> set;
+  for (const ContactFormation& f : PegFormations()) {
+    const std::string& name = f.name();
+    if (f.contacts().size() <= 4 && name.compare(name.size() - 3, 3, "@o1") == 0) set.push_back(f);
+  }
+  return set;
+}
+
+// The bytes of the library file of `hypotheses` compiled with `jobs` jobs.
+std::string CompiledBytes(const std::vector<ContactFormation>& hypotheses, unsigned jobs,
+                          Arithmetic arithmetic = Arithmetic::kExact) {
+  CompileOptions options;
+  options.jobs = jobs;
+  options.arithmetic = arithmetic;
+  const std::string path = TestPath("jobs-" + std::to_string(jobs) + ".cfidlib");
+  CompileLibrary(hypotheses, options).Save(path);
+  return ReadTestFile(path);
+}
+
+TEST(LibraryTest, CompileIsByteIdenticalForEveryJobCount) {
+  for (const auto& [name, hypotheses] :
+       {std::pair{"paper", PaperHypotheses()}, std::pair{"generated", SmallGeneratedSet()}}) {
+    SCOPED_TRACE(name);
+    const std::string serial = CompiledBytes(hypotheses, 1);
+    // Both sets nest, so nesting columns decided by different workers are in the comparison.
+    const Library library = Library::Load(TestPath("jobs-1.cfidlib"));
+    std::size_t pairs = 0;
+    for (std::size_t i = 0; i < library.size(); ++i) pairs += library.nesting().containers(i).size();
+    EXPECT_GT(pairs, 0u);
+    EXPECT_EQ(CompiledBytes(hypotheses, 2), serial);
+    EXPECT_EQ(CompiledBytes(hypotheses, 3), serial);
+  }
+}
+
+TEST(LibraryTest, FloatingCompileIsByteIdenticalForEveryJobCount) {
+  const std::string serial = CompiledBytes(PaperHypotheses(), 1, Arithmetic::kFloating);
+  EXPECT_EQ(CompiledBytes(PaperHypotheses(), 2, Arithmetic::kFloating), serial);
+}
+
+TEST(LibraryTest, MoreJobsThanFormationsCompileTheSameLibrary) {
+  EXPECT_EQ(CompiledBytes(SmallHypotheses(), 8), CompiledBytes(SmallHypotheses(), 1));
+  EXPECT_EQ(CompiledBytes({SmallHypotheses()[0]}, 4), CompiledBytes({SmallHypotheses()[0]}, 1));
+  EXPECT_EQ(CompileLibrary({}, CompileOptions{Arithmetic::kExact, kDefaultDominantShare, 3, {}}).size(), 0u);
+}
+
+TEST(LibraryTest, ZeroJobsAreRefused) {
+  CompileOptions options;
+  options.jobs = 0;
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)CompileLibrary(SmallHypotheses(), options); }, {"jobs", "at least 1"}));
+}
+
+// The message of the cfid::Error that compiling `hypotheses` in floating point with `jobs` jobs
+// throws.
+std::string FloatingFailure(const std::vector<ContactFormation>& hypotheses, unsigned jobs) {
+  CompileOptions options;
+  options.arithmetic = Arithmetic::kFloating;
+  options.jobs = jobs;
+  try {
+    (void)CompileLibrary(hypotheses, options);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "the compile with " << jobs << " jobs did not fail";
+  return "";
+}
+
+// Peg formations 1 (twelve contacts) and 6 (eight) are degenerate cones that cddlib's floating
+// conversion fails on; 6 fails sooner, so with two jobs its failure arrives first, and the
+// compile must still report 1's, as a serial compile does.
+TEST(LibraryTest, ParallelCompileReportsTheFirstFailingFormationInFileOrder) {
+  const std::vector<ContactFormation> peg = PegFormations();
+  ASSERT_GE(peg.size(), 7u);
+  const std::vector<ContactFormation> paper = PaperHypotheses();
+  for (const std::vector<ContactFormation>& hypotheses :
+       {std::vector<ContactFormation>{peg[1], peg[6], paper[0], paper[1]},
+        std::vector<ContactFormation>{paper[0], peg[6], peg[1], paper[1], paper[2]}}) {
+    const std::string serial = FloatingFailure(hypotheses, 1);
+    const std::string& first = hypotheses[hypotheses[0].name() == peg[1].name() ? 0 : 1].name();
+    EXPECT_NE(serial.find("hypothesis '" + first + "'"), std::string::npos) << serial;
+    EXPECT_NE(serial.find("floating-point"), std::string::npos) << serial;
+    EXPECT_EQ(FloatingFailure(hypotheses, 2), serial);
+    EXPECT_EQ(FloatingFailure(hypotheses, 3), serial);
+  }
+}
+
+// With several jobs the progress callback still runs on the calling thread, once per formation,
+// counting up to the total.
+TEST(LibraryTest, ParallelCompileReportsProgressOnTheCallingThread) {
+  const std::vector<ContactFormation> hypotheses = PaperHypotheses();
+  std::vector<std::size_t> done;
+  std::set<std::string> names;
+  bool other_thread = false;
+  const std::thread::id caller = std::this_thread::get_id();
+  CompileOptions options;
+  options.jobs = 3;
+  options.progress = [&](std::size_t count, std::size_t total, const std::string& name) {
+    done.push_back(count);
+    names.insert(name);
+    other_thread = other_thread || std::this_thread::get_id() != caller || total != hypotheses.size();
+  };
+  (void)CompileLibrary(hypotheses, options);
+  EXPECT_FALSE(other_thread);
+  ASSERT_EQ(done.size(), hypotheses.size());
+  for (std::size_t k = 0; k < done.size(); ++k) EXPECT_EQ(done[k], k + 1);
+  EXPECT_EQ(names.size(), hypotheses.size());
+}
+
+// The pieces an MPI compile is made of: two shares (even and odd formations), their formations
+// through the file's records, each share's nesting columns, then AssembleLibrary, give the
+// library CompileLibrary gives.
+TEST(LibraryTest, SharesAssembleToTheCompiledLibrary) {
+  const std::vector<ContactFormation> hypotheses = PaperHypotheses();
+  FormationShare shares[2];
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) shares[i % 2].Compile(hypotheses[i], i, CompileOptions{});
+  std::vector<std::vector<CompiledFormation>> received;
+  for (const FormationShare& share : shares) {
+    received.push_back(ParseFormations(SerializeFormations(share.formations()), "a share"));
+  }
+  std::vector<CompiledFormation> all;
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) all.push_back(received[i % 2][i / 2]);
+  std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
+  for (const FormationShare& share : shares) {
+    const std::vector<std::vector<std::uint32_t>> columns = share.NestedIn(all);
+    ASSERT_EQ(columns.size(), share.indices().size());
+    for (std::size_t k = 0; k < columns.size(); ++k) nested_in[share.indices()[k]] = columns[k];
+  }
+  const std::string path = TestPath("assembled.cfidlib");
+  AssembleLibrary(all, nested_in, kDefaultDominantShare).Save(path);
+  EXPECT_EQ(ReadTestFile(path), CompiledBytes(hypotheses, 1));
+}
+
+TEST(LibraryTest, ParseFormationsRejectsDamagedBytes) {
+  const std::string bytes = SerializeFormations(SmallLibrary().formations());
+  EXPECT_EQ(ParseFormations(bytes, "here").size(), SmallLibrary().size());
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)ParseFormations(bytes.substr(0, bytes.size() - 1), "rank 1"); },
+                              {"rank 1", "corrupt formation data"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)ParseFormations(bytes + "x", "rank 1"); }, {"rank 1", "trailing"}));
+}
+
+TEST(LibraryTest, AssembleLibraryRejectsBadNestingColumns) {
+  const std::vector<CompiledFormation>& f = SmallLibrary().formations();
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)AssembleLibrary(f, {{}, {}}, kDefaultDominantShare); }, {"columns"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)AssembleLibrary(f, {{1}, {1}, {}}, kDefaultDominantShare); },
+                              {"column of formation 1"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)AssembleLibrary(f, {{2, 1}, {}, {}}, kDefaultDominantShare); },
+                              {"ascending"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)AssembleLibrary(f, {{7}, {}, {}}, kDefaultDominantShare); },
+                              {"column of formation 0"}));
 }
 
 }  // namespace

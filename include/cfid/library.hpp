@@ -4,7 +4,9 @@
 /// object and as a versioned, checksummed binary file (format in docs/library-format.md).
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -78,16 +80,92 @@ struct CompileOptions {
   Arithmetic arithmetic = Arithmetic::kExact;
   /// The dominant-contact cones' share, in (0, 1].
   double dominant_share = kDefaultDominantShare;
-  /// Called after each hypothesis with (number done, total, name of the one just done). May be
-  /// empty.
+  /// The number of formations compiled at once, >= 1. With more than one, CompileLibrary forks
+  /// that many worker processes (not threads: cddlib keeps its scratch buffers in static
+  /// variables, so a process holds one conversion at a time) and hands them the formations one
+  /// at a time; the library is the same, byte for byte, for every value. Forking copies the
+  /// calling process, so call it with more than one job only while no other thread of the
+  /// process is inside cfid.
+  unsigned jobs = 1;
+  /// Called after each hypothesis with (number done, total, name of the one just done), always
+  /// from the calling thread, in the order the formations finish (file order for one job). May
+  /// be empty.
   std::function<void(std::size_t, std::size_t, const std::string&)> progress;
 };
 
+/// Checks what CompileLibrary checks before its first conversion.
+/// @throws cfid::Error if two hypotheses share a name, the dominant share is out of range or
+///   `options.jobs` is 0.
+void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options);
+
 /// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm, and the face forms of its
-/// dominant-contact cones), then the nesting of their cones (ComputeNesting).
-/// @throws cfid::Error if two hypotheses share a name, the dominant share is out of range, or a
-///   floating conversion fails its check; the message names the hypothesis.
+/// dominant-contact cones), then the nesting of their cones (ComputeNesting), on
+/// `options.jobs` processes.
+/// @throws cfid::Error as CheckCompileInput, or if a floating conversion fails its check: the
+///   message names the hypothesis, and with several failing it is the first in file order's,
+///   whatever the number of jobs.
 [[nodiscard]] Library CompileLibrary(const std::vector<ContactFormation>& hypotheses,
                                      const CompileOptions& options = {});
+
+/// The formations one process compiles when a compile is shared among processes (`cfid
+/// compile` under MPI gives each rank some): their compiled form, which goes to the others in
+/// the library file's formation records (SerializeFormations), and their exact face rows, which
+/// only the nesting test needs and which stay here, so that this process decides the nesting's
+/// pairs whose outer cone is one of its own (NestedIn).
+class FormationShare {
+ public:
+  FormationShare(const FormationShare&) = delete;
+  FormationShare& operator=(const FormationShare&) = delete;
+  FormationShare(FormationShare&&) noexcept;
+  FormationShare& operator=(FormationShare&&) noexcept;
+
+  /// An empty share.
+  FormationShare();
+  ~FormationShare();
+
+  /// Compiles `formation`, the hypothesis at `index` in the file, as CompileLibrary does (with
+  /// `options`' arithmetic and dominant share; `jobs` and `progress` are not used) and appends
+  /// it to the share.
+  /// @throws cfid::Error as CompileLibrary would for this formation; the share is unchanged.
+  void Compile(const ContactFormation& formation, std::size_t index, const CompileOptions& options);
+
+  /// The file indices of the share's formations, in the order they were compiled.
+  [[nodiscard]] const std::vector<std::size_t>& indices() const { return indices_; }
+  /// The share's compiled formations, in the same order.
+  [[nodiscard]] const std::vector<CompiledFormation>& formations() const { return formations_; }
+
+  /// The nesting's pairs whose outer cone is one of this share's: for the k-th formation of the
+  /// share, the indices i != indices()[k] of `all` with `K_i ⊆ K_outer`, ascending.
+  /// @param all every formation of the compile in file order (so `all[indices()[k]]` is
+  ///   `formations()[k]`, for instance as received through ParseFormations)
+  /// @throws cfid::Error if an index of the share is not below `all.size()`.
+  [[nodiscard]] std::vector<std::vector<std::uint32_t>> NestedIn(const std::vector<CompiledFormation>& all) const;
+
+ private:
+  struct ExactRows;
+  std::vector<std::size_t> indices_;
+  std::vector<CompiledFormation> formations_;
+  std::unique_ptr<ExactRows> rows_;  // one entry per formation; empty for floating arithmetic
+};
+
+/// Compiled formations as the library file stores them (its formation records, after a count;
+/// docs/library-format.md), for sending between processes.
+[[nodiscard]] std::string SerializeFormations(const std::vector<CompiledFormation>& formations);
+
+/// The formations that SerializeFormations wrote, bit for bit.
+/// @param source what the bytes came from, for messages
+/// @throws cfid::Error naming `source` if the bytes are truncated, damaged or inconsistent.
+[[nodiscard]] std::vector<CompiledFormation> ParseFormations(const std::string& bytes, const std::string& source);
+
+/// The library of `formations` (in file order) with the nesting given by its columns: the
+/// library CompileLibrary returns when `formations` and `nested_in` come from FormationShare.
+/// @param nested_in `nested_in[j]`: the formations i != j with `K_i ⊆ K_j`, ascending
+///   (FormationShare::NestedIn)
+/// @param dominant_share the share the formations' dominant-contact cones were built with
+/// @throws cfid::Error if `nested_in` is not one ascending list of valid indices per formation,
+///   or as the Library constructor.
+[[nodiscard]] Library AssembleLibrary(std::vector<CompiledFormation> formations,
+                                      const std::vector<std::vector<std::uint32_t>>& nested_in,
+                                      double dominant_share);
 
 }  // namespace cfid
