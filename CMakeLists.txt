@@ -26,6 +26,9 @@ find_package(Threads REQUIRED)
 find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, never libcdd
 find_package(Qhull CONFIG REQUIRED)  # Qhull::qhull_r, the reentrant C library
 find_package(assimp CONFIG REQUIRED)  # assimp::assimp, mesh files for convex parts
+# MPI::MPI_CXX for `cfid compile` under mpirun or srun (app/ only); optional, since a compile
+# on one machine does not need it (scripts/install-deps.sh installs OpenMPI).
+find_package(MPI COMPONENTS CXX)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)

@@ -12,5 +12,13 @@ add_executable(cfid_app
 )
 set_target_properties(cfid_app PROPERTIES OUTPUT_NAME cfid RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(cfid_app PRIVATE cfid::cfid cfid_bench_support CLI11::CLI11 nlohmann_json::nlohmann_json)
+# MPI only here, never in the cfid library: `cfid compile` under mpirun or srun shares the
+# formations among the ranks (mpi_compile.cpp); without MPI it says so (mpi_unavailable.cpp).
+if(MPI_CXX_FOUND)
+  target_sources(cfid_app PRIVATE mpi_compile.cpp)
+  target_link_libraries(cfid_app PRIVATE MPI::MPI_CXX)
+else()
+  target_sources(cfid_app PRIVATE mpi_unavailable.cpp)
+endif()
 # The plot is written atomically by the library's one file writer.
 target_include_directories(cfid_app PRIVATE ${PROJECT_SOURCE_DIR}/lib)

@@ -1,16 +1,20 @@
 // cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating] [--dominant-share K]
+//   [--jobs N]; under mpirun or srun, the formations are shared among the MPI ranks.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include <unistd.h>
 
 #include "cfid/hypotheses.hpp"
 #include "cfid/library.hpp"
 #include "commands.hpp"
+#include "mpi_compile.hpp"
 
 namespace cfid::app {
 namespace {
@@ -20,7 +24,24 @@ struct CompileArgs {
   std::string output;
   Arithmetic arithmetic = Arithmetic::kExact;
   double dominant_share = kDefaultDominantShare;
+  unsigned jobs = 1;
 };
+
+// Every core the machine has, as the default --jobs (one when the count is unknown).
+unsigned AllCores() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+// --jobs as the decimal digits of a number from 1 to 65536 (CLI11 alone would take 0, and
+// wrap -1 to a huge unsigned value).
+CLI::Validator JobsValidator() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        const bool digits = !value.empty() && value.size() <= 5 &&
+                            value.find_first_not_of("0123456789") == std::string::npos;
+        if (digits && std::stoul(value) >= 1 && std::stoul(value) <= 65536) return "";
+        return "expected a whole number of jobs from 1 to 65536, got '" + value + "'";
+      },
+      "JOBS");
+}
 
 // Progress on stderr, only once a compile has run for a while, at most twice a second.
 class Progress {
@@ -51,14 +72,19 @@ class Progress {
 };
 
 void RunCompile(const CompileArgs& args) {
-  const std::vector<ContactFormation> hypotheses = LoadHypotheses(args.hypotheses);
   auto progress = std::make_shared<Progress>();
   CompileOptions options;
   options.arithmetic = args.arithmetic;
   options.dominant_share = args.dominant_share;
+  options.jobs = args.jobs;
   options.progress = [progress](std::size_t done, std::size_t total, const std::string& name) {
     (*progress)(done, total, name);
   };
+  if (StartedByMpiLauncher()) {
+    CompileOnMpiRanks(args.hypotheses, args.output, options);
+    return;
+  }
+  const std::vector<ContactFormation> hypotheses = LoadHypotheses(args.hypotheses);
   const Library library = CompileLibrary(hypotheses, options);
   library.Save(args.output);
 }
@@ -80,8 +106,14 @@ void AddCompileCommand(CLI::App& app) {
                   "The identifier's dominant-contact cones: the share of the dominant contact's "
                   "normal force the others bear at most, in (0, 1]")
       ->default_val(args->dominant_share);
-  cmd->callback([args, arithmetic] {
+  CLI::Option* jobs = cmd->add_option("-j,--jobs", args->jobs,
+                                      "Formations compiled at once, each in its own process (default: every "
+                                      "core). Under MPI each rank compiles on one core: start one rank per core")
+                          ->check(JobsValidator());
+  cmd->callback([args, arithmetic, jobs] {
     args->arithmetic = *arithmetic == "exact" ? Arithmetic::kExact : Arithmetic::kFloating;
+    // Under MPI the default is one job per rank; a --jobs given there is refused.
+    if (jobs->count() == 0) args->jobs = StartedByMpiLauncher() ? 1 : AllCores();
     RunCompile(*args);
   });
 }

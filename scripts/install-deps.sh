@@ -8,6 +8,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox libglpk-dev python3
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -22,13 +22,13 @@ struct Outcome {
   std::string err;
 };
 
-// Runs the cfid binary with `args`, stdin from the file `stdin_path` (default /dev/null), stdout
-// and stderr to files in the test's folder, and waits for it.
-inline Outcome RunCfid(const std::vector<std::string>& args,
-                       const std::string& stdin_path = "/dev/null") {
+// Runs `program` with `args`, stdin from the file `stdin_path` (default /dev/null), stdout and
+// stderr to files in the test's folder, and waits for it.
+inline Outcome RunProgram(const std::string& program, const std::vector<std::string>& args,
+                          const std::string& stdin_path = "/dev/null") {
   const std::string out_path = TestPath("stdout.txt");
   const std::string err_path = TestPath("stderr.txt");
-  std::vector<std::string> argv_strings = {CFID_BINARY};
+  std::vector<std::string> argv_strings = {program};
   argv_strings.insert(argv_strings.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& s : argv_strings) argv.push_back(s.data());
@@ -49,7 +49,7 @@ inline Outcome RunCfid(const std::vector<std::string>& args,
   Outcome outcome;
   int wstatus = 0;
   if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) {
-    ADD_FAILURE() << "cannot run " << CFID_BINARY;
+    ADD_FAILURE() << "cannot run " << program;
     return outcome;
   }
   outcome.exited = WIFEXITED(wstatus);
@@ -57,6 +57,12 @@ inline Outcome RunCfid(const std::vector<std::string>& args,
   outcome.out = ReadTestFile(out_path);
   outcome.err = ReadTestFile(err_path);
   return outcome;
+}
+
+// Runs the cfid binary with `args`, as RunProgram.
+inline Outcome RunCfid(const std::vector<std::string>& args,
+                       const std::string& stdin_path = "/dev/null") {
+  return RunProgram(CFID_BINARY, args, stdin_path);
 }
 
 inline std::string Describe(const std::vector<std::string>& args, const Outcome& o) {

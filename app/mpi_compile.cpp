@@ -1,0 +1,239 @@
+#include "mpi_compile.hpp"
+
+#include <mpi.h>
+
+#include <climits>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include "cfid/error.hpp"
+#include "cfid/hypotheses.hpp"
+
+namespace cfid::app {
+namespace {
+
+// MPI_Init on construction, MPI_Finalize once (on Finalize or destruction, so also when an
+// exception leaves the compile).
+class MpiSession {
+ public:
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  MpiSession(MpiSession&&) = delete;
+  MpiSession& operator=(MpiSession&&) = delete;
+
+  MpiSession() {
+    if (MPI_Init(nullptr, nullptr) != MPI_SUCCESS) throw Error("cannot start MPI (MPI_Init failed)");
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  ~MpiSession() { Finalize(); }
+  void Finalize() {
+    if (active_) MPI_Finalize();
+    active_ = false;
+  }
+  [[nodiscard]] int rank() const { return rank_; }
+  [[nodiscard]] int size() const { return size_; }
+
+ private:
+  int rank_ = 0;
+  int size_ = 1;
+  bool active_ = true;
+};
+
+// A failure on one rank, ordered by `key`: the index of the formation that failed, or kBeforeCompile.
+struct Failure {
+  std::uint64_t key;
+  int exit_status;  // 2: bad input (cfid::Error, out of memory); 3: a bug
+  std::string message;
+};
+
+constexpr std::uint64_t kBeforeCompile = 0;
+constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
+
+// The failure the exception in flight stands for, as main() would report it.
+Failure Caught(std::uint64_t key) {
+  try {
+    throw;
+  } catch (const Error& e) {
+    return Failure{key, 2, e.what()};
+  } catch (const std::bad_alloc&) {
+    return Failure{key, 2, "out of memory"};
+  } catch (const std::exception& e) {
+    return Failure{key, 3, e.what()};
+  }
+}
+
+// Runs `step`; a cfid failure inside it is kept in `failure` (the earliest key wins).
+template <typename Step>
+void Try(std::optional<Failure>& failure, std::uint64_t key, Step step) {
+  try {
+    step();
+  } catch (...) {
+    Failure caught = Caught(key);
+    if (!failure.has_value() || caught.key < failure->key) failure = std::move(caught);
+  }
+}
+
+// Collective: if any rank failed, the failure of lowest key (then lowest rank) travels to rank
+// 0, which throws it as a one-process compile would; every other rank finalises MPI and exits
+// with its status, silently, so that one line reports the failure.
+void Agree(MpiSession& mpi, const std::optional<Failure>& failure) {
+  const std::uint64_t mine = failure.has_value() ? failure->key : kNone;
+  std::uint64_t first = kNone;
+  MPI_Allreduce(&mine, &first, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD);
+  if (first == kNone) return;
+  const int candidate = mine == first ? mpi.rank() : mpi.size();
+  int reporter = 0;
+  MPI_Allreduce(&candidate, &reporter, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  Failure reported = failure.value_or(Failure{first, 2, ""});
+  if (reporter != 0 && (mpi.rank() == 0 || mpi.rank() == reporter)) {
+    if (mpi.rank() == reporter) {
+      MPI_Send(&reported.exit_status, 1, MPI_INT, 0, 0, MPI_COMM_WORLD);
+      MPI_Send(reported.message.data(), static_cast<int>(reported.message.size()), MPI_CHAR, 0, 1, MPI_COMM_WORLD);
+    } else {
+      MPI_Recv(&reported.exit_status, 1, MPI_INT, reporter, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Status status;
+      MPI_Probe(reporter, 1, MPI_COMM_WORLD, &status);
+      int length = 0;
+      MPI_Get_count(&status, MPI_CHAR, &length);
+      reported.message.resize(static_cast<std::size_t>(length));
+      MPI_Recv(reported.message.data(), length, MPI_CHAR, reporter, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+  }
+  // Every rank learns the status, so all end alike.
+  MPI_Bcast(&reported.exit_status, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  mpi.Finalize();
+  if (mpi.rank() != 0) std::exit(reported.exit_status);
+  if (reported.exit_status == 2) throw Error(reported.message);
+  throw std::runtime_error(reported.message);
+}
+
+// MPI counts are int: a larger message must be refused, not truncated.
+int Count(std::size_t items) {
+  CFID_THROW_UNLESS(items <= static_cast<std::size_t>(INT_MAX),
+                    "the compiled formations are too large for one MPI message (over 2^31 items); start more ranks");
+  return static_cast<int>(items);
+}
+
+// Every rank's bytes on every rank, in rank order.
+std::vector<std::string> AllGather(const std::string& mine, int ranks) {
+  const int my_count = Count(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(ranks));
+  MPI_Allgather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  std::vector<int> offsets(counts.size());
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    offsets[r] = Count(total);
+    total += static_cast<std::size_t>(counts[r]);
+  }
+  std::string all(total, '\0');
+  MPI_Allgatherv(mine.data(), my_count, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR,
+                 MPI_COMM_WORLD);
+  std::vector<std::string> parts;
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    parts.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(counts[r])));
+  }
+  return parts;
+}
+
+// Every rank's numbers on rank 0, concatenated in rank order (empty elsewhere).
+std::vector<std::uint32_t> GatherToRoot(const std::vector<std::uint32_t>& mine, int ranks, int rank) {
+  const int my_count = Count(mine.size());
+  std::vector<int> counts(rank == 0 ? static_cast<std::size_t>(ranks) : 0);
+  MPI_Gather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::vector<int> offsets(counts.size());
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    offsets[r] = Count(total);
+    total += static_cast<std::size_t>(counts[r]);
+  }
+  std::vector<std::uint32_t> all(total);
+  MPI_Gatherv(mine.data(), my_count, MPI_UINT32_T, all.data(), counts.data(), offsets.data(), MPI_UINT32_T, 0,
+              MPI_COMM_WORLD);
+  return all;
+}
+
+}  // namespace
+
+void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& output, const CompileOptions& options) {
+  MpiSession mpi;
+  const auto ranks = static_cast<std::size_t>(mpi.size());
+  const auto rank = static_cast<std::size_t>(mpi.rank());
+  std::optional<Failure> failure;
+
+  // Every rank reads the hypotheses (from a path all nodes see) and checks them, so a bad file
+  // is reported once, by rank 0, before any conversion.
+  std::vector<ContactFormation> hypotheses;
+  Try(failure, kBeforeCompile, [&] {
+    CFID_THROW_UNLESS(options.jobs == 1, "--jobs cannot be combined with MPI: each rank compiles on one "
+                                         "core, so start one rank per core instead");
+    hypotheses = LoadHypotheses(hypotheses_path);
+    CheckCompileInput(hypotheses, options);
+  });
+  Agree(mpi, failure);
+
+  // Round robin in file order: neighbouring formations of a generated set are alike, so each
+  // rank gets a like mix; a rank stops at its first failure, as a one-process compile would.
+  FormationShare share;
+  for (std::size_t i = rank; i < hypotheses.size() && !failure.has_value(); i += ranks) {
+    Try(failure, i, [&] {
+      share.Compile(hypotheses[i], i, options);
+      if (rank == 0 && options.progress) {
+        options.progress(share.indices().size(), (hypotheses.size() + ranks - 1) / ranks, hypotheses[i].name());
+      }
+    });
+  }
+  Agree(mpi, failure);
+
+  // The formations in file order on every rank: rank r's k-th is formation r + k K.
+  std::vector<CompiledFormation> all;
+  std::vector<std::string> parts;
+  Try(failure, kBeforeCompile, [&] {
+    parts = AllGather(SerializeFormations(share.formations()), mpi.size());
+  });
+  Agree(mpi, failure);
+  Try(failure, kBeforeCompile, [&] {
+    std::vector<std::vector<CompiledFormation>> received;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
+    }
+    all.reserve(hypotheses.size());
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) all.push_back(std::move(received[i % ranks].at(i / ranks)));
+  });
+  Agree(mpi, failure);
+
+  // Each rank's nesting columns, as (formation, count, formations inside it ...), to rank 0.
+  std::vector<std::uint32_t> columns;
+  Try(failure, kBeforeCompile, [&] {
+    const std::vector<std::vector<std::uint32_t>> nested = share.NestedIn(all);
+    for (std::size_t k = 0; k < nested.size(); ++k) {
+      columns.push_back(static_cast<std::uint32_t>(share.indices()[k]));
+      columns.push_back(static_cast<std::uint32_t>(nested[k].size()));
+      columns.insert(columns.end(), nested[k].begin(), nested[k].end());
+    }
+  });
+  Agree(mpi, failure);
+  const std::vector<std::uint32_t> gathered = GatherToRoot(columns, mpi.size(), mpi.rank());
+
+  Try(failure, kBeforeCompile, [&] {
+    if (rank != 0) return;
+    std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
+    for (std::size_t at = 0; at < gathered.size();) {
+      const std::uint32_t j = gathered[at];
+      const std::uint32_t count = gathered[at + 1];
+      nested_in.at(j).assign(gathered.begin() + static_cast<std::ptrdiff_t>(at + 2),
+                             gathered.begin() + static_cast<std::ptrdiff_t>(at + 2 + count));
+      at += 2 + count;
+    }
+    AssembleLibrary(std::move(all), nested_in, options.dominant_share).Save(output);
+  });
+  Agree(mpi, failure);
+}
+
+}  // namespace cfid::app

@@ -1,0 +1,37 @@
+#pragma once
+// cfid compile started by an MPI launcher (mpirun, srun): the formations shared among the ranks.
+// Implemented in mpi_compile.cpp, the only place cfid uses MPI (the cfid library knows nothing of
+// it), or by mpi_unavailable.cpp in a build without MPI.
+
+#include <cstdlib>
+#include <string>
+
+#include "cfid/library.hpp"
+
+namespace cfid::app {
+
+/// Whether an MPI launcher started this process: OpenMPI's mpirun sets OMPI_COMM_WORLD_SIZE,
+/// PMI-1/2 launchers (MPICH's, Slurm's srun --mpi=pmi2) PMI_SIZE, PMIx ones (srun --mpi=pmix)
+/// PMIX_RANK. Checked before MPI_Init, so that a plain `cfid compile` never starts MPI.
+[[nodiscard]] inline bool StartedByMpiLauncher() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
+         std::getenv("PMIX_RANK") != nullptr;
+}
+
+/// Compiles the hypotheses in `hypotheses_path` on every rank of MPI_COMM_WORLD and writes the
+/// library to `output` from rank 0: rank r compiles formations r, r + K, r + 2K, ... (K ranks)
+/// in one process each, the ranks exchange them in the library file's formation records, each
+/// decides the nesting's pairs whose outer cone it compiled, and rank 0 assembles and saves the
+/// library, byte for byte the one a single process writes. Rank 0 reports progress on its own
+/// share through `options.progress`.
+///
+/// A failure on any rank (the first failing formation in file order, as in a one-process
+/// compile) is thrown on rank 0 as the one-process compile would throw it, and ends every other
+/// rank with the same exit status and no message, after MPI_Finalize.
+/// @param options `options.jobs` must be 1: start one rank per core instead
+/// @throws cfid::Error (on rank 0) as a one-process compile, or if this cfid was built without
+///   MPI (app/mpi_unavailable.cpp).
+void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& output,
+                       const CompileOptions& options);
+
+}  // namespace cfid::app
