@@ -4,8 +4,8 @@
 
 #include <climits>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
 #include <new>
 #include <optional>
@@ -37,6 +37,7 @@ class MpiSession {
     if (active_) MPI_Finalize();
     active_ = false;
   }
+  [[nodiscard]] bool active() const { return active_; }
   [[nodiscard]] int rank() const { return rank_; }
   [[nodiscard]] int size() const { return size_; }
 
@@ -46,14 +47,16 @@ class MpiSession {
   bool active_ = true;
 };
 
-// A failure on one rank, ordered by `key`: the index of the formation that failed, or kBeforeCompile.
+// A failure on one rank, ordered by `key`: the index of the formation that failed, or
+// kNoFormation for one of a step that compiles none (each step is agreed on by itself, so the
+// two never compete).
 struct Failure {
   std::uint64_t key;
   int exit_status;  // 2: bad input (cfid::Error, out of memory); 3: a bug
   std::string message;
 };
 
-constexpr std::uint64_t kBeforeCompile = 0;
+constexpr std::uint64_t kNoFormation = 0;
 constexpr std::uint64_t kNone = std::numeric_limits<std::uint64_t>::max();
 
 // The failure the exception in flight stands for, as main() would report it.
@@ -159,10 +162,11 @@ std::vector<std::uint32_t> GatherToRoot(const std::vector<std::uint32_t>& mine, 
   return all;
 }
 
-}  // namespace
-
-void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& output, const CompileOptions& options) {
-  MpiSession mpi;
+// The compile itself. A failure inside Try is agreed on by all ranks at the next Agree; the
+// collectives stay outside Try, since a rank that failed before one would leave the others
+// waiting in it: such a failure leaves this function and aborts the job (CompileOnMpiRanks).
+void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const std::string& output,
+                   const CompileOptions& options) {
   const auto ranks = static_cast<std::size_t>(mpi.size());
   const auto rank = static_cast<std::size_t>(mpi.rank());
   std::optional<Failure> failure;
@@ -170,7 +174,7 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
   // Every rank reads the hypotheses (from a path all nodes see) and checks them, so a bad file
   // is reported once, by rank 0, before any conversion.
   std::vector<ContactFormation> hypotheses;
-  Try(failure, kBeforeCompile, [&] {
+  Try(failure, kNoFormation, [&] {
     CFID_THROW_UNLESS(options.jobs == 1, "--jobs cannot be combined with MPI: each rank compiles on one "
                                          "core, so start one rank per core instead");
     hypotheses = LoadHypotheses(hypotheses_path);
@@ -192,13 +196,9 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
   Agree(mpi, failure);
 
   // The formations in file order on every rank: rank r's k-th is formation r + k K.
+  const std::vector<std::string> parts = AllGather(SerializeFormations(share.formations()), mpi.size());
   std::vector<CompiledFormation> all;
-  std::vector<std::string> parts;
-  Try(failure, kBeforeCompile, [&] {
-    parts = AllGather(SerializeFormations(share.formations()), mpi.size());
-  });
-  Agree(mpi, failure);
-  Try(failure, kBeforeCompile, [&] {
+  Try(failure, kNoFormation, [&] {
     std::vector<std::vector<CompiledFormation>> received;
     for (std::size_t r = 0; r < ranks; ++r) {
       received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
@@ -210,7 +210,7 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
 
   // Each rank's nesting columns, as (formation, count, formations inside it ...), to rank 0.
   std::vector<std::uint32_t> columns;
-  Try(failure, kBeforeCompile, [&] {
+  Try(failure, kNoFormation, [&] {
     const std::vector<std::vector<std::uint32_t>> nested = share.NestedIn(all);
     for (std::size_t k = 0; k < nested.size(); ++k) {
       columns.push_back(static_cast<std::uint32_t>(share.indices()[k]));
@@ -221,7 +221,7 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
   Agree(mpi, failure);
   const std::vector<std::uint32_t> gathered = GatherToRoot(columns, mpi.size(), mpi.rank());
 
-  Try(failure, kBeforeCompile, [&] {
+  Try(failure, kNoFormation, [&] {
     if (rank != 0) return;
     std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
     for (std::size_t at = 0; at < gathered.size();) {
@@ -234,6 +234,24 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
     AssembleLibrary(std::move(all), nested_in, options.dominant_share).Save(output);
   });
   Agree(mpi, failure);
+}
+
+}  // namespace
+
+void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& output, const CompileOptions& options) {
+  MpiSession mpi;
+  try {
+    CompileShared(mpi, hypotheses_path, output, options);
+  } catch (...) {
+    // Agree finalises MPI before it throws the agreed failure on rank 0; a failure MPI is still
+    // active for was not agreed on, and the other ranks may be waiting for this one.
+    if (!mpi.active()) throw;
+    const Failure failure = Caught(kNoFormation);
+    std::fprintf(stderr, "cfid: %s%s\n", failure.exit_status == 2 ? "error: " : "internal error: ",
+                 failure.message.c_str());
+    std::fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, failure.exit_status);
+  }
 }
 
 }  // namespace cfid::app

@@ -75,7 +75,8 @@ bool ReadAll(int fd, char* data, std::size_t size) {
 }
 
 bool Send(int fd, Kind kind, std::uint64_t index, const std::string& payload = {}) {
-  Header header{};
+  Header header;
+  std::memset(&header, 0, sizeof header);  // the padding too: every byte sent is defined
   header.kind = kind;
   header.index = index;
   header.size = payload.size();
