@@ -2,6 +2,7 @@
 
 #include <mpi.h>
 
+#include <chrono>
 #include <climits>
 #include <cstdint>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include <new>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "cfid/error.hpp"
@@ -117,6 +119,20 @@ void Agree(MpiSession& mpi, const std::optional<Failure>& failure) {
   throw std::runtime_error(reported.message);
 }
 
+// Returns once every rank has called it, without spinning: OpenMPI's blocking collectives poll
+// at full speed, which on a busy or oversubscribed machine takes the core from ranks still
+// compiling. A millisecond's sleep between tests costs nothing beside compiles of seconds.
+void WaitForAllRanks() {
+  MPI_Request request;
+  MPI_Ibarrier(MPI_COMM_WORLD, &request);
+  int arrived = 0;
+  MPI_Test(&request, &arrived, MPI_STATUS_IGNORE);
+  while (arrived == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    MPI_Test(&request, &arrived, MPI_STATUS_IGNORE);
+  }
+}
+
 // MPI counts are int: a larger message must be refused, not truncated.
 int Count(std::size_t items) {
   CFID_THROW_UNLESS(items <= static_cast<std::size_t>(INT_MAX),
@@ -193,6 +209,7 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
       }
     });
   }
+  WaitForAllRanks();
   Agree(mpi, failure);
 
   // The formations in file order on every rank: rank r's k-th is formation r + k K.

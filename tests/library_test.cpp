@@ -428,7 +428,9 @@ TEST(LibraryTest, FloatingCompileIsByteIdenticalForEveryJobCount) {
 TEST(LibraryTest, MoreJobsThanFormationsCompileTheSameLibrary) {
   EXPECT_EQ(CompiledBytes(SmallHypotheses(), 8), CompiledBytes(SmallHypotheses(), 1));
   EXPECT_EQ(CompiledBytes({SmallHypotheses()[0]}, 4), CompiledBytes({SmallHypotheses()[0]}, 1));
-  EXPECT_EQ(CompileLibrary({}, CompileOptions{Arithmetic::kExact, kDefaultDominantShare, 3, {}}).size(), 0u);
+  CompileOptions three_jobs;
+  three_jobs.jobs = 3;
+  EXPECT_EQ(CompileLibrary({}, three_jobs).size(), 0u);
 }
 
 TEST(LibraryTest, ZeroJobsAreRefused) {

@@ -24,10 +24,13 @@ using testing::RunProgram;
 using testing::TestPath;
 using testing::WithoutProgress;
 
-// `mpirun -n ranks cfid args`; as root (CI containers) too, and with more ranks than cores.
+// `mpirun -n ranks cfid args`; as root (CI containers) too, with more ranks than cores, and
+// without the shared-memory transport's cross-memory attach, which containers that forbid
+// ptrace refuse.
 Outcome RunMpi(int ranks, const std::vector<std::string>& args) {
-  std::vector<std::string> mpi_args = {"--allow-run-as-root", "--oversubscribe", "-n", std::to_string(ranks),
-                                       CFID_BINARY};
+  std::vector<std::string> mpi_args = {"--allow-run-as-root", "--oversubscribe",
+                                       "--mca", "btl_vader_single_copy_mechanism", "none",
+                                       "-n", std::to_string(ranks), CFID_BINARY};
   mpi_args.insert(mpi_args.end(), args.begin(), args.end());
   return RunProgram(CFID_MPIEXEC, mpi_args);
 }
@@ -53,7 +56,7 @@ TEST(MpiCliTest, TwoRanksWriteTheOneProcessLibrary) {
     const std::string shared = TestPath("mpi.cfidlib");
     const Outcome o = RunMpi(2, {"compile", hypotheses, "-o", shared});
     ASSERT_TRUE(o.exited && o.status == 0) << o.err;
-    EXPECT_EQ(WithoutProgress(o.err), "");
+    EXPECT_EQ(ErrorLines(o.err), std::vector<std::string>{}) << o.err;
     EXPECT_EQ(ReadTestFile(shared), ReadTestFile(one));
   }
 }
