@@ -496,15 +496,20 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
   const SpanForm span = MakeDominantSpanForm(formation, dominant, share);
   const std::string name = "the dominant-contact cone of contact " + std::to_string(dominant) + " of '" +
                            formation.name() + "'";
+  const std::vector<RationalVector6> generators = ExactDominantGenerators(formation, dominant, share);
   try {
-    return FloatingFaceForm(name, span.generators);
+    // A sliver (the other contacts scaled by the share) can look lower-dimensional to the
+    // floating rank: the result is kept only with the exact rank of its generators, the
+    // formation's dimension.
+    FaceForm face = FloatingFaceForm(name, span.generators);
+    if (face.dimension() == ExactRank(generators)) return face;
   } catch (const Error&) {
-    const std::vector<RationalVector6> generators = ExactDominantGenerators(formation, dominant, share);
-    RationalFaceRows face = internal::ExactDoubleDescription(generators);
-    VerifyExact(name, generators, face);
-    Orthogonalise(face);
-    return internal::ToFaceForm(face);
+    // The floating result failed its check: the exact double description decides.
   }
+  RationalFaceRows face = internal::ExactDoubleDescription(generators);
+  VerifyExact(name, generators, face);
+  Orthogonalise(face);
+  return internal::ToFaceForm(face);
 }
 
 }  // namespace cfid

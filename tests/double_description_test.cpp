@@ -9,6 +9,9 @@
 #include "cfid/cone.hpp"
 #include "cfid/double_description.hpp"
 #include "cfid/error.hpp"
+#include "cfid/hypothesize.hpp"
+#include "cfid/scene.hpp"
+#include "cfid/library.hpp"
 #include "cfid/lp.hpp"
 #include "eigen_compare.hpp"
 #include "exact_face_form.hpp"
@@ -345,6 +348,27 @@ TEST(DoubleDescriptionTest, FaceFormMembershipAgreesWithLpMembership) {
   RecordProperty("excluded_boundary_band", excluded);
   std::cout << "compared " << compared << " wrenches (" << inside << " inside), excluded "
             << excluded << " within " << kBand << " of the boundary\n";
+}
+
+
+// A dominant-contact cone spans its formation's hull (its generators are the dominant contact's
+// edges and the others' plus its normal). Of the formations the peg-in-hole scene generates at
+// resolution 15, this one's dominant-contact cones are slivers that cddlib's floating conversion
+// took for 5-dimensional (and its check passed): the face form must have the formation's
+// dimension, or the library refuses it.
+TEST(DoubleDescriptionTest, DominantContactConesHaveTheirFormationsDimension) {
+  Scene scene = LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json");
+  scene.resolution.rotation_levels = 15;
+  const std::string name = "W.e2~wall_yp.e9+W.e5~wall_xp.e1+W.e5~wall_yp.e9@o30";
+  for (const GeneratedFormation& g : Hypothesize(scene).formations) {
+    if (g.formation.name() != name) continue;
+    const int dimension = ComputeFaceForm(g.formation).dimension();
+    for (std::size_t c = 0; c < g.formation.contacts().size(); ++c) {
+      EXPECT_EQ(ComputeDominantFaceForm(g.formation, c, kDefaultDominantShare).dimension(), dimension) << "contact " << c;
+    }
+    return;
+  }
+  FAIL() << name << " is not generated";
 }
 
 }  // namespace

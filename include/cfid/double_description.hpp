@@ -37,7 +37,8 @@ enum class Arithmetic {
                                        Arithmetic arithmetic = Arithmetic::kExact);
 
 /// The face form of a dominant-contact cone (MakeDominantSpanForm): cddlib's floating conversion
-/// checked as Arithmetic::kFloating's is, or, when that check fails, the exact double description.
+/// checked as Arithmetic::kFloating's is and of its generators' exact rank, or, when either check
+/// fails, the exact double description.
 /// These cones shape the identifier's prior (docs/identification.md) rather than decide what is
 /// consistent, so the floating result is kept when it passes.
 /// @throws cfid::Error as MakeDominantSpanForm does.
