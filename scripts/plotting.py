@@ -41,6 +41,7 @@ def draw(script, out, program):
     try:
         with tempfile.NamedTemporaryFile(dir=folder, delete=False, suffix=".tmp") as f:
             f.write(picture)
+        os.chmod(f.name, 0o644)  # a temporary file is private; the picture is not
         os.replace(f.name, out)
     except OSError as e:
         fail(program, f"{out}: {e}")
