@@ -36,7 +36,7 @@ constexpr std::uint64_t kSolidAngleStream = 0x534f4c4944414e47ULL;  // "SOLIDANG
 
 // Pruning's margins: the whitened hull distance less this share of the reading's norm (its
 // rounding), and a fit proven below the significance by this relative margin.
-constexpr double kBoundRelativeMargin = 1e-9;
+constexpr double kHullDistanceMargin = 1e-9;
 constexpr double kFitMargin = 1e-9;
 
 // Relative tolerance on the LP optima, which are in the units of the reading.
@@ -463,10 +463,14 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     bool reachable = true;
     if (options_.prune) {
       const double within = c.bound.WithinHull(-g);
-      const double to_hull = std::max(0.0, c.noise_hull.Distance(g) - kBoundRelativeMargin * norm);
-      reachable = gaussian_noise_ || c.noise_hull.dimension() == 6
-                      ? within <= noise_reach_
-                      : to_hull * to_hull + within * within <= hull_ball_reach_ * hull_ball_reach_;
+      const bool projected = gaussian_noise_ || c.noise_hull.dimension() == 6;
+      // The hull distance counts for the slice's reach, and for a hypothesis's own cone in the
+      // bound on its d_noise; the projected samples' reach ignores it.
+      const double to_hull = !projected || k < hypotheses_.size()
+                                 ? std::max(0.0, c.noise_hull.Distance(g) - kHullDistanceMargin * norm)
+                                 : 0.0;
+      reachable = projected ? within <= noise_reach_
+                            : to_hull * to_hull + within * within <= hull_ball_reach_ * hull_ball_reach_;
       if (k < hypotheses_.size()) workspace.d_noise_bound_[k] = std::sqrt(to_hull * to_hull + within * within);
     }
     workspace.component_log_likelihood_[k] =
