@@ -19,6 +19,7 @@ add_library(cfid
   parallel_compile.cpp
   lp.cpp
   membership.cpp
+  neighbours.cpp
   nesting.cpp
   solid_angle.cpp
   mesh_file.cpp

@@ -93,14 +93,21 @@ Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& c) {
   return edges;
 }
 
-ContactFormation::ContactFormation(std::string name, std::vector<Contact> contacts)
-    : name_(std::move(name)), contacts_(std::move(contacts)) {
+ContactFormation::ContactFormation(std::string name, std::vector<Contact> contacts,
+                                   std::optional<Vector3> orientation_offset)
+    : name_(std::move(name)), contacts_(std::move(contacts)), orientation_offset_(std::move(orientation_offset)) {
   CFID_THROW_UNLESS(!name_.empty(), "name: must be a non-empty string");
+  CFID_THROW_UNLESS(!orientation_offset_ || orientation_offset_->allFinite(),
+                    "pose.rotation_offset: must be finite");
   CFID_THROW_UNLESS(!contacts_.empty(), "contacts: a contact formation needs at least one contact");
   for (std::size_t j = 0; j < contacts_.size(); ++j) {
     const std::string problem = ContactProblem(contacts_[j]);
     CFID_THROW_UNLESS(problem.empty(), "contacts[" + std::to_string(j) + "]." + problem);
   }
+}
+
+std::string FeatureSetName(const std::string& formation_name) {
+  return formation_name.substr(0, formation_name.rfind('@'));
 }
 
 int ContactFormation::generator_count() const {

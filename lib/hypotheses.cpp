@@ -27,14 +27,15 @@ ContactType ReadType(const JsonField& field) {
   field.Fail("must be \"A\", \"B\" or \"C\" (got " + Quoted(type) + ")");
 }
 
-// A hypothesis's pose is where the hypothesis phase found it (docs/file-formats.md): a record for
-// the reader, checked so that a malformed one is not carried along, and not used by compile.
-void CheckPose(const JsonField& pose) {
+// A hypothesis's pose is where the hypothesis phase found it (docs/file-formats.md), checked
+// whole so that a malformed one is not carried along; its orientation offset places the
+// formation on the pose grid for the neighbour graph, and the rest is a record for the reader.
+Vector3 ReadOrientationOffset(const JsonField& pose) {
   pose.RequireObject({"orientation", "rotation_offset", "rotation", "translation"});
   if (pose["orientation"].Integer() < 0) pose["orientation"].Fail("must be >= 0");
-  (void)pose["rotation_offset"].Vector3Value();
   (void)pose["rotation"].Matrix3Value();
   (void)pose["translation"].Vector3Value();
+  return pose["rotation_offset"].Vector3Value();
 }
 
 Contact ReadContact(const JsonField& field, const Defaults& defaults) {
@@ -86,7 +87,8 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
   for (std::size_t i = 0; i < count; ++i) {
     const JsonField item = list[i];
     item.RequireObject({"name", "pose", "contacts"});
-    if (const auto pose = item.Optional("pose")) CheckPose(*pose);
+    std::optional<Vector3> orientation_offset;
+    if (const auto pose = item.Optional("pose")) orientation_offset = ReadOrientationOffset(*pose);
     const std::string name = item["name"].String();
     if (name.empty()) item["name"].Fail("must not be empty");
     // Names appear in messages and in the one-line-per-hypothesis text output.
@@ -104,7 +106,7 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
     std::vector<Contact> parsed;
     parsed.reserve(n);
     for (std::size_t j = 0; j < n; ++j) parsed.push_back(ReadContact(contacts[j], defaults));
-    formations.emplace_back(name, std::move(parsed));
+    formations.emplace_back(name, std::move(parsed), orientation_offset);
   }
   return formations;
 }

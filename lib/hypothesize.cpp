@@ -644,7 +644,8 @@ HypothesisSet Hypothesize(const Scene& scene) {
       pose.pose.translation = candidate.translation - rotation * scene.center_of_gravity;
       bucket.push_back(set.formations.size());
       set.formations.push_back(
-          {ContactFormation(key + "@o" + std::to_string(o), std::move(contacts)), std::move(features), pose});
+          {ContactFormation(key + "@o" + std::to_string(o), std::move(contacts), pose.rotation_offset),
+           std::move(features), pose});
     }
   }
   CFID_THROW_UNLESS(!set.formations.empty(),

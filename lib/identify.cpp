@@ -69,10 +69,6 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> InSpatialOrder(const Eigen::Matrix<doub
 
 }  // namespace
 
-std::string FeatureSetName(const std::string& formation_name) {
-  return formation_name.substr(0, formation_name.rfind('@'));
-}
-
 const char* to_string(IdentifyMethod method) {
   switch (method) {
     case IdentifyMethod::kPaper: return "paper";

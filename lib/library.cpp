@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -21,9 +22,10 @@ namespace {
 
 // File layout (docs/library-format.md): a 32-byte header, then the payload.
 constexpr char kMagic[8] = {'C', 'F', 'I', 'D', 'L', 'I', 'B', '\0'};
-constexpr std::uint32_t kFormatVersion = 2;
-// Version 1 had no nesting relation.
+constexpr std::uint32_t kFormatVersion = 3;
+// Version 1 had no nesting relation, version 2 no neighbour graph.
 constexpr std::uint32_t kVersionBeforeNesting = 1;
+constexpr std::uint32_t kVersionBeforeNeighbours = 2;
 constexpr std::size_t kHeaderSize = 32;
 
 // A hypothesis name as messages quote it: control characters (possible in a damaged file) become
@@ -144,6 +146,9 @@ void WriteFormation(ByteWriter& out, const CompiledFormation& compiled) {
     out.U8(c.tangent.has_value() ? 1 : 0);
     out.Doubles(c.tangent.value_or(Vector3::Zero()));
   }
+  const std::optional<Vector3>& offset = compiled.formation.orientation_offset();
+  out.U8(offset.has_value() ? 1 : 0);
+  out.Doubles(offset.value_or(Vector3::Zero()));
   out.U32(static_cast<std::uint32_t>(compiled.span.generators.cols()));
   out.Doubles(compiled.span.generators);
   out.U32(static_cast<std::uint32_t>(compiled.face.inequalities().rows()));
@@ -180,6 +185,10 @@ CompiledFormation ReadFormation(ByteReader& in) {
     in.Doubles(tangent);
     if (has_tangent) c.tangent = tangent;
   }
+  const std::uint8_t has_offset = in.U8();
+  if (has_offset > 1) in.Fail("hypothesis " + Printable(name) + ": unknown orientation-offset flag");
+  Vector3 offset;
+  in.Doubles(offset);
   GeneratorMatrix generators(6, in.Count(kRowBytes));
   in.Doubles(generators);
   RowMatrix inequalities(in.Count(kRowBytes), 6);
@@ -194,7 +203,8 @@ CompiledFormation ReadFormation(ByteReader& in) {
     in.Doubles(E);
   }
   try {
-    ContactFormation formation(name, std::move(contacts));
+    ContactFormation formation(name, std::move(contacts),
+                               has_offset != 0 ? std::optional<Vector3>(offset) : std::nullopt);
     if (generators.cols() != formation.generator_count()) {
       in.Fail("hypothesis " + Printable(name) +
               " has a generator count that does not match its contacts");
@@ -217,8 +227,12 @@ void RequireNewName(std::set<std::string>& seen, const std::string& name) {
 
 }  // namespace
 
-Library::Library(std::vector<CompiledFormation> formations, Nesting nesting, double dominant_share)
-    : formations_(std::move(formations)), nesting_(std::move(nesting)), dominant_share_(dominant_share) {
+Library::Library(std::vector<CompiledFormation> formations, Nesting nesting, NeighbourGraph neighbours,
+                 double dominant_share)
+    : formations_(std::move(formations)),
+      nesting_(std::move(nesting)),
+      neighbours_(std::move(neighbours)),
+      dominant_share_(dominant_share) {
   CFID_THROW_UNLESS(dominant_share > 0 && dominant_share <= 1, "the dominant share must be in (0, 1]");
   std::set<std::string> names;
   for (const CompiledFormation& f : formations_) {
@@ -239,6 +253,9 @@ Library::Library(std::vector<CompiledFormation> formations, Nesting nesting, dou
   CFID_THROW_UNLESS(nesting_.size() == formations_.size(),
                     "the nesting relation is of " + std::to_string(nesting_.size()) +
                         " cones, the library has " + std::to_string(formations_.size()));
+  CFID_THROW_UNLESS(neighbours_.size() == formations_.size(),
+                    "the neighbour graph is of " + std::to_string(neighbours_.size()) +
+                        " formations, the library has " + std::to_string(formations_.size()));
 }
 
 void Library::Save(const std::string& path) const {
@@ -250,6 +267,11 @@ void Library::Save(const std::string& path) const {
     const std::vector<std::uint32_t>& containers = nesting_.containers(i);
     payload.U32(static_cast<std::uint32_t>(containers.size()));
     for (std::uint32_t j : containers) payload.U32(j);
+  }
+  for (std::size_t i = 0; i < formations_.size(); ++i) {
+    const std::vector<std::uint32_t>& adjacent = neighbours_.neighbours(i);
+    payload.U32(static_cast<std::uint32_t>(adjacent.size()));
+    for (std::uint32_t j : adjacent) payload.U32(j);
   }
 
   ByteWriter file;
@@ -279,6 +301,11 @@ Library Library::Load(const std::string& path) {
                 "needs (it reads version " + std::to_string(kFormatVersion) +
                 "); recompile the hypotheses with cfid compile");
   }
+  if (version == kVersionBeforeNeighbours) {
+    throw Error(path + ": library format version 2 has no neighbour graph, which this cfid "
+                "needs (it reads version " + std::to_string(kFormatVersion) +
+                "); recompile the hypotheses with cfid compile");
+  }
   if (version != kFormatVersion) {
     throw Error(path + ": library format version " + std::to_string(version) +
                 " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
@@ -303,14 +330,20 @@ Library Library::Load(const std::string& path) {
   const std::uint32_t count = in.Count(1);
   formations.reserve(count);
   for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
-  std::vector<std::vector<std::uint32_t>> containers(count);
-  for (std::vector<std::uint32_t>& list : containers) {
-    list.resize(in.Count(4));
-    for (std::uint32_t& j : list) j = in.U32();
-  }
-  if (!in.AtEnd()) in.Fail("trailing bytes after the nesting relation");
+  auto read_lists = [&] {
+    std::vector<std::vector<std::uint32_t>> lists(count);
+    for (std::vector<std::uint32_t>& list : lists) {
+      list.resize(in.Count(4));
+      for (std::uint32_t& j : list) j = in.U32();
+    }
+    return lists;
+  };
+  std::vector<std::vector<std::uint32_t>> containers = read_lists();
+  std::vector<std::vector<std::uint32_t>> neighbours = read_lists();
+  if (!in.AtEnd()) in.Fail("trailing bytes after the neighbour graph");
   try {
-    return Library(std::move(formations), Nesting(std::move(containers)), dominant_share);
+    return Library(std::move(formations), Nesting(std::move(containers)), NeighbourGraph(std::move(neighbours)),
+                   dominant_share);
   } catch (const Error& e) {
     in.Fail(e.what());
   }
@@ -416,7 +449,11 @@ Library AssembleLibrary(std::vector<CompiledFormation> formations,
       containers[i].push_back(static_cast<std::uint32_t>(j));
     }
   }
-  return Library(std::move(formations), Nesting(std::move(containers)), dominant_share);
+  std::vector<ContactFormation> contacts;
+  contacts.reserve(formations.size());
+  for (const CompiledFormation& f : formations) contacts.push_back(f.formation);
+  NeighbourGraph neighbours = ComputeNeighbours(contacts);
+  return Library(std::move(formations), Nesting(std::move(containers)), std::move(neighbours), dominant_share);
 }
 
 }  // namespace cfid

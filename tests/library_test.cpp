@@ -228,8 +228,8 @@ TEST(LibraryTest, RejectsForeignFile) {
 
 TEST(LibraryTest, RejectsOtherFormatVersion) {
   std::string bytes = SavedBytes();
-  PutU32(bytes, kVersionOffset, 3);
-  EXPECT_TRUE(Refused(bytes, {"version 3", "not supported", "version 2"}));
+  PutU32(bytes, kVersionOffset, 4);
+  EXPECT_TRUE(Refused(bytes, {"version 4", "not supported", "version 3"}));
 }
 
 // The small library's nesting: vertex-face's corner is edge-face's second contact.
@@ -245,24 +245,51 @@ TEST(LibraryTest, NestingIsComputedAndRoundTrips) {
   EXPECT_EQ(Library::Load(path).nesting(), nesting);
 }
 
-// A file of format version 1 (before the nesting relation): the same payload without it.
-TEST(LibraryTest, RefusesVersionOneAskingForARecompile) {
-  std::string bytes = SavedBytes();
-  // The nesting section ends the payload: a count per formation, 0, 1 (then index 0) and 0.
-  const std::size_t nesting_bytes = 4 + (4 + 4) + 4;
-  std::string v1 = bytes.substr(0, bytes.size() - nesting_bytes);
-  ASSERT_EQ(bytes.substr(bytes.size() - nesting_bytes), std::string("\0\0\0\0\1\0\0\0\0\0\0\0\0\0\0\0", 16));
-  PutU32(v1, kVersionOffset, 1);
-  for (int i = 0; i < 8; ++i) v1[16 + i] = 0;
-  PutU32(v1, 16, static_cast<std::uint32_t>(v1.size() - kHeaderSize));
-  PutU32(v1, kChecksumOffset, Crc32(v1.substr(kHeaderSize)));
-  EXPECT_TRUE(Refused(v1, {"version 1", "nesting", "recompile"}));
+// Files of format versions 1 (before the nesting relation) and 2 (before the neighbour graph)
+// are refused by their version, with what they lack and a request to recompile.
+TEST(LibraryTest, RefusesOlderVersionsAskingForARecompile) {
+  for (const auto& [version, lacking] : {std::pair<std::uint32_t, const char*>{1, "nesting"},
+                                         std::pair<std::uint32_t, const char*>{2, "neighbour graph"}}) {
+    std::string old = SavedBytes();
+    PutU32(old, kVersionOffset, version);
+    EXPECT_TRUE(Refused(old, {"version " + std::to_string(version), lacking, "recompile"}));
+  }
+}
+
+// The neighbour section ends the payload: per formation a count and its neighbours. Edge-face's
+// contacts hold vertex-face's; "mixed" shares none.
+constexpr std::size_t kNeighbourBytes = (4 + 4) + (4 + 4) + 4;
+
+TEST(LibraryTest, NeighboursAreComputedAndRoundTrip) {
+  const NeighbourGraph& graph = SmallLibrary().neighbours();
+  ASSERT_EQ(graph.size(), 3u);
+  EXPECT_EQ(graph.neighbours(0), std::vector<std::uint32_t>{1});
+  EXPECT_EQ(graph.neighbours(1), std::vector<std::uint32_t>{0});
+  EXPECT_TRUE(graph.neighbours(2).empty());
+  const std::string bytes = SavedBytes();
+  EXPECT_EQ(bytes.substr(bytes.size() - kNeighbourBytes), std::string("\1\0\0\0\1\0\0\0\1\0\0\0\0\0\0\0\0\0\0\0", 20));
+  EXPECT_EQ(Library::Load(TestPath("saved.cfidlib")).neighbours(), graph);
+}
+
+TEST(LibraryTest, RejectsADamagedNeighbourGraphWithValidChecksum) {
+  const std::string bytes = SavedBytes();
+  // Vertex-face's neighbour (the last 4 bytes but 4): out of range, itself, or one-sided.
+  const std::size_t index_offset = bytes.size() - 8;
+  for (const auto& [value, message] : {std::pair<std::uint32_t, const char*>{7, "out of range"},
+                                       std::pair<std::uint32_t, const char*>{1, "its own index"},
+                                       std::pair<std::uint32_t, const char*>{2, "undirected"}}) {
+    std::string damaged = bytes;
+    PutU32(damaged, index_offset, value);
+    PutU32(damaged, kChecksumOffset, Crc32(damaged.substr(kHeaderSize)));
+    EXPECT_TRUE(Refused(damaged, {"corrupt", "neighbour", message}));
+  }
 }
 
 TEST(LibraryTest, RejectsADamagedNestingWithValidChecksum) {
   const std::string bytes = SavedBytes();
-  // The second formation's container (the last 8 bytes but 4): point it out of range, at itself.
-  const std::size_t index_offset = bytes.size() - 8;
+  // The second formation's container (before the neighbour section, the last 8 bytes but 4):
+  // point it out of range, at itself.
+  const std::size_t index_offset = bytes.size() - kNeighbourBytes - 8;
   for (const auto& [value, message] : {std::pair<std::uint32_t, const char*>{7, "beyond"},
                                        std::pair<std::uint32_t, const char*>{1, "itself"}}) {
     std::string damaged = bytes;
@@ -293,16 +320,16 @@ TEST(LibraryTest, RefusesDominantConesThatDoNotMatchTheContacts) {
   ASSERT_EQ(formations[0].dominant.size(), 2u);
   formations[0].dominant.pop_back();
   EXPECT_TRUE(ThrowsErrorWith(
-      [&] { (void)Library(formations, SmallLibrary().nesting(), SmallLibrary().dominant_share()); },
+      [&] { (void)Library(formations, SmallLibrary().nesting(), SmallLibrary().neighbours(), SmallLibrary().dominant_share()); },
       {"edge-face", "1 dominant-contact cones", "2 contacts"}));
   EXPECT_TRUE(ThrowsErrorWith(
-      [&] { (void)Library(SmallLibrary().formations(), SmallLibrary().nesting(), 0.0); },
+      [&] { (void)Library(SmallLibrary().formations(), SmallLibrary().nesting(), SmallLibrary().neighbours(), 0.0); },
       {"dominant share", "(0, 1]"}));
   // A dominant-contact cone outside its formation's hull: here of dimension 0 (six equalities).
   std::vector<CompiledFormation> flat = SmallLibrary().formations();
   flat[0].dominant[1] = FaceForm(RowMatrix(0, 6), RowMatrix::Identity(6, 6));
   EXPECT_TRUE(ThrowsErrorWith(
-      [&] { (void)Library(flat, SmallLibrary().nesting(), SmallLibrary().dominant_share()); },
+      [&] { (void)Library(flat, SmallLibrary().nesting(), SmallLibrary().neighbours(), SmallLibrary().dominant_share()); },
       {"edge-face", "dominant-contact cone of dimension 0", "dimension 5"}));
 }
 

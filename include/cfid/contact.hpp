@@ -77,21 +77,34 @@ inline constexpr int kDirectionGridBits = 30;
 
 /// A hypothesised contact formation: a named set of point contacts that act together.
 ///
-/// Invariant: the name is non-empty and every contact is valid (ContactProblem is empty).
+/// Invariant: the name is non-empty, every contact is valid (ContactProblem is empty), and the
+/// orientation offset, when present, is finite.
 class ContactFormation {
  public:
-  /// @throws cfid::Error naming `contacts[j].field` if a contact is invalid, or if `name` is
-  ///   empty or `contacts` is empty.
-  ContactFormation(std::string name, std::vector<Contact> contacts);
+  /// @param orientation_offset where the hypothesis phase found the formation: the XYZ Euler
+  ///   angles (radians) of its orientation relative to the nominal one (docs/hypothesis.md), or
+  ///   empty for a formation not from a pose grid. Only the neighbour graph uses it.
+  /// @throws cfid::Error naming `contacts[j].field` if a contact is invalid, if `name` is
+  ///   empty or `contacts` is empty, or if the offset is not finite.
+  ContactFormation(std::string name, std::vector<Contact> contacts,
+                   std::optional<Vector3> orientation_offset = std::nullopt);
 
   const std::string& name() const { return name_; }
   const std::vector<Contact>& contacts() const { return contacts_; }
+  const std::optional<Vector3>& orientation_offset() const { return orientation_offset_; }
   /// The number of wrench generators, the sum over contacts of m_j (1 for a frictionless one).
   [[nodiscard]] int generator_count() const;
 
  private:
   std::string name_;
   std::vector<Contact> contacts_;
+  std::optional<Vector3> orientation_offset_;
 };
+
+/// The name of a formation without its pose: the part of `formation_name` before its last '@'
+/// (`hypothesize` names a formation by the features in contact, then `@` and its pose in D_s), or
+/// the whole name when it has no '@'. Formations with the same feature set are one contact
+/// formation at different poses.
+[[nodiscard]] std::string FeatureSetName(const std::string& formation_name);
 
 }  // namespace cfid

@@ -58,12 +58,6 @@ enum class IdentifyMethod {
 /// @throws cfid::Error for any other name.
 [[nodiscard]] IdentifyMethod ParseIdentifyMethod(const std::string& name);
 
-/// The name of a formation without its pose: the part of `formation_name` before its last '@'
-/// (`hypothesize` names a formation by the features in contact, then `@` and its pose in D_s), or
-/// the whole name when it has no '@'. Formations with the same feature set are one contact
-/// formation at different poses.
-[[nodiscard]] std::string FeatureSetName(const std::string& formation_name);
-
 /// The specific method's case `unique` needs this posterior probability for the best formation.
 inline constexpr double kDecisiveConfidence = 0.99;
 

@@ -13,6 +13,7 @@
 #include "cfid/cone.hpp"
 #include "cfid/contact.hpp"
 #include "cfid/double_description.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/nesting.hpp"
 
 namespace cfid {
@@ -36,24 +37,29 @@ struct CompiledFormation {
 /// measurement (docs/results.md).
 inline constexpr double kDefaultDominantShare = 0.05;
 
-/// A set of compiled hypotheses with unique names, in the order they were given, and the nesting
-/// of their cones. Immutable once built, so one library can serve several threads.
+/// A set of compiled hypotheses with unique names, in the order they were given, the nesting of
+/// their cones and their neighbour graph. Immutable once built, so one library can serve several
+/// threads.
 ///
-/// Invariant: `nesting().size() == size()`.
+/// Invariant: `nesting().size() == neighbours().size() == size()`.
 class Library {
  public:
   Library() = default;
   /// @param nesting the nesting of the formations' cones (ComputeNesting)
+  /// @param neighbours the formations' neighbour graph (ComputeNeighbours)
   /// @param dominant_share the share the formations' dominant-contact cones were built with
-  /// @throws cfid::Error if two formations share a name, the nesting is of another size, the
-  ///   share is not in (0, 1], or a formation has not one dominant-contact cone per contact
-  ///   (none for one contact), each of its own cone's dimension.
-  Library(std::vector<CompiledFormation> formations, Nesting nesting, double dominant_share);
+  /// @throws cfid::Error if two formations share a name, the nesting or the graph is of another
+  ///   size, the share is not in (0, 1], or a formation has not one dominant-contact cone per
+  ///   contact (none for one contact), each of its own cone's dimension.
+  Library(std::vector<CompiledFormation> formations, Nesting nesting, NeighbourGraph neighbours,
+          double dominant_share);
 
   const std::vector<CompiledFormation>& formations() const { return formations_; }
   [[nodiscard]] std::size_t size() const { return formations_.size(); }
   /// Which cones lie inside which, decided exactly (nesting.hpp).
   [[nodiscard]] const Nesting& nesting() const { return nesting_; }
+  /// Which formations a contact state moves between (neighbours.hpp), for the tracker.
+  [[nodiscard]] const NeighbourGraph& neighbours() const { return neighbours_; }
   /// The share the dominant-contact cones were built with (MakeDominantSpanForm).
   [[nodiscard]] double dominant_share() const { return dominant_share_; }
 
@@ -64,13 +70,15 @@ class Library {
 
   /// Reads a library written by Save.
   /// @throws cfid::Error naming `path` if the file is missing, foreign (wrong magic), of another
-  ///   format version (version 1, before the nesting relation, included: recompile it),
+  ///   format version (versions 1 and 2, before the nesting relation and the neighbour graph,
+  ///   included: recompile them),
   ///   truncated, corrupt (checksum mismatch) or inconsistent.
   [[nodiscard]] static Library Load(const std::string& path);
 
  private:
   std::vector<CompiledFormation> formations_;
   Nesting nesting_;
+  NeighbourGraph neighbours_;
   double dominant_share_ = kDefaultDominantShare;
 };
 
@@ -157,8 +165,9 @@ class FormationShare {
 /// @throws cfid::Error naming `source` if the bytes are truncated, damaged or inconsistent.
 [[nodiscard]] std::vector<CompiledFormation> ParseFormations(const std::string& bytes, const std::string& source);
 
-/// The library of `formations` (in file order) with the nesting given by its columns: the
-/// library CompileLibrary returns when `formations` and `nested_in` come from FormationShare.
+/// The library of `formations` (in file order) with the nesting given by its columns and their
+/// neighbour graph (ComputeNeighbours): the library CompileLibrary returns when `formations` and
+/// `nested_in` come from FormationShare.
 /// @param nested_in `nested_in[j]`: the formations i != j with `K_i ⊆ K_j`, ascending
 ///   (FormationShare::NestedIn)
 /// @param dominant_share the share the formations' dominant-contact cones were built with
