@@ -176,6 +176,14 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
   };
   for (const CompiledFormation& f : library.formations()) add(f.formation, &f);
   for (const ContactFormation& f : uncompiled) add(f, nullptr);
+  if (uncompiled.empty()) {
+    neighbours_ = library.neighbours();
+  } else {
+    std::vector<ContactFormation> all;
+    for (const CompiledFormation& f : library.formations()) all.push_back(f.formation);
+    all.insert(all.end(), uncompiled.begin(), uncompiled.end());
+    neighbours_ = ComputeNeighbours(all);
+  }
   // The nesting: the library's, extended to the converted hypotheses.
   const Nesting nesting = converted.size() > library.size()
                               ? internal::ComputeNesting(converted, std::move(rows), &library.nesting())

@@ -20,6 +20,7 @@
 #include "cfid/library.hpp"
 #include "cfid/membership.hpp"
 #include "cfid/monte_carlo.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/solid_angle.hpp"
 #include "cfid/wrench.hpp"
@@ -230,6 +231,9 @@ class Identifier {
   [[nodiscard]] const std::vector<std::size_t>& containers(std::size_t i) const {
     return hypotheses_[i].containers;
   }
+  /// The hypotheses' neighbour graph (neighbours.hpp): the library's, extended to the
+  /// hypotheses without a face form by ComputeNeighbours over all of them.
+  [[nodiscard]] const NeighbourGraph& neighbours() const { return neighbours_; }
   /// The number of distinct feature sets (FeatureSetName) among the hypotheses.
   [[nodiscard]] std::size_t feature_set_count() const { return feature_set_names_.size(); }
   /// Feature set k's name, numbered in the order their first hypothesis appears.
@@ -312,6 +316,7 @@ class Identifier {
   double hull_ball_reach_ = 0;
   double dominant_share_ = kDefaultDominantShare;  // the library's
   std::vector<std::string> feature_set_names_;
+  NeighbourGraph neighbours_;
   SensorModel sensor_;
   Eigen::Matrix<double, 6, 6> noise_weight_;  // NoiseCovariance(sensor_)^-1
   IdentifyOptions options_;
