@@ -7,6 +7,7 @@ add_executable(cfid_app
   hypothesize_command.cpp
   identify_command.cpp
   identify_options.cpp
+  track_options.cpp
   inspect_command.cpp
   simulate_command.cpp
 )

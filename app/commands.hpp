@@ -3,10 +3,12 @@
 // thin: parse, call the library, print.
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "cfid/identify.hpp"
+#include "cfid/tracker.hpp"
 
 namespace cfid::app {
 
@@ -21,6 +23,11 @@ void AddHypothesizeCommand(CLI::App& app);
 /// The identification options identify and evaluate share: --method (into `method`, parsed by
 /// WithMethod), --significance, --samples, --seed, --tolerance.
 void AddIdentifyOptions(CLI::App& cmd, std::string& method, IdentifyOptions& options);
+
+/// The tracker's options identify and evaluate share: --switch-rate, --jump-share,
+/// --outlier-probability and --lag, into `options`, checked (CheckTrackOptions) as they are
+/// parsed. Returns them, so that a command can refuse them without its --track.
+std::vector<CLI::Option*> AddTrackOptions(CLI::App& cmd, TrackOptions& options);
 
 /// Accepts a seed only as the decimal digits of a 64-bit unsigned number (CLI11 alone would
 /// saturate -1 or 2^64 to 2^64 - 1).

@@ -28,6 +28,7 @@ add_library(cfid
   polyhedron.cpp
   readings.cpp
   simulate.cpp
+  tracker.cpp
   scene.cpp
   sensor.cpp
   sensor_error.cpp

@@ -542,18 +542,20 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
           : IdentifyCase::kSeveral;
 }
 
+bool Identifier::Fits(Workspace& workspace, std::size_t i) const {
+  HypothesisResult& r = workspace.result_.ranked[workspace.rank_of_[i]];
+  if (options_.method == IdentifyMethod::kPaper) return r.nominal_in_cone || r.box_feasible.value_or(false);
+  SolveFit(workspace, r, true);
+  return r.fit.has_value() && *r.fit >= options_.significance;
+}
+
 void Identifier::ListAlsoConsistent(Workspace& workspace) const {
   std::vector<std::size_t>& also = workspace.result_.also_consistent;
   also.clear();
   std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
   for (std::size_t k = 0; k < ranked.size(); ++k) workspace.rank_of_[ranked[k].hypothesis] = k;
   for (std::size_t j : hypotheses_[ranked.front().hypothesis].containers) {
-    HypothesisResult& r = ranked[workspace.rank_of_[j]];
-    if (options_.method == IdentifyMethod::kSpecific) SolveFit(workspace, r, true);
-    const bool fits = options_.method == IdentifyMethod::kSpecific
-                          ? r.fit.has_value() && *r.fit >= options_.significance
-                          : r.nominal_in_cone || r.box_feasible.value_or(false);
-    if (fits) also.push_back(j);
+    if (Fits(workspace, j)) also.push_back(j);
   }
   std::sort(also.begin(), also.end(), [&](std::size_t a, std::size_t b) {
     return workspace.rank_of_[a] < workspace.rank_of_[b];

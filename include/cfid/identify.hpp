@@ -250,6 +250,7 @@ class Identifier {
 
  private:
   friend class Workspace;
+  friend class Tracker;
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
   struct Hypothesis;
@@ -262,6 +263,10 @@ class Identifier {
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
   // Fills the result's also_consistent list for the best formation.
   void ListAlsoConsistent(Workspace& workspace) const;
+  // Whether hypothesis i fits the workspace's reading (method specific: its goodness of fit,
+  // solved if needed, is at least the significance; method paper: nominally in its cone or
+  // box-feasible). After Identify with that workspace.
+  [[nodiscard]] bool Fits(Workspace& workspace, std::size_t i) const;
   // Method specific: solves for r's d_noise and fit unless they are known, or (`bounded`) the
   // lower bound on d_noise proves the fit below the significance.
   void SolveFit(Workspace& workspace, HypothesisResult& r, bool bounded) const;

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -122,17 +123,21 @@ class Tracker {
   const Identifier& identifier_;
   TrackOptions options_;
   std::size_t slots_;
-  std::vector<Workspace> workspaces_;   // per slot: the single-reading answer
-  std::vector<Eigen::VectorXd> alpha_;  // per slot: the filtered posterior
+  // Per slot (reading t in slot t mod (lag + 1)): its single-reading answer, in its own
+  // workspace, the filtered posterior, and the emissions.
+  std::vector<Workspace> workspaces_;
+  std::vector<const IdentifyResult*> single_;
+  std::vector<Eigen::VectorXd> alpha_;
   std::vector<Eigen::VectorXd> emission_;
-  std::vector<double> move_;  // per formation: r (1 - jump share) / k to each neighbour
+  double stay_ = 1;           // 1 - r (1 for a single formation)
+  std::vector<double> move_;  // per formation: r (1 - jump share) / k to each of its k neighbours
   std::vector<double> jump_;  // per formation: its probability to each other formation
   Eigen::VectorXd uniform_, prediction_, beta_, scratch_;
   std::size_t next_ = 0;      // readings since Reset
   std::size_t answered_ = 0;  // answers given since Reset
   TrackResult result_;
+  std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   std::vector<std::size_t> feature_set_position_;
-  std::vector<double> feature_set_sum_;
 };
 
 }  // namespace cfid

@@ -1,0 +1,59 @@
+#include "cfid/error.hpp"
+#include "commands.hpp"
+
+namespace cfid::app {
+namespace {
+
+// A validator that refuses what CheckTrackOptions refuses, with its message, once CLI11 has
+// parsed the number: an option's own range, whatever the others' values.
+template <typename T>
+CLI::Validator TrackCheck(T TrackOptions::*field) {
+  return CLI::Validator(
+      [field](std::string& text) -> std::string {
+        TrackOptions options;
+        try {
+          std::size_t used = 0;
+          const double value = std::stod(text, &used);
+          if (used != text.size()) return "not a number: " + text;
+          if constexpr (std::is_integral_v<T>) {
+            if (value != static_cast<double>(static_cast<long long>(value))) {
+              return "a whole number of readings (got " + text + ")";
+            }
+          }
+          options.*field = static_cast<T>(value);
+          CheckTrackOptions(options);
+        } catch (const Error& e) {
+          return e.what();
+        } catch (const std::exception&) {
+          return "not a number: " + text;
+        }
+        return "";
+      },
+      "");
+}
+
+}  // namespace
+
+std::vector<CLI::Option*> AddTrackOptions(CLI::App& cmd, TrackOptions& options) {
+  return {
+      cmd.add_option("--switch-rate", options.switch_rate,
+                     "With --track: probability that the formation changes between two readings, in (0, 1)")
+          ->default_val(options.switch_rate)
+          ->check(TrackCheck(&TrackOptions::switch_rate)),
+      cmd.add_option("--jump-share", options.jump_share,
+                     "With --track: share of a change that goes to formations that are not neighbours, in (0, 1]")
+          ->default_val(options.jump_share)
+          ->check(TrackCheck(&TrackOptions::jump_share)),
+      cmd.add_option("--outlier-probability", options.outlier_probability,
+                     "With --track: probability that a reading is an outlier no formation explains, in [0, 1)")
+          ->default_val(options.outlier_probability)
+          ->check(TrackCheck(&TrackOptions::outlier_probability)),
+      cmd.add_option("--lag", options.lag,
+                     "With --track: answer each reading after the next L (a fixed-lag smoother); 0 filters")
+          ->option_text("L")
+          ->default_val(options.lag)
+          ->check(TrackCheck(&TrackOptions::lag)),
+  };
+}
+
+}  // namespace cfid::app
