@@ -61,11 +61,13 @@ void PrintJson(const Library& library) {
                           {"inequalities", RowsJson(f.face.inequalities())},
                           {"equalities", RowsJson(f.face.equalities())},
                           {"inside", Names(library, library.nesting().containers(i))},
-                          {"contains", Names(library, library.nesting().nested(i))}});
+                          {"contains", Names(library, library.nesting().nested(i))},
+                          {"neighbours", Names(library, library.neighbours().neighbours(i))}});
   }
   nlohmann::ordered_json out = {{"meaning", "A w <= 0 and E w = 0 for every contact wrench w in the cone; "
                                             "inside: the formations whose cones contain this one's, "
-                                            "contains: those whose cones this one contains"},
+                                            "contains: those whose cones this one contains, "
+                                            "neighbours: the formations a contact state changes to (the tracker's graph)"},
                         {"hypotheses", std::move(hypotheses)}};
   std::cout << out.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
 }
@@ -101,6 +103,7 @@ void PrintText(const Library& library) {
     PrintRows("equalities E", f.face.equalities());
     PrintNames("inside (cones that contain this one)", Names(library, library.nesting().containers(i)));
     PrintNames("contains (cones inside this one)", Names(library, library.nesting().nested(i)));
+    PrintNames("neighbours (formations it changes to)", Names(library, library.neighbours().neighbours(i)));
   }
 }
 

@@ -20,6 +20,7 @@
 #include "cfid/lp.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
+#include "cfid/tracker.hpp"
 #include "glpk_membership.hpp"
 
 namespace {
@@ -280,6 +281,34 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
   state.counters["formations"] = static_cast<double>(library.size());
 }
 
+// The tracker's cost beside the identification it filters: the same 500 readings of the
+// library's formations, one after the other, identified alone (`identify`) or through a Tracker
+// with the default options (`track`), the specific method with N samples; the difference is
+// the filter's cost per reading. N = 16 makes the identification cheap, so that the difference
+// stands out of its noise (the filter does not depend on N).
+void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
+                   int samples, bool track) {
+  const cfid::Library library = cfid::Library::Load(library_path);
+  const cfid::SensorModel sensor = cfid::LoadSensorModel(sensor_path);
+  std::vector<cfid::ContactFormation> formations;
+  for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  cfid::IdentifyOptions options;
+  options.samples = samples;
+  const cfid::Identifier identifier(library, {}, sensor, options);
+  const std::vector<cfid::Wrench> readings = SimulatedReadings(formations, sensor, 500);
+  if (track) {
+    cfid::Tracker tracker(identifier);
+    std::size_t k = 0;
+    for (auto _ : state) benchmark::DoNotOptimize(tracker.Update(readings[k++ % readings.size()]));
+    state.counters["readings_per_second"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  } else {
+    IdentifyInTurn(state, identifier, readings);
+  }
+  state.counters["formations"] = static_cast<double>(library.size());
+  state.counters["edges"] = static_cast<double>(identifier.neighbours().edge_count());
+}
+
 void RegisterScale() {
   const char* scale = std::getenv("CFID_BENCH_SCALE");
   if (scale == nullptr) return;
@@ -295,6 +324,15 @@ void RegisterScale() {
         benchmark::RegisterBenchmark(("BM_IdentifyScale/" + stem + "/" + cfid::to_string(method) +
                                       (prune ? "/pruned" : "/every_field")).c_str(),
                                      BM_IdentifyScale, library, sensor, method, prune)
+            ->Unit(benchmark::kMicrosecond)
+            ->MinTime(2.0);
+      }
+    }
+    for (int samples : {16, cfid::kDefaultSpecificSamples}) {
+      for (bool track : {false, true}) {
+        benchmark::RegisterBenchmark(("BM_TrackScale/" + stem + "/N" + std::to_string(samples) +
+                                      (track ? "/track" : "/identify")).c_str(),
+                                     BM_TrackScale, library, sensor, samples, track)
             ->Unit(benchmark::kMicrosecond)
             ->MinTime(2.0);
       }

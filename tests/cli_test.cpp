@@ -122,7 +122,10 @@ TEST(CliTest, InspectJsonPrintsNineHypothesesWithUnitRows) {
     if (h["name"] != "vertex-face-x+y-") continue;
     EXPECT_EQ(h["inside"], nlohmann::json({"face-face", "edge-face-x+", "edge-face-y-"}));
     EXPECT_TRUE(h["contains"].empty());
+    // Its neighbours: the formations whose contacts hold its corner.
+    EXPECT_EQ(h["neighbours"], nlohmann::json({"face-face", "edge-face-x+", "edge-face-y-"}));
   }
+  EXPECT_EQ(hypotheses[0]["neighbours"].size(), 8u);
 }
 
 TEST(CliTest, InspectTextSucceeds) {
@@ -133,6 +136,7 @@ TEST(CliTest, InspectTextSucceeds) {
   EXPECT_NE(o.out.find("face-face"), std::string::npos);
   EXPECT_NE(o.out.find("contains (cones inside this one) (8):"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("inside (cones that contain this one) (3):"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("neighbours (formations it changes to) (8):"), std::string::npos) << o.out;
 }
 
 TEST(CliTest, HelpExitsZero) {
