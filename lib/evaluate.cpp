@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -102,6 +103,70 @@ Scores Score(const std::vector<std::size_t>& predicted,
                                     std::abs(static_cast<double>(b.correct) / count - b.confidence_sum / count);
   }
   if (s.log_loss_readings > 0) s.log_loss = log_loss_sum / static_cast<double>(s.log_loss_readings);
+  return s;
+}
+
+double SequenceScores::accuracy() const {
+  return readings == 0 ? 0.0 : static_cast<double>(correct) / static_cast<double>(readings);
+}
+
+double SequenceScores::settled_accuracy() const {
+  return settled_readings == 0
+             ? 0.0
+             : static_cast<double>(settled_correct) / static_cast<double>(settled_readings);
+}
+
+double SequenceScores::settled_error_rate() const {
+  return settled_readings == 0 ? 0.0
+                               : static_cast<double>(settled_readings - settled_correct) /
+                                     static_cast<double>(settled_readings);
+}
+
+double SequenceScores::false_switches_per_10k() const {
+  return readings == 0 ? 0.0 : 1e4 * static_cast<double>(false_switches) / static_cast<double>(readings);
+}
+
+std::optional<std::size_t> NearestRankPercentile(std::vector<std::size_t> values, double p) {
+  CFID_THROW_UNLESS(p >= 0 && p <= 100, "a percentile must be in [0, 100]");
+  if (values.empty()) return std::nullopt;
+  // p m / 100 with the product first: exact for whole p, so that 95 of 20 values is rank 19.
+  const double rank = std::ceil(p * static_cast<double>(values.size()) / 100);
+  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(rank)) - 1;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+SequenceScores ScoreSequence(const std::vector<std::size_t>& predicted,
+                             const std::vector<std::size_t>& truth, std::size_t settle) {
+  CFID_THROW_UNLESS(!truth.empty(), "there is no reading in the sequence to score");
+  CFID_THROW_UNLESS(predicted.size() == truth.size(),
+                    "the answers (" + std::to_string(predicted.size()) + ") and the true formations (" +
+                        std::to_string(truth.size()) + ") of the sequence differ in number");
+  SequenceScores s;
+  s.readings = truth.size();
+  std::size_t segment_start = 0;
+  bool found = false;  // whether the segment has had a right answer yet
+  for (std::size_t t = 0; t < truth.size(); ++t) {
+    if (t > 0 && truth[t] != truth[t - 1]) {
+      ++s.switches;
+      segment_start = t;
+      found = false;
+    }
+    const bool right = predicted[t] == truth[t];
+    const bool settled = t - segment_start >= settle;
+    s.correct += right;
+    s.settled_readings += settled;
+    s.settled_correct += settled && right;
+    const bool changed = t > 0 && predicted[t] != predicted[t - 1];
+    if (changed && !(right && !found)) ++s.false_switches;
+    if (right && !found) {
+      found = true;
+      // The first segment starts with the sequence, not with a switch: it has no delay.
+      if (segment_start > 0) s.delays.push_back(t - segment_start);
+    }
+  }
+  s.median_delay = NearestRankPercentile(s.delays, 50);
+  s.p95_delay = NearestRankPercentile(s.delays, 95);
   return s;
 }
 

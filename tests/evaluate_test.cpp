@@ -1,5 +1,6 @@
 // The evaluation (evaluate.hpp): a library run over simulated readings of known formations, its
-// confusion matrix, scores, inherent ambiguity and calibration bins, and its refusals.
+// confusion matrix, scores, inherent ambiguity and calibration bins, and its refusals; the scores
+// of a sequence (ScoreSequence) on sequences made by hand.
 
 #include <cmath>
 #include <limits>
@@ -350,6 +351,148 @@ TEST(ScoreTest, RefusesMismatchedLengthsAndConfidencesOutsideTheUnitInterval) {
                               {"differ in number"}));
   EXPECT_TRUE(ThrowsErrorWith([] { (void)Score({0}, {1.5}, {0}, {0.5}, {false}, {true}); },
                               {"outside [0, 1]"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// ScoreSequence on sequences made by hand, against values computed by hand.
+
+// `count` copies of `value`, appended to `v`.
+void Append(std::vector<std::size_t>& v, std::size_t count, std::size_t value) { v.insert(v.end(), count, value); }
+
+TEST(ScoreSequenceTest, OneSwitchDetectedAfterThreeReadings) {
+  // Six readings of 0, then six of 1 (the switch at 6); the answer follows at 9.
+  const std::vector<std::size_t> truth = {0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1};
+  const std::vector<std::size_t> predicted = {0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1};
+  const SequenceScores s = ScoreSequence(predicted, truth, 2);
+  EXPECT_EQ(s.readings, 12u);
+  EXPECT_EQ(s.correct, 9u);
+  EXPECT_DOUBLE_EQ(s.accuracy(), 0.75);
+  EXPECT_EQ(s.switches, 1u);
+  EXPECT_EQ(s.delays, std::vector<std::size_t>{3});
+  EXPECT_EQ(s.missed(), 0u);
+  EXPECT_EQ(s.median_delay, 3u);
+  EXPECT_EQ(s.p95_delay, 3u);
+  // The one change, at 9, is the detection.
+  EXPECT_EQ(s.false_switches, 0u);
+  EXPECT_DOUBLE_EQ(s.false_switches_per_10k(), 0.0);
+  // Settled: 2..5 (right) and 8..11 (8 wrong).
+  EXPECT_EQ(s.settled_readings, 8u);
+  EXPECT_EQ(s.settled_correct, 7u);
+  EXPECT_DOUBLE_EQ(s.settled_accuracy(), 7.0 / 8);
+  EXPECT_DOUBLE_EQ(s.settled_error_rate(), 1.0 / 8);
+}
+
+TEST(ScoreSequenceTest, ASwitchNeverAnsweredIsMissedAndAWrongChangeIsFalse) {
+  // 0 0 0 0 | 1 1 1 1 | 2 2 2 2: the answer goes to 3 at the first switch (false, and the switch
+  // to 1 is missed), and to 2 at once at the second (detected with delay 0).
+  std::vector<std::size_t> truth, predicted;
+  for (const std::size_t t : {0, 1, 2}) Append(truth, 4, t);
+  for (const std::size_t p : {0, 3, 2}) Append(predicted, 4, p);
+  const SequenceScores s = ScoreSequence(predicted, truth, 0);
+  EXPECT_EQ(s.switches, 2u);
+  EXPECT_EQ(s.delays, std::vector<std::size_t>{0});
+  EXPECT_EQ(s.missed(), 1u);
+  EXPECT_EQ(s.false_switches, 1u);
+  EXPECT_EQ(s.correct, 8u);
+  // settle 0: every reading is settled.
+  EXPECT_EQ(s.settled_readings, 12u);
+  EXPECT_EQ(s.settled_correct, 8u);
+
+  // Missed at the end of the sequence; no delay at all.
+  const SequenceScores end = ScoreSequence({0, 0, 0, 0}, {0, 0, 1, 1}, 0);
+  EXPECT_EQ(end.switches, 1u);
+  EXPECT_EQ(end.missed(), 1u);
+  EXPECT_TRUE(end.delays.empty());
+  EXPECT_FALSE(end.median_delay.has_value());
+  EXPECT_FALSE(end.p95_delay.has_value());
+  EXPECT_EQ(end.false_switches, 0u);
+}
+
+TEST(ScoreSequenceTest, FlickerCountsEveryChangeAsFalse) {
+  // One formation throughout; the answer leaves it twice and comes back twice.
+  const std::vector<std::size_t> truth(10, 0);
+  const std::vector<std::size_t> predicted = {0, 0, 1, 0, 0, 2, 2, 0, 0, 0};
+  const SequenceScores s = ScoreSequence(predicted, truth, 0);
+  EXPECT_EQ(s.switches, 0u);
+  EXPECT_EQ(s.false_switches, 4u);
+  EXPECT_DOUBLE_EQ(s.false_switches_per_10k(), 4000.0);
+  EXPECT_EQ(s.correct, 7u);
+
+  // Within a segment: a wrong change before the detection is false, the detection is not.
+  const SequenceScores late = ScoreSequence({0, 0, 0, 0, 2, 1, 1}, {0, 0, 0, 1, 1, 1, 1}, 0);
+  EXPECT_EQ(late.delays, std::vector<std::size_t>{2});
+  EXPECT_EQ(late.false_switches, 1u);
+}
+
+TEST(ScoreSequenceTest, FindingTheFirstFormationIsNoFalseSwitchNorADelay) {
+  const SequenceScores s = ScoreSequence({1, 1, 0, 0, 0}, {0, 0, 0, 0, 0}, 0);
+  EXPECT_EQ(s.switches, 0u);
+  EXPECT_TRUE(s.delays.empty());
+  EXPECT_EQ(s.false_switches, 0u);
+  // An answer already right when the truth switches to it: delay 0, and no change at all.
+  const SequenceScores at_once = ScoreSequence({1, 1, 1, 1}, {0, 0, 1, 1}, 0);
+  EXPECT_EQ(at_once.delays, std::vector<std::size_t>{0});
+  EXPECT_EQ(at_once.false_switches, 0u);
+}
+
+TEST(ScoreSequenceTest, SettleLeavesOutTheFirstReadingsOfEverySegmentTheFirstIncluded) {
+  // Wrong (9) for the first three readings of each segment, right after.
+  const std::vector<std::size_t> truth = {0, 0, 0, 0, 0, 1, 1, 1, 1, 1};
+  const std::vector<std::size_t> predicted = {9, 9, 9, 0, 0, 9, 9, 9, 1, 1};
+  const SequenceScores s = ScoreSequence(predicted, truth, 3);
+  EXPECT_EQ(s.settled_readings, 4u);  // 3, 4, 8, 9
+  EXPECT_EQ(s.settled_correct, 4u);
+  EXPECT_DOUBLE_EQ(s.settled_accuracy(), 1.0);
+  EXPECT_DOUBLE_EQ(s.settled_error_rate(), 0.0);
+  EXPECT_DOUBLE_EQ(s.accuracy(), 0.4);
+  // Changes: 3 (finds 0), 5 (to 9: false), 8 (detects 1 after 3 readings).
+  EXPECT_EQ(s.delays, std::vector<std::size_t>{3});
+  EXPECT_EQ(s.false_switches, 1u);
+  EXPECT_EQ(ScoreSequence(predicted, truth, 0).settled_readings, 10u);
+  EXPECT_EQ(ScoreSequence(predicted, truth, 4).settled_readings, 2u);
+  // Longer than every segment: nothing settled, and its scores are 0.
+  const SequenceScores none = ScoreSequence(predicted, truth, 100);
+  EXPECT_EQ(none.settled_readings, 0u);
+  EXPECT_DOUBLE_EQ(none.settled_accuracy(), 0.0);
+  EXPECT_DOUBLE_EQ(none.settled_error_rate(), 0.0);
+}
+
+TEST(ScoreSequenceTest, NearestRankPercentiles) {
+  std::vector<std::size_t> values;
+  for (std::size_t v = 20; v >= 1; --v) values.push_back(v);
+  EXPECT_EQ(NearestRankPercentile(values, 50), 10u);   // rank ceil(10) = 10
+  EXPECT_EQ(NearestRankPercentile(values, 95), 19u);   // rank ceil(19) = 19
+  EXPECT_EQ(NearestRankPercentile(values, 100), 20u);
+  EXPECT_EQ(NearestRankPercentile(values, 0), 1u);
+  EXPECT_EQ(NearestRankPercentile({1, 2, 3}, 50), 2u);   // rank ceil(1.5) = 2
+  EXPECT_EQ(NearestRankPercentile({1, 2, 3}, 95), 3u);   // rank ceil(2.85) = 3
+  EXPECT_EQ(NearestRankPercentile({4, 1}, 50), 1u);      // rank 1: the lower of two
+  EXPECT_EQ(NearestRankPercentile({7}, 95), 7u);
+  EXPECT_FALSE(NearestRankPercentile({}, 50).has_value());
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)NearestRankPercentile({1}, 101); }, {"[0, 100]"}));
+
+  // 20 switches between 0 and 1, every 30 readings, answered after 0, 1, ..., 19 readings.
+  std::vector<std::size_t> truth, predicted;
+  Append(truth, 30, 0);
+  Append(predicted, 30, 0);
+  for (std::size_t k = 1; k <= 20; ++k) {
+    const std::size_t delay = k - 1;
+    Append(truth, 30, k % 2);
+    Append(predicted, delay, (k + 1) % 2);
+    Append(predicted, 30 - delay, k % 2);
+  }
+  const SequenceScores s = ScoreSequence(predicted, truth, 0);
+  EXPECT_EQ(s.switches, 20u);
+  EXPECT_EQ(s.delays.size(), 20u);
+  EXPECT_EQ(s.median_delay, 9u);
+  EXPECT_EQ(s.p95_delay, 18u);
+  EXPECT_EQ(s.false_switches, 0u);
+}
+
+TEST(ScoreSequenceTest, RefusesAnEmptySequenceAndMismatchedLengths) {
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)ScoreSequence({}, {}, 0); }, {"no reading"}));
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)ScoreSequence({0, 1}, {0, 1, 1}, 0); },
+                              {"answers (2)", "true formations (3)", "differ in number"}));
 }
 
 // Hand-built noise-free readings: a face-face load with 98% of its normal force on one corner is,

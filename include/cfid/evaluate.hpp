@@ -140,6 +140,72 @@ struct Evaluation {
                            const std::vector<std::optional<double>>& true_confidence,
                            const std::vector<bool>& unique, const std::vector<bool>& include);
 
+/// The default number of readings after a true switch (or the start of the sequence) that the
+/// settled scores leave out: a twentieth of a second at 1 kHz, about what a filter with the
+/// default switch rate needs to follow a change (docs/evaluation.md).
+inline constexpr std::size_t kDefaultSettle = 50;
+
+/// How a sequence of answers follows a sequence of true formations (docs/evaluation.md,
+/// "Scoring a sequence"). Readings are numbered t = 0..n-1 in order.
+///
+/// - A **true switch** is a reading t >= 1 with truth[t] != truth[t-1]. The switches and the
+///   start of the sequence cut it into **segments**; reading t's segment starts at s(t), the
+///   last switch at or before t, or 0.
+/// - Reading t is **settled** when t - s(t) >= settle: the first `settle` readings of every
+///   segment, the first segment's included, are left out of the settled scores.
+/// - A switch at t is **detected** at the first t' of its segment with predicted[t'] ==
+///   truth[t]; its **delay** is t' - t (0 when the answer was right at once). A switch whose
+///   segment has no such reading is **missed**.
+/// - A **change of the answer** is a reading t >= 1 with predicted[t] != predicted[t-1]. It is a
+///   detection when predicted[t] == truth[t] and no earlier reading of its segment was answered
+///   right (in the first segment: the filter finding the first formation); every other change is
+///   a **false switch**: a change to a wrong answer, or back to the right one after it had
+///   been found (flicker costs two false switches per excursion).
+struct SequenceScores {
+  /// n, the readings scored.
+  std::size_t readings = 0;
+  /// Readings with predicted[t] == truth[t].
+  std::size_t correct = 0;
+  /// Settled readings, and how many of those are right.
+  std::size_t settled_readings = 0;
+  std::size_t settled_correct = 0;
+  /// The true switches.
+  std::size_t switches = 0;
+  /// The detected switches' delays, in readings, in the order of the switches; the others are
+  /// missed (switches - delays.size()).
+  std::vector<std::size_t> delays;
+  /// The nearest-rank median and 95th percentile of `delays` (the ceil(p m / 100)-th smallest
+  /// of m delays); empty when no switch was detected.
+  std::optional<std::size_t> median_delay;
+  std::optional<std::size_t> p95_delay;
+  /// Changes of the answer that are not detections.
+  std::size_t false_switches = 0;
+
+  /// correct / readings (0 for no reading).
+  [[nodiscard]] double accuracy() const;
+  /// settled_correct / settled_readings (0 when no reading is settled).
+  [[nodiscard]] double settled_accuracy() const;
+  /// The wrong share of the settled readings (0 when no reading is settled).
+  [[nodiscard]] double settled_error_rate() const;
+  /// The switches never detected.
+  [[nodiscard]] std::size_t missed() const { return switches - delays.size(); }
+  /// false_switches per 10,000 readings.
+  [[nodiscard]] double false_switches_per_10k() const;
+};
+
+/// The nearest-rank p-th percentile of `values`: the ceil(p m / 100)-th smallest of the m values
+/// (the smallest for p = 0); empty for no value.
+/// @throws cfid::Error if p is outside [0, 100].
+[[nodiscard]] std::optional<std::size_t> NearestRankPercentile(std::vector<std::size_t> values,
+                                                               double p);
+
+/// Scores the answers `predicted` for a sequence of readings of the formations `truth` (any
+/// indices: formations or feature sets), as SequenceScores defines.
+/// @throws cfid::Error if the sequence is empty or the lengths differ.
+[[nodiscard]] SequenceScores ScoreSequence(const std::vector<std::size_t>& predicted,
+                                           const std::vector<std::size_t>& truth,
+                                           std::size_t settle = kDefaultSettle);
+
 /// Identifies every reading with `library` and scores it against `truth`.
 /// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
 ///   library, some truth records have the noise-free wrench and others not, an option is out of
