@@ -40,6 +40,40 @@ std::vector<bool> Ambiguity(const Library& library, const SensorModel& sensor,
   return ambiguous;
 }
 
+// Refuses an empty set of readings, or one whose number differs from the truth's.
+void CheckCounts(const std::vector<Wrench>& readings_S, const std::vector<TruthRecord>& truth) {
+  CFID_THROW_UNLESS(!readings_S.empty(), "there are no readings to evaluate");
+  CFID_THROW_UNLESS(readings_S.size() == truth.size(),
+                    "the readings (" + std::to_string(readings_S.size()) +
+                        ") and the truth records (" + std::to_string(truth.size()) +
+                        ") differ in number");
+}
+
+// The library index of each truth record's formation.
+std::vector<std::size_t> TrueFormations(const Identifier& identifier,
+                                        const std::vector<TruthRecord>& truth) {
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t i = 0; i < identifier.size(); ++i) index_of[identifier.name(i)] = i;
+  std::vector<std::size_t> true_index(truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const auto found = index_of.find(truth[k].name);
+    CFID_THROW_UNLESS(found != index_of.end(), "truth record " + std::to_string(k) +
+                                                   ": formation '" + truth[k].name +
+                                                   "' is not in the library");
+    true_index[k] = found->second;
+  }
+  return true_index;
+}
+
+// Identifier::CheckReading, its message naming reading k.
+void CheckReadingNumbered(const Identifier& identifier, const Wrench& g_hat_S, std::size_t k) {
+  try {
+    identifier.CheckReading(g_hat_S);
+  } catch (const Error& e) {
+    throw Error("reading " + std::to_string(k) + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 double Scores::accuracy() const {
@@ -191,11 +225,7 @@ std::size_t Evaluation::unambiguous_correct() const {
 Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                     const std::vector<Wrench>& readings_S, const std::vector<TruthRecord>& truth,
                     const EvaluationOptions& options) {
-  CFID_THROW_UNLESS(!readings_S.empty(), "there are no readings to evaluate");
-  CFID_THROW_UNLESS(readings_S.size() == truth.size(),
-                    "the readings (" + std::to_string(readings_S.size()) +
-                        ") and the truth records (" + std::to_string(truth.size()) +
-                        ") differ in number");
+  CheckCounts(readings_S, truth);
   if (!(std::isfinite(options.ambiguity_radius) && options.ambiguity_radius > 0)) {
     std::ostringstream out;
     out << "the ambiguity radius must be finite and > 0 (got " << options.ambiguity_radius << ")";
@@ -203,31 +233,18 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   }
   const Identifier identifier(library, {}, sensor, options.identify);
   Evaluation result;
-  std::map<std::string, std::size_t> index_of;
-  for (std::size_t i = 0; i < identifier.size(); ++i) {
-    result.names.push_back(identifier.name(i));
-    index_of[identifier.name(i)] = i;
-  }
+  for (std::size_t i = 0; i < identifier.size(); ++i) result.names.push_back(identifier.name(i));
   const std::size_t n = identifier.size();
   result.confusion.assign(n, std::vector<std::size_t>(n, 0));
   result.formations.assign(n, FormationScore{});
-  std::vector<std::size_t> true_index(truth.size());
+  const std::vector<std::size_t> true_index = TrueFormations(identifier, truth);
   bool has_noise_free = !truth.empty();
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const auto found = index_of.find(truth[k].name);
-    CFID_THROW_UNLESS(found != index_of.end(), "truth record " + std::to_string(k) +
-                                                   ": formation '" + truth[k].name +
-                                                   "' is not in the library");
-    true_index[k] = found->second;
     CFID_THROW_UNLESS(truth[k].noise_free_S.has_value() == truth.front().noise_free_S.has_value(),
                       "truth record " + std::to_string(k) +
                           ": either every record has its noise-free wrench or none has");
     has_noise_free = has_noise_free && truth[k].noise_free_S.has_value();
-    try {
-      identifier.CheckReading(readings_S[k]);
-    } catch (const Error& e) {
-      throw Error("reading " + std::to_string(k) + ": " + e.what());
-    }
+    CheckReadingNumbered(identifier, readings_S[k], k);
     if (truth[k].noise_free_S.has_value()) {
       try {
         identifier.CheckReading(*truth[k].noise_free_S);
@@ -294,6 +311,46 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   };
   result.pose = LevelScores{pose(all), pose(unambiguous)};
   result.formation = LevelScores{formation(all), formation(unambiguous)};
+  return result;
+}
+
+SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& sensor,
+                                    const std::vector<Wrench>& readings_S,
+                                    const std::vector<TruthRecord>& truth,
+                                    const SequenceEvaluationOptions& options) {
+  CheckCounts(readings_S, truth);
+  CheckTrackOptions(options.track);
+  const Identifier identifier(library, {}, sensor, options.identify);
+  SequenceEvaluation result;
+  for (std::size_t i = 0; i < identifier.size(); ++i) result.names.push_back(identifier.name(i));
+  for (std::size_t k = 0; k < identifier.feature_set_count(); ++k) {
+    result.feature_sets.push_back(identifier.feature_set_name(k));
+  }
+  result.truth = TrueFormations(identifier, truth);
+  for (const std::size_t t : result.truth) result.true_feature_set.push_back(identifier.feature_set(t));
+  // Every reading before the first: a bad one late in a long sequence fails at once, by number.
+  for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(identifier, readings_S[k], k);
+
+  Tracker tracker(identifier, options.track);
+  auto record = [&result](const TrackResult& r) {
+    CFID_DEMAND(r.index == result.tracked.predicted.size());
+    result.tracked.predicted.push_back(r.ranked.front());
+    result.tracked.predicted_feature_set.push_back(r.feature_sets.front().feature_set);
+    result.single.predicted.push_back(r.single->ranked.front().hypothesis);
+    result.single.predicted_feature_set.push_back(r.single->feature_sets.front().feature_set);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  for (const Wrench& reading : readings_S) {
+    if (const TrackResult* r = tracker.Update(reading)) record(*r);
+  }
+  while (const TrackResult* r = tracker.Flush()) record(*r);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CFID_DEMAND(result.tracked.predicted.size() == readings_S.size());
+
+  for (SequenceAnswers* answers : {&result.tracked, &result.single}) {
+    answers->pose = ScoreSequence(answers->predicted, result.truth, options.settle);
+    answers->formation = ScoreSequence(answers->predicted_feature_set, result.true_feature_set, options.settle);
+  }
   return result;
 }
 

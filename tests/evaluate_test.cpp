@@ -1,6 +1,7 @@
 // The evaluation (evaluate.hpp): a library run over simulated readings of known formations, its
 // confusion matrix, scores, inherent ambiguity and calibration bins, and its refusals; the scores
-// of a sequence (ScoreSequence) on sequences made by hand.
+// of a sequence (ScoreSequence) on sequences made by hand, and a Tracker's scored on one
+// (EvaluateSequence).
 
 #include <cmath>
 #include <limits>
@@ -493,6 +494,88 @@ TEST(ScoreSequenceTest, RefusesAnEmptySequenceAndMismatchedLengths) {
   EXPECT_TRUE(ThrowsErrorWith([] { (void)ScoreSequence({}, {}, 0); }, {"no reading"}));
   EXPECT_TRUE(ThrowsErrorWith([] { (void)ScoreSequence({0, 1}, {0, 1, 1}, 0); },
                               {"answers (2)", "true formations (3)", "differ in number"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// EvaluateSequence: one Tracker over a sequence, its answers and the single-reading ones scored.
+
+// 150 light-load readings (0.5 to 5 N) of face-face, then 150 of vertex-face-x+y-.
+const Data& PlateSequenceData() {
+  static const Data data = [] {
+    Data d;
+    for (const char* name : {"face-face", "vertex-face-x+y-"}) {
+      SimulationOptions options;
+      options.trials = 150;
+      options.seed = 7;
+      options.min_normal_force = 0.5;
+      options.max_normal_force = 5;
+      for (std::size_t i = 0; i < PlateHypotheses().size(); ++i) {
+        if (PlateHypotheses()[i].name() == name) options.formations = {i};
+      }
+      for (const SimulatedReading& r : Simulate(PlateHypotheses(), PlateSensor(), options)) {
+        d.readings.push_back(r.reading_S);
+        d.truth.push_back(TruthRecord{name, std::nullopt});
+      }
+    }
+    return d;
+  }();
+  return data;
+}
+
+TEST(EvaluateSequenceTest, ScoresTheTrackersAnswersAndTheSingleReadingOnesOfEvaluate) {
+  const Data& data = PlateSequenceData();
+  SequenceEvaluationOptions options;
+  options.settle = 30;
+  const SequenceEvaluation e = EvaluateSequence(PlateLibrary(), PlateSensor(), data.readings, data.truth, options);
+  ASSERT_EQ(e.readings(), 300u);
+  ASSERT_EQ(e.tracked.predicted.size(), 300u);
+  ASSERT_EQ(e.single.predicted.size(), 300u);
+  EXPECT_EQ(e.names.size(), PlateLibrary().size());
+  EXPECT_EQ(e.feature_sets, e.names);  // the plate's names have no pose
+  // The single-reading answers are Evaluate's.
+  EXPECT_EQ(e.single.predicted, Evaluate(PlateLibrary(), PlateSensor(), data.readings, data.truth).predicted);
+  for (const SequenceAnswers* a : {&e.tracked, &e.single}) {
+    const SequenceScores expected = ScoreSequence(a->predicted, e.truth, 30);
+    EXPECT_EQ(a->pose.correct, expected.correct);
+    EXPECT_EQ(a->pose.settled_correct, expected.settled_correct);
+    EXPECT_EQ(a->pose.delays, expected.delays);
+    EXPECT_EQ(a->pose.false_switches, expected.false_switches);
+    EXPECT_EQ(a->pose.switches, 1u);
+    EXPECT_EQ(a->pose.settled_readings, 300u - 2 * 30);
+    EXPECT_EQ(a->formation.correct, ScoreSequence(a->predicted_feature_set, e.true_feature_set, 30).correct);
+  }
+  EXPECT_EQ(e.tracked.pose.missed(), 0u);
+  EXPECT_GE(e.tracked.pose.settled_accuracy(), e.single.pose.settled_accuracy());
+  EXPECT_LE(e.tracked.pose.false_switches, e.single.pose.false_switches);
+}
+
+TEST(EvaluateSequenceTest, Refusals) {
+  const Data& data = PlateSequenceData();
+  EXPECT_TRUE(ThrowsErrorWith([] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), {}, {}); },
+                              {"no readings"}));
+  const std::vector<TruthRecord> short_truth(data.truth.begin(), data.truth.begin() + 5);
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), data.readings, short_truth); },
+      {"readings (300)", "truth records (5)"}));
+  std::vector<TruthRecord> unknown = data.truth;
+  unknown[4].name = "no-such-formation";
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), data.readings, unknown); },
+      {"truth record 4", "'no-such-formation'"}));
+  std::vector<Wrench> bad = data.readings;
+  bad[250](2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), bad, data.truth); }, {"reading 250"}));
+  SequenceEvaluationOptions options;
+  options.track.switch_rate = 0;
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), data.readings, data.truth, options); },
+      {"switch rate"}));
+  options = {};
+  options.identify.method = IdentifyMethod::kPaper;
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)EvaluateSequence(PlateLibrary(), PlateSensor(), data.readings, data.truth, options); },
+      {"specific method"}));
 }
 
 // Hand-built noise-free readings: a face-face load with 98% of its normal force on one corner is,

@@ -12,6 +12,7 @@
 #include "cfid/library.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
+#include "cfid/tracker.hpp"
 #include "cfid/wrench.hpp"
 
 namespace cfid {
@@ -205,6 +206,59 @@ struct SequenceScores {
 [[nodiscard]] SequenceScores ScoreSequence(const std::vector<std::size_t>& predicted,
                                            const std::vector<std::size_t>& truth,
                                            std::size_t settle = kDefaultSettle);
+
+/// Parameters of a sequence evaluation.
+struct SequenceEvaluationOptions {
+  /// How each reading is identified; the method must be specific (the Tracker needs its
+  /// likelihoods).
+  IdentifyOptions identify;
+  /// The tracker's model.
+  TrackOptions track;
+  /// The readings after each true switch (and the start) that the settled scores leave out.
+  std::size_t settle = kDefaultSettle;
+};
+
+/// One way of answering a sequence, reading by reading, and its scores.
+struct SequenceAnswers {
+  /// Per reading: the best formation.
+  std::vector<std::size_t> predicted;
+  /// Per reading: the best feature set (by summed confidence).
+  std::vector<std::size_t> predicted_feature_set;
+  /// The scores of the formation at its pose (`predicted`) and of the feature set.
+  SequenceScores pose;
+  SequenceScores formation;
+};
+
+/// The result of a sequence evaluation. Formation indices are the library's, feature sets are
+/// numbered as Identifier::feature_set_name numbers them.
+struct SequenceEvaluation {
+  /// The formations, in library order, and the feature sets.
+  std::vector<std::string> names;
+  std::vector<std::string> feature_sets;
+  /// Per reading: the true formation and its feature set.
+  std::vector<std::size_t> truth;
+  std::vector<std::size_t> true_feature_set;
+  /// The Tracker's answers (TrackResult::ranked and feature_sets), and the single-reading ones
+  /// for the same readings (TrackResult::single).
+  SequenceAnswers tracked;
+  SequenceAnswers single;
+  /// Wall time spent identifying and tracking, seconds.
+  double seconds = 0;
+
+  /// The number of readings evaluated.
+  [[nodiscard]] std::size_t readings() const { return truth.size(); }
+};
+
+/// Runs `readings_S`, in order, through one new Tracker over `library` (they are one sequence)
+/// and scores its answers and the single-reading answers for the same readings against
+/// `truth` with ScoreSequence. The noise-free wrenches of `truth` are not used.
+/// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
+///   library, an option is out of range (CheckTrackOptions among them), the method is not
+///   specific, or a reading is refused (Identifier::CheckReading), naming the record.
+[[nodiscard]] SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& sensor,
+                                                  const std::vector<Wrench>& readings_S,
+                                                  const std::vector<TruthRecord>& truth,
+                                                  const SequenceEvaluationOptions& options = {});
 
 /// Identifies every reading with `library` and scores it against `truth`.
 /// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
