@@ -1,11 +1,16 @@
 // cfid evaluate LIBRARY --sensor SENSOR.json --input readings.csv --truth truth.csv
 //               [--method specific|paper] [--json] [--plot FILE.svg|FILE.png]
 //               [--ambiguity-radius R] [identification options]
+// cfid evaluate LIBRARY --sensor SENSOR.json --input readings.csv --truth truth.csv --track
+//               [--switch-rate r] [--jump-share s] [--outlier-probability d] [--lag L]
+//               [--settle k] [--json] [identification options]
 
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -29,7 +34,10 @@ struct EvaluateArgs {
   std::string method;
   std::string plot;
   bool json = false;
+  bool track = false;
   EvaluationOptions options;
+  // With --track: the tracker's model and the settled readings (options.identify is used).
+  SequenceEvaluationOptions sequence;
 };
 
 double Share(std::size_t part, std::size_t whole) {
@@ -180,6 +188,120 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
   }
 }
 
+nlohmann::ordered_json SequenceScoresJson(const SequenceScores& s) {
+  auto delay = [](const std::optional<std::size_t>& d) {
+    return d.has_value() ? nlohmann::ordered_json(*d) : nlohmann::ordered_json(nullptr);
+  };
+  return {{"readings", s.readings},
+          {"correct", s.correct},
+          {"accuracy", s.accuracy()},
+          {"settled_readings", s.settled_readings},
+          {"settled_correct", s.settled_correct},
+          {"settled_accuracy", s.settled_accuracy()},
+          {"settled_error_rate", s.settled_error_rate()},
+          {"switches", s.switches},
+          {"detected", s.delays.size()},
+          {"missed", s.missed()},
+          {"median_delay", delay(s.median_delay)},
+          {"p95_delay", delay(s.p95_delay)},
+          {"delays", s.delays},
+          {"false_switches", s.false_switches},
+          {"false_switches_per_10k", s.false_switches_per_10k()}};
+}
+
+nlohmann::ordered_json AnswersJson(const SequenceAnswers& a) {
+  return {{"pose", SequenceScoresJson(a.pose)}, {"formation", SequenceScoresJson(a.formation)}};
+}
+
+nlohmann::ordered_json SequenceJson(const SequenceEvaluation& e, const SequenceEvaluationOptions& options) {
+  return {{"method", to_string(options.identify.method)},
+          {"readings", e.readings()},
+          {"settle", options.settle},
+          {"track",
+           {{"switch_rate", options.track.switch_rate},
+            {"jump_share", options.track.jump_share},
+            {"outlier_probability", options.track.outlier_probability},
+            {"lag", options.track.lag}}},
+          {"seconds", e.seconds},
+          {"readings_per_second", e.seconds > 0 ? static_cast<double>(e.readings()) / e.seconds : 0.0},
+          {"names", e.names},
+          {"feature_sets", e.feature_sets},
+          {"tracked", AnswersJson(e.tracked)},
+          {"single", AnswersJson(e.single)}};
+}
+
+// A delay, or n/a when no switch was detected.
+std::string DelayText(const std::optional<std::size_t>& d) {
+  return d.has_value() ? std::to_string(*d) : "n/a";
+}
+
+// The rows of one level, the tracked answer beside the single-reading one; the rows of the
+// switches only when `switches`.
+void PrintSequenceRows(const char* level, const SequenceScores& tracked, const SequenceScores& single,
+                       bool switches) {
+  std::printf("\n%-34s  %10s  %14s\n", level, "tracked", "single reading");
+  auto rate = [](const char* title, double a, double b) {
+    std::printf("%-34s  %10.4f  %14.4f\n", title, a, b);
+  };
+  rate("accuracy", tracked.accuracy(), single.accuracy());
+  if (tracked.settled_readings == 0) {
+    std::printf("%-34s  %10s  %14s\n", "accuracy, settled", "n/a", "n/a");
+  } else {
+    rate("accuracy, settled", tracked.settled_accuracy(), single.settled_accuracy());
+    rate("error rate, settled", tracked.settled_error_rate(), single.settled_error_rate());
+  }
+  if (!switches) return;
+  auto text = [](const char* title, const std::string& a, const std::string& b) {
+    std::printf("%-34s  %10s  %14s\n", title, a.c_str(), b.c_str());
+  };
+  text("median detection delay (readings)", DelayText(tracked.median_delay), DelayText(single.median_delay));
+  text("p95 detection delay (readings)", DelayText(tracked.p95_delay), DelayText(single.p95_delay));
+  text("missed switches", std::to_string(tracked.missed()) + "/" + std::to_string(tracked.switches),
+       std::to_string(single.missed()) + "/" + std::to_string(single.switches));
+  std::printf("%-34s  %10.1f  %14.1f\n", "false switches per 10,000 readings",
+              tracked.false_switches_per_10k(), single.false_switches_per_10k());
+}
+
+void PrintSequenceText(const SequenceEvaluation& e, const SequenceEvaluationOptions& options) {
+  const TrackOptions& track = options.track;
+  std::printf("method %s, one sequence of %zu readings identified and tracked in %.3f s (%.0f "
+              "readings/s)\n",
+              to_string(options.identify.method), e.readings(), e.seconds,
+              e.seconds > 0 ? static_cast<double>(e.readings()) / e.seconds : 0.0);
+  std::printf("tracker: switch rate %g, jump share %g, outlier probability %g, lag %d\n",
+              track.switch_rate, track.jump_share, track.outlier_probability, track.lag);
+  std::printf("true switches: %zu; settled: %zu readings, each at least %zu after the last switch "
+              "or the start\n",
+              e.tracked.pose.switches, e.tracked.pose.settled_readings, options.settle);
+  PrintSequenceRows("pose (the formation named)", e.tracked.pose, e.single.pose, true);
+  PrintSequenceRows("formation (its feature set)", e.tracked.formation, e.single.formation, false);
+  std::printf("(definitions: docs/evaluation.md, \"Scoring a sequence\")\n");
+}
+
+void RunEvaluateSequence(EvaluateArgs args) {
+  args.sequence.identify = WithMethod(args.options.identify, args.method);
+  const Library library = Library::Load(args.library);
+  const SensorModel sensor = LoadSensorModel(args.sensor);
+  const std::vector<Wrench> readings = LoadReadingsCsv(args.input);
+  const std::vector<TruthRecord> truth = LoadTruthCsv(args.truth);
+  const SequenceEvaluation evaluation = [&] {
+    try {
+      return EvaluateSequence(library, sensor, readings, truth, args.sequence);
+    } catch (const Error& e) {
+      throw Error("evaluating the sequence " + args.input + " against " + args.truth + " with " +
+                  args.library + ": " + e.what());
+    }
+  }();
+  if (args.json) {
+    std::cout << SequenceJson(evaluation, args.sequence)
+                     .dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace)
+              << "\n";
+  } else {
+    PrintSequenceText(evaluation, args.sequence);
+  }
+  std::fflush(stdout);
+}
+
 void RunEvaluate(EvaluateArgs args) {
   args.options.identify = WithMethod(args.options.identify, args.method);
   if (!args.plot.empty()) CheckPlotPath(args.plot);
@@ -223,13 +345,43 @@ void AddEvaluateCommand(CLI::App& app) {
   cmd->add_option("--truth", args->truth, "CSV of true formations, index,name[,fx,...,mz] "
                   "(cfid simulate's truth.csv)")->required();
   cmd->add_flag("--json", args->json, "Print JSON instead of text");
-  cmd->add_option("--plot", args->plot, "Draw the confusion matrix into FILE.svg or FILE.png and the reliability "
-                  "diagram into FILE-reliability.svg or .png (gnuplot)");
-  cmd->add_option("--ambiguity-radius", args->options.ambiguity_radius,
-                  "Error-box units within which a reading is inherently ambiguous")
-      ->default_val(args->options.ambiguity_radius);
+  CLI::Option* plot = cmd->add_option("--plot", args->plot, "Draw the confusion matrix into FILE.svg or FILE.png "
+                                      "and the reliability diagram into FILE-reliability.svg or .png (gnuplot)");
+  CLI::Option* radius = cmd->add_option("--ambiguity-radius", args->options.ambiguity_radius,
+                                        "Error-box units within which a reading is inherently ambiguous")
+                            ->default_val(args->options.ambiguity_radius);
   AddIdentifyOptions(*cmd, args->method, args->options.identify);
-  cmd->callback([args] { RunEvaluate(*args); });
+  // The report of a sequence has no confusion matrix and no ambiguity test (docs/evaluation.md).
+  cmd->add_flag("--track", args->track,
+                "Score the readings as one sequence, tracked and reading by reading "
+                "side by side: accuracy, detection delays, false switches (docs/evaluation.md)")
+      ->excludes(plot)
+      ->excludes(radius);
+  std::vector<CLI::Option*> track_only = AddTrackOptions(*cmd, args->sequence.track);
+  track_only.push_back(
+      cmd->add_option("--settle", args->sequence.settle,
+                      "With --track: readings after each true switch (and the start) left out of the "
+                      "settled scores")
+          ->option_text("K")
+          ->default_val(args->sequence.settle)
+          ->check(CLI::Validator(
+              [](std::string& text) -> std::string {
+                // Digits only: CLI11 alone reads -1 into a std::size_t as a huge number.
+                const bool digits = !text.empty() && text.size() <= 9 &&
+                                    text.find_first_not_of("0123456789") == std::string::npos;
+                return digits ? "" : "K is a whole number of readings from 0 to 999999999 (got " + text + ")";
+              },
+              "K")));
+  cmd->callback([args, track_only] {
+    for (const CLI::Option* option : track_only) {
+      if (option->count() > 0 && !args->track) throw Error(option->get_name() + " needs --track");
+    }
+    if (args->track) {
+      RunEvaluateSequence(*args);
+    } else {
+      RunEvaluate(*args);
+    }
+  });
 }
 
 }  // namespace cfid::app

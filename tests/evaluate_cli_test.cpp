@@ -13,11 +13,15 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfid/evaluate.hpp"
+#include "cfid/readings.hpp"
 #include "cfid/simulate.hpp"
 #include "run_cfid.hpp"
 #include "test_files.hpp"
@@ -615,6 +619,222 @@ TEST_F(EvaluateBadInput, AmbiguityRadiusNotPositiveAndFinite) {
     EXPECT_TRUE(FailsWith(Args({"--ambiguity-radius", radius}), {"ambiguity radius", "> 0"}));
   }
   EXPECT_TRUE(FailsWith(Args({"--ambiguity-radius", "abc"}), {"--ambiguity-radius", "abc"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// cfid evaluate --track: one sequence, the Tracker's answers beside the single-reading ones.
+
+constexpr std::size_t kSegment = 300;
+
+// One sequence: kSegment light-load readings (0.5 to 5 N, where single readings err more often)
+// of face-face, then kSegment of edge-face-x+, as readings.csv and truth.csv in
+// TestPath("sequence") (the second part's truth renumbered to follow the first).
+std::string PlateSequence() {
+  const std::string dir = TestPath("sequence");
+  std::string readings = std::string(kReadingsHeader) + "\n";
+  std::string truth = std::string(kTruthHeader) + "\n";
+  std::size_t index = 0;
+  int seed = 21;
+  for (const char* formation : {"face-face", "edge-face-x+"}) {
+    const std::string part = TestPath(std::string("part-") + formation);
+    RunOk({"simulate", kPlateHypotheses, "--sensor", kPlateUniform, "--trials",
+           std::to_string(kSegment), "--seed", std::to_string(seed++), "--formation", formation,
+           "--min-normal-force", "0.5", "--max-normal-force", "5", "-o", part});
+    const std::vector<std::string> reading_lines = Lines(ReadTestFile(part + "/readings.csv"));
+    const std::vector<std::string> truth_lines = Lines(ReadTestFile(part + "/truth.csv"));
+    for (std::size_t k = 1; k < reading_lines.size(); ++k) readings += reading_lines[k] + "\n";
+    for (std::size_t k = 1; k < truth_lines.size(); ++k) {
+      std::vector<std::string> fields = Fields(truth_lines[k]);
+      fields[0] = std::to_string(index++);
+      for (std::size_t j = 0; j < fields.size(); ++j) truth += (j ? "," : "") + fields[j];
+      truth += "\n";
+    }
+  }
+  std::filesystem::create_directories(dir);
+  WriteTestFile("sequence/readings.csv", readings);
+  WriteTestFile("sequence/truth.csv", truth);
+  return dir;
+}
+
+std::vector<std::string> TrackArgs(const std::string& library, const std::string& dir,
+                                   const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"evaluate", library, "--sensor", kPlateUniform, "--input",
+                                   dir + "/readings.csv", "--truth", dir + "/truth.csv", "--track"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// The answers' sequence scores as evaluate --track --json writes them.
+json SequenceScoresJson(const SequenceScores& s) {
+  return {{"readings", s.readings},
+          {"correct", s.correct},
+          {"settled_readings", s.settled_readings},
+          {"settled_correct", s.settled_correct},
+          {"switches", s.switches},
+          {"detected", s.delays.size()},
+          {"missed", s.missed()},
+          {"delays", s.delays},
+          {"false_switches", s.false_switches}};
+}
+
+// The counts of `scores` (the fields SequenceScoresJson writes).
+json Counts(const json& scores) {
+  json counts;
+  for (const char* key : {"readings", "correct", "settled_readings", "settled_correct", "switches",
+                          "detected", "missed", "delays", "false_switches"}) {
+    counts[key] = scores[key];
+  }
+  return counts;
+}
+
+// The report's counts are ScoreSequence's on the answers `cfid identify --track` gives the same
+// readings (its `best` and `single_best`), and the single-reading ones those of plain
+// `cfid evaluate`; the rates follow from the counts.
+TEST(EvaluateTrackCli, JsonScoresTheTrackedAndTheSingleAnswersSideBySide) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = PlateSequence();
+  const json e = json::parse(RunOk(TrackArgs(library, dir, {"--json"})));
+  SCOPED_TRACE(e.dump(2));
+  for (const char* key : {"method", "readings", "settle", "track", "seconds", "readings_per_second",
+                          "names", "feature_sets", "tracked", "single"}) {
+    ASSERT_TRUE(e.contains(key)) << key;
+  }
+  EXPECT_EQ(e["method"], "specific");
+  EXPECT_EQ(e["readings"], 2 * kSegment);
+  EXPECT_EQ(e["settle"], 50);
+  EXPECT_EQ(e["track"], json({{"switch_rate", 1e-3}, {"jump_share", 0.01},
+                              {"outlier_probability", 1e-3}, {"lag", 0}}));
+  EXPECT_EQ(e["names"].get<std::vector<std::string>>(), HypothesisNames(kPlateHypotheses));
+
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t i = 0; i < e["names"].size(); ++i) index_of[e["names"][i].get<std::string>()] = i;
+  std::vector<std::size_t> truth, tracked, single;
+  for (const TruthRecord& r : LoadTruthCsv(dir + "/truth.csv")) truth.push_back(index_of.at(r.name));
+  const std::vector<std::string> records =
+      Lines(RunOk({"identify", library, "--sensor", kPlateUniform, "--input", dir + "/readings.csv",
+                   "--track", "--top", "1"}));
+  for (const std::string& line : records) {
+    const json r = json::parse(line);
+    tracked.push_back(index_of.at(r["best"].get<std::string>()));
+    single.push_back(index_of.at(r["single_best"].get<std::string>()));
+  }
+  ASSERT_EQ(tracked.size(), 2 * kSegment);
+  EXPECT_EQ(Counts(e["tracked"]["pose"]), SequenceScoresJson(ScoreSequence(tracked, truth, 50)));
+  EXPECT_EQ(Counts(e["single"]["pose"]), SequenceScoresJson(ScoreSequence(single, truth, 50)));
+  // The plate's formations are their own feature sets.
+  EXPECT_EQ(e["tracked"]["formation"], e["tracked"]["pose"]);
+  EXPECT_EQ(e["single"]["formation"], e["single"]["pose"]);
+  const json plain = EvaluateJson(library, kPlateUniform, dir);
+  EXPECT_EQ(e["single"]["pose"]["correct"], plain["correct"]);
+
+  for (const char* answers : {"tracked", "single"}) {
+    SCOPED_TRACE(answers);
+    const json& s = e[answers]["pose"];
+    const double n = s["readings"].get<double>();
+    EXPECT_EQ(s["switches"], 1);
+    EXPECT_EQ(s["settled_readings"], 2 * kSegment - 2 * 50);
+    EXPECT_DOUBLE_EQ(s["accuracy"].get<double>(), s["correct"].get<double>() / n);
+    EXPECT_DOUBLE_EQ(s["settled_accuracy"].get<double>() + s["settled_error_rate"].get<double>(), 1.0);
+    EXPECT_DOUBLE_EQ(s["false_switches_per_10k"].get<double>(), 1e4 * s["false_switches"].get<double>() / n);
+  }
+  // What the filter is for: it follows the switch, is more often right once settled, and
+  // hardly ever changes its answer when nothing changed.
+  const json& t = e["tracked"]["pose"];
+  const json& o = e["single"]["pose"];
+  EXPECT_EQ(t["missed"], 0);
+  EXPECT_GT(t["settled_accuracy"].get<double>(), o["settled_accuracy"].get<double>());
+  EXPECT_LT(t["false_switches"].get<std::size_t>(), o["false_switches"].get<std::size_t>());
+}
+
+TEST(EvaluateTrackCli, TextReportHasBothColumnsAndEveryRow) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = PlateSequence();
+  const std::string out = RunOk(TrackArgs(library, dir, {"--settle", "20"}));
+  for (const char* part : {"600 readings", "true switches: 1", "at least 20", "tracked", "single reading",
+                           "accuracy, settled", "error rate, settled", "median detection delay",
+                           "p95 detection delay", "missed switches", "false switches per 10,000",
+                           "formation (its feature set)"}) {
+    EXPECT_NE(out.find(part), std::string::npos) << part << "\n" << out;
+  }
+  // Beyond every segment nothing is settled.
+  const std::string none = RunOk(TrackArgs(library, dir, {"--settle", "1000"}));
+  EXPECT_NE(none.find("settled: 0 readings"), std::string::npos) << none;
+  EXPECT_NE(none.find("n/a"), std::string::npos) << none;
+}
+
+// --settle and the model options reach the scores and the Tracker.
+TEST(EvaluateTrackCli, SettleAndTrackingOptionsAreUsed) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = PlateSequence();
+  const json all = json::parse(RunOk(TrackArgs(library, dir, {"--settle", "0", "--json"})));
+  EXPECT_EQ(all["settle"], 0);
+  EXPECT_EQ(all["tracked"]["pose"]["settled_readings"], 2 * kSegment);
+  const json lagged = json::parse(RunOk(TrackArgs(
+      library, dir, {"--lag", "20", "--switch-rate", "0.01", "--jump-share", "0.5",
+                     "--outlier-probability", "0", "--json"})));
+  EXPECT_EQ(lagged["track"], json({{"switch_rate", 0.01}, {"jump_share", 0.5},
+                                   {"outlier_probability", 0.0}, {"lag", 20}}));
+  EXPECT_EQ(lagged["readings"], 2 * kSegment);
+  // The single-reading answers do not depend on the tracker.
+  for (const char* key : {"correct", "delays", "false_switches"}) {
+    EXPECT_EQ(lagged["single"]["pose"][key], all["single"]["pose"][key]) << key;
+  }
+}
+
+// Bad options of evaluate --track: exit status 2, one line `cfid: error: ...`.
+TEST(EvaluateTrackCli, RefusesBadOptions) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = SimulateInto("sim", kPlateHypotheses, kPlateUniform, 20, 8);
+  for (const auto& [option, value, parts] :
+       std::vector<std::tuple<std::string, std::string, std::vector<std::string>>>{
+           {"--settle", "-1", {"--settle", "-1", "whole number"}},
+           {"--settle", "1.5", {"--settle", "1.5"}},
+           {"--settle", "x", {"--settle", "x"}},
+           {"--switch-rate", "0", {"switch rate must be in (0, 1)"}},
+           {"--switch-rate", "1", {"switch rate must be in (0, 1)"}},
+           {"--switch-rate", "abc", {"--switch-rate", "abc"}},
+           {"--jump-share", "0", {"jump share must be in (0, 1]"}},
+           {"--outlier-probability", "1", {"outlier probability must be in [0, 1)"}},
+           {"--lag", "-1", {"lag"}},
+           {"--lag", "x", {"--lag"}}}) {
+    EXPECT_TRUE(FailsWith(TrackArgs(library, dir, {option, value}), parts)) << option << " " << value;
+  }
+  // Options of the tracked report need --track; the plain report's options exclude it.
+  std::vector<std::string> plain = TrackArgs(library, dir);
+  plain.pop_back();
+  for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--settle", "5"}, {"--switch-rate", "0.01"}, {"--jump-share", "0.5"},
+           {"--outlier-probability", "0"}, {"--lag", "3"}}) {
+    std::vector<std::string> args = plain;
+    args.insert(args.end(), {option, value});
+    EXPECT_TRUE(FailsWith(args, {option + " needs --track"})) << option;
+  }
+  EXPECT_TRUE(FailsWith(TrackArgs(library, dir, {"--plot", TestPath("out.svg")}), {"--track", "--plot"}));
+  EXPECT_TRUE(FailsWith(TrackArgs(library, dir, {"--ambiguity-radius", "2"}), {"--track", "--ambiguity-radius"}));
+  // The paper method has no likelihoods to track.
+  EXPECT_TRUE(FailsWith(TrackArgs(library, dir, {"--method", "paper"}), {"specific method"}));
+}
+
+// Bad files of evaluate --track, as without it: the record or the counts named.
+TEST(EvaluateTrackCli, RefusesBadFiles) {
+  const std::string library = CompiledLibrary(kPlateHypotheses);
+  const std::string dir = SimulateInto("sim", kPlateHypotheses, kPlateUniform, 20, 8);
+  std::vector<std::string> lines = Lines(ReadTestFile(dir + "/truth.csv"));
+  std::vector<std::string> fields = Fields(lines.at(4));  // record 3
+  fields[1] = "no-such-formation";
+  lines[4] = JoinFields(fields);
+  std::filesystem::create_directories(TestPath("bad"));
+  std::filesystem::create_directories(TestPath("short"));
+  WriteTestFile("bad/truth.csv", JoinLines(lines));
+  std::filesystem::copy_file(dir + "/readings.csv", TestPath("bad/readings.csv"));
+  EXPECT_TRUE(FailsWith(TrackArgs(library, TestPath("bad")),
+                        {"truth record 3", "'no-such-formation'", "not in the library"}));
+  lines = Lines(ReadTestFile(dir + "/truth.csv"));
+  lines.resize(6);
+  WriteTestFile("short/truth.csv", JoinLines(lines));
+  std::filesystem::copy_file(dir + "/readings.csv", TestPath("short/readings.csv"));
+  EXPECT_TRUE(FailsWith(TrackArgs(library, TestPath("short")),
+                        {"readings (20)", "truth records (5)", "differ in number"}));
 }
 
 // ---------------------------------------------------------------------------------------------
