@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -37,6 +38,40 @@ std::vector<bool> Ambiguity(const Library& library, const SensorModel& sensor,
     }
   }
   return ambiguous;
+}
+
+// Refuses an empty set of readings, or one whose number differs from the truth's.
+void CheckCounts(const std::vector<Wrench>& readings_S, const std::vector<TruthRecord>& truth) {
+  CFID_THROW_UNLESS(!readings_S.empty(), "there are no readings to evaluate");
+  CFID_THROW_UNLESS(readings_S.size() == truth.size(),
+                    "the readings (" + std::to_string(readings_S.size()) +
+                        ") and the truth records (" + std::to_string(truth.size()) +
+                        ") differ in number");
+}
+
+// The library index of each truth record's formation.
+std::vector<std::size_t> TrueFormations(const Identifier& identifier,
+                                        const std::vector<TruthRecord>& truth) {
+  std::map<std::string, std::size_t> index_of;
+  for (std::size_t i = 0; i < identifier.size(); ++i) index_of[identifier.name(i)] = i;
+  std::vector<std::size_t> true_index(truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const auto found = index_of.find(truth[k].name);
+    CFID_THROW_UNLESS(found != index_of.end(), "truth record " + std::to_string(k) +
+                                                   ": formation '" + truth[k].name +
+                                                   "' is not in the library");
+    true_index[k] = found->second;
+  }
+  return true_index;
+}
+
+// Identifier::CheckReading, its message naming reading k.
+void CheckReadingNumbered(const Identifier& identifier, const Wrench& g_hat_S, std::size_t k) {
+  try {
+    identifier.CheckReading(g_hat_S);
+  } catch (const Error& e) {
+    throw Error("reading " + std::to_string(k) + ": " + e.what());
+  }
 }
 
 }  // namespace
@@ -105,6 +140,70 @@ Scores Score(const std::vector<std::size_t>& predicted,
   return s;
 }
 
+double SequenceScores::accuracy() const {
+  return readings == 0 ? 0.0 : static_cast<double>(correct) / static_cast<double>(readings);
+}
+
+double SequenceScores::settled_accuracy() const {
+  return settled_readings == 0
+             ? 0.0
+             : static_cast<double>(settled_correct) / static_cast<double>(settled_readings);
+}
+
+double SequenceScores::settled_error_rate() const {
+  return settled_readings == 0 ? 0.0
+                               : static_cast<double>(settled_readings - settled_correct) /
+                                     static_cast<double>(settled_readings);
+}
+
+double SequenceScores::false_switches_per_10k() const {
+  return readings == 0 ? 0.0 : 1e4 * static_cast<double>(false_switches) / static_cast<double>(readings);
+}
+
+std::optional<std::size_t> NearestRankPercentile(std::vector<std::size_t> values, double p) {
+  CFID_THROW_UNLESS(p >= 0 && p <= 100, "a percentile must be in [0, 100]");
+  if (values.empty()) return std::nullopt;
+  // p m / 100 with the product first: exact for whole p, so that 95 of 20 values is rank 19.
+  const double rank = std::ceil(p * static_cast<double>(values.size()) / 100);
+  const std::size_t k = std::max<std::size_t>(1, static_cast<std::size_t>(rank)) - 1;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+SequenceScores ScoreSequence(const std::vector<std::size_t>& predicted,
+                             const std::vector<std::size_t>& truth, std::size_t settle) {
+  CFID_THROW_UNLESS(!truth.empty(), "there is no reading in the sequence to score");
+  CFID_THROW_UNLESS(predicted.size() == truth.size(),
+                    "the answers (" + std::to_string(predicted.size()) + ") and the true formations (" +
+                        std::to_string(truth.size()) + ") of the sequence differ in number");
+  SequenceScores s;
+  s.readings = truth.size();
+  std::size_t segment_start = 0;
+  bool found = false;  // whether the segment has had a right answer yet
+  for (std::size_t t = 0; t < truth.size(); ++t) {
+    if (t > 0 && truth[t] != truth[t - 1]) {
+      ++s.switches;
+      segment_start = t;
+      found = false;
+    }
+    const bool right = predicted[t] == truth[t];
+    const bool settled = t - segment_start >= settle;
+    s.correct += right;
+    s.settled_readings += settled;
+    s.settled_correct += settled && right;
+    const bool changed = t > 0 && predicted[t] != predicted[t - 1];
+    if (changed && !(right && !found)) ++s.false_switches;
+    if (right && !found) {
+      found = true;
+      // The first segment starts with the sequence, not with a switch: it has no delay.
+      if (segment_start > 0) s.delays.push_back(t - segment_start);
+    }
+  }
+  s.median_delay = NearestRankPercentile(s.delays, 50);
+  s.p95_delay = NearestRankPercentile(s.delays, 95);
+  return s;
+}
+
 std::size_t Evaluation::correct() const {
   std::size_t n = 0;
   for (const FormationScore& f : formations) n += f.correct;
@@ -126,11 +225,7 @@ std::size_t Evaluation::unambiguous_correct() const {
 Evaluation Evaluate(const Library& library, const SensorModel& sensor,
                     const std::vector<Wrench>& readings_S, const std::vector<TruthRecord>& truth,
                     const EvaluationOptions& options) {
-  CFID_THROW_UNLESS(!readings_S.empty(), "there are no readings to evaluate");
-  CFID_THROW_UNLESS(readings_S.size() == truth.size(),
-                    "the readings (" + std::to_string(readings_S.size()) +
-                        ") and the truth records (" + std::to_string(truth.size()) +
-                        ") differ in number");
+  CheckCounts(readings_S, truth);
   if (!(std::isfinite(options.ambiguity_radius) && options.ambiguity_radius > 0)) {
     std::ostringstream out;
     out << "the ambiguity radius must be finite and > 0 (got " << options.ambiguity_radius << ")";
@@ -138,31 +233,18 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   }
   const Identifier identifier(library, {}, sensor, options.identify);
   Evaluation result;
-  std::map<std::string, std::size_t> index_of;
-  for (std::size_t i = 0; i < identifier.size(); ++i) {
-    result.names.push_back(identifier.name(i));
-    index_of[identifier.name(i)] = i;
-  }
+  for (std::size_t i = 0; i < identifier.size(); ++i) result.names.push_back(identifier.name(i));
   const std::size_t n = identifier.size();
   result.confusion.assign(n, std::vector<std::size_t>(n, 0));
   result.formations.assign(n, FormationScore{});
-  std::vector<std::size_t> true_index(truth.size());
+  const std::vector<std::size_t> true_index = TrueFormations(identifier, truth);
   bool has_noise_free = !truth.empty();
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const auto found = index_of.find(truth[k].name);
-    CFID_THROW_UNLESS(found != index_of.end(), "truth record " + std::to_string(k) +
-                                                   ": formation '" + truth[k].name +
-                                                   "' is not in the library");
-    true_index[k] = found->second;
     CFID_THROW_UNLESS(truth[k].noise_free_S.has_value() == truth.front().noise_free_S.has_value(),
                       "truth record " + std::to_string(k) +
                           ": either every record has its noise-free wrench or none has");
     has_noise_free = has_noise_free && truth[k].noise_free_S.has_value();
-    try {
-      identifier.CheckReading(readings_S[k]);
-    } catch (const Error& e) {
-      throw Error("reading " + std::to_string(k) + ": " + e.what());
-    }
+    CheckReadingNumbered(identifier, readings_S[k], k);
     if (truth[k].noise_free_S.has_value()) {
       try {
         identifier.CheckReading(*truth[k].noise_free_S);
@@ -229,6 +311,46 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   };
   result.pose = LevelScores{pose(all), pose(unambiguous)};
   result.formation = LevelScores{formation(all), formation(unambiguous)};
+  return result;
+}
+
+SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& sensor,
+                                    const std::vector<Wrench>& readings_S,
+                                    const std::vector<TruthRecord>& truth,
+                                    const SequenceEvaluationOptions& options) {
+  CheckCounts(readings_S, truth);
+  CheckTrackOptions(options.track);
+  const Identifier identifier(library, {}, sensor, options.identify);
+  SequenceEvaluation result;
+  for (std::size_t i = 0; i < identifier.size(); ++i) result.names.push_back(identifier.name(i));
+  for (std::size_t k = 0; k < identifier.feature_set_count(); ++k) {
+    result.feature_sets.push_back(identifier.feature_set_name(k));
+  }
+  result.truth = TrueFormations(identifier, truth);
+  for (const std::size_t t : result.truth) result.true_feature_set.push_back(identifier.feature_set(t));
+  // Every reading before the first: a bad one late in a long sequence fails at once, by number.
+  for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(identifier, readings_S[k], k);
+
+  Tracker tracker(identifier, options.track);
+  auto record = [&result](const TrackResult& r) {
+    CFID_DEMAND(r.index == result.tracked.predicted.size());
+    result.tracked.predicted.push_back(r.ranked.front());
+    result.tracked.predicted_feature_set.push_back(r.feature_sets.front().feature_set);
+    result.single.predicted.push_back(r.single->ranked.front().hypothesis);
+    result.single.predicted_feature_set.push_back(r.single->feature_sets.front().feature_set);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  for (const Wrench& reading : readings_S) {
+    if (const TrackResult* r = tracker.Update(reading)) record(*r);
+  }
+  while (const TrackResult* r = tracker.Flush()) record(*r);
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CFID_DEMAND(result.tracked.predicted.size() == readings_S.size());
+
+  for (SequenceAnswers* answers : {&result.tracked, &result.single}) {
+    answers->pose = ScoreSequence(answers->predicted, result.truth, options.settle);
+    answers->formation = ScoreSequence(answers->predicted_feature_set, result.true_feature_set, options.settle);
+  }
   return result;
 }
 

@@ -12,6 +12,7 @@
 #include "cfid/library.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
+#include "cfid/tracker.hpp"
 #include "cfid/wrench.hpp"
 
 namespace cfid {
@@ -139,6 +140,125 @@ struct Evaluation {
                            const std::vector<std::size_t>& truth,
                            const std::vector<std::optional<double>>& true_confidence,
                            const std::vector<bool>& unique, const std::vector<bool>& include);
+
+/// The default number of readings after a true switch (or the start of the sequence) that the
+/// settled scores leave out: a twentieth of a second at 1 kHz, about what a filter with the
+/// default switch rate needs to follow a change (docs/evaluation.md).
+inline constexpr std::size_t kDefaultSettle = 50;
+
+/// How a sequence of answers follows a sequence of true formations (docs/evaluation.md,
+/// "Scoring a sequence"). Readings are numbered t = 0..n-1 in order.
+///
+/// - A **true switch** is a reading t >= 1 with truth[t] != truth[t-1]. The switches and the
+///   start of the sequence cut it into **segments**; reading t's segment starts at s(t), the
+///   last switch at or before t, or 0.
+/// - Reading t is **settled** when t - s(t) >= settle: the first `settle` readings of every
+///   segment, the first segment's included, are left out of the settled scores.
+/// - A switch at t is **detected** at the first t' of its segment with predicted[t'] ==
+///   truth[t]; its **delay** is t' - t (0 when the answer was right at once). A switch whose
+///   segment has no such reading is **missed**.
+/// - A **change of the answer** is a reading t >= 1 with predicted[t] != predicted[t-1]. It is a
+///   detection when predicted[t] == truth[t] and no earlier reading of its segment was answered
+///   right (in the first segment: the filter finding the first formation); every other change is
+///   a **false switch**: a change to a wrong answer, or back to the right one after it had
+///   been found (flicker costs two false switches per excursion).
+struct SequenceScores {
+  /// n, the readings scored.
+  std::size_t readings = 0;
+  /// Readings with predicted[t] == truth[t].
+  std::size_t correct = 0;
+  /// Settled readings, and how many of those are right.
+  std::size_t settled_readings = 0;
+  std::size_t settled_correct = 0;
+  /// The true switches.
+  std::size_t switches = 0;
+  /// The detected switches' delays, in readings, in the order of the switches; the others are
+  /// missed (switches - delays.size()).
+  std::vector<std::size_t> delays;
+  /// The nearest-rank median and 95th percentile of `delays` (the ceil(p m / 100)-th smallest
+  /// of m delays); empty when no switch was detected.
+  std::optional<std::size_t> median_delay;
+  std::optional<std::size_t> p95_delay;
+  /// Changes of the answer that are not detections.
+  std::size_t false_switches = 0;
+
+  /// correct / readings (0 for no reading).
+  [[nodiscard]] double accuracy() const;
+  /// settled_correct / settled_readings (0 when no reading is settled).
+  [[nodiscard]] double settled_accuracy() const;
+  /// The wrong share of the settled readings (0 when no reading is settled).
+  [[nodiscard]] double settled_error_rate() const;
+  /// The switches never detected.
+  [[nodiscard]] std::size_t missed() const { return switches - delays.size(); }
+  /// false_switches per 10,000 readings.
+  [[nodiscard]] double false_switches_per_10k() const;
+};
+
+/// The nearest-rank p-th percentile of `values`: the ceil(p m / 100)-th smallest of the m values
+/// (the smallest for p = 0); empty for no value.
+/// @throws cfid::Error if p is outside [0, 100].
+[[nodiscard]] std::optional<std::size_t> NearestRankPercentile(std::vector<std::size_t> values,
+                                                               double p);
+
+/// Scores the answers `predicted` for a sequence of readings of the formations `truth` (any
+/// indices: formations or feature sets), as SequenceScores defines.
+/// @throws cfid::Error if the sequence is empty or the lengths differ.
+[[nodiscard]] SequenceScores ScoreSequence(const std::vector<std::size_t>& predicted,
+                                           const std::vector<std::size_t>& truth,
+                                           std::size_t settle = kDefaultSettle);
+
+/// Parameters of a sequence evaluation.
+struct SequenceEvaluationOptions {
+  /// How each reading is identified; the method must be specific (the Tracker needs its
+  /// likelihoods).
+  IdentifyOptions identify;
+  /// The tracker's model.
+  TrackOptions track;
+  /// The readings after each true switch (and the start) that the settled scores leave out.
+  std::size_t settle = kDefaultSettle;
+};
+
+/// One way of answering a sequence, reading by reading, and its scores.
+struct SequenceAnswers {
+  /// Per reading: the best formation.
+  std::vector<std::size_t> predicted;
+  /// Per reading: the best feature set (by summed confidence).
+  std::vector<std::size_t> predicted_feature_set;
+  /// The scores of the formation at its pose (`predicted`) and of the feature set.
+  SequenceScores pose;
+  SequenceScores formation;
+};
+
+/// The result of a sequence evaluation. Formation indices are the library's, feature sets are
+/// numbered as Identifier::feature_set_name numbers them.
+struct SequenceEvaluation {
+  /// The formations, in library order, and the feature sets.
+  std::vector<std::string> names;
+  std::vector<std::string> feature_sets;
+  /// Per reading: the true formation and its feature set.
+  std::vector<std::size_t> truth;
+  std::vector<std::size_t> true_feature_set;
+  /// The Tracker's answers (TrackResult::ranked and feature_sets), and the single-reading ones
+  /// for the same readings (TrackResult::single).
+  SequenceAnswers tracked;
+  SequenceAnswers single;
+  /// Wall time spent identifying and tracking, seconds.
+  double seconds = 0;
+
+  /// The number of readings evaluated.
+  [[nodiscard]] std::size_t readings() const { return truth.size(); }
+};
+
+/// Runs `readings_S`, in order, through one new Tracker over `library` (they are one sequence)
+/// and scores its answers and the single-reading answers for the same readings against
+/// `truth` with ScoreSequence. The noise-free wrenches of `truth` are not used.
+/// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
+///   library, an option is out of range (CheckTrackOptions among them), the method is not
+///   specific, or a reading is refused (Identifier::CheckReading), naming the record.
+[[nodiscard]] SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& sensor,
+                                                  const std::vector<Wrench>& readings_S,
+                                                  const std::vector<TruthRecord>& truth,
+                                                  const SequenceEvaluationOptions& options = {});
 
 /// Identifies every reading with `library` and scores it against `truth`.
 /// @throws cfid::Error if there are no readings, the counts differ, a truth name is not in the
