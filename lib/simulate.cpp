@@ -76,23 +76,82 @@ std::vector<double> DrawShares(std::size_t n, const std::vector<LoadSharing>& sh
   return shares;
 }
 
-// A contact force of unit normal component inside the contact's friction pyramid: the normal
-// plus `use` times a point on the segment between two adjacent edges' tangential parts.
+// A contact force of unit normal component inside the friction pyramid `edges` of a contact of
+// normal `n`: the normal plus `use` times the point at `position` in [0, 1] on the segment
+// between the tangential parts of edges `side` and `side + 1`. A frictionless contact pushes
+// along its normal, whatever the use.
+Vector3 PyramidForce(const Vector3& n, const Eigen::Matrix3Xd& edges, double use, Eigen::Index side,
+                     double position) {
+  if (edges.cols() == 1) return edges.col(0);
+  const Eigen::Index next = (side + 1) % edges.cols();
+  return n + use * ((1 - position) * (edges.col(side) - n) + position * (edges.col(next) - n));
+}
+
+// A contact force of unit normal component with a friction use uniform in [0, max_use], in a
+// tangential direction uniform along the pyramid's boundary.
 Vector3 DrawDirection(const Contact& contact, double max_use, internal::RandomStream& random) {
   const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
   if (edges.cols() == 1) return edges.col(0);
   const double use = random.Uniform(0.0, max_use);
   const Eigen::Index k = static_cast<Eigen::Index>(random.Index(static_cast<std::size_t>(edges.cols())));
-  const Eigen::Index next = (k + 1) % edges.cols();
-  const double s = random.Uniform();
-  const Vector3 n = contact.normal;
-  return n + use * ((1 - s) * (edges.col(k) - n) + s * (edges.col(next) - n));
+  return PyramidForce(contact.normal, edges, use, k, random.Uniform());
+}
+
+// The wrench [f; r x f] of force `f` at `point`, added to `w`.
+void AddForce(const Vector3& point, const Vector3& f, Wrench& w) {
+  w.head<3>() += f;
+  w.tail<3>() += point.cross(f);
 }
 
 std::string Number(double x) {
   std::ostringstream out;
   out << x;
   return out.str();
+}
+
+// Refuses what Simulate cannot draw from.
+void CheckOptions(const std::vector<ContactFormation>& formations, const SimulationOptions& options) {
+  CFID_THROW_UNLESS(!formations.empty(), "there is no formation to simulate");
+  CFID_THROW_UNLESS(options.trials >= 1 && options.trials <= kMaxTrials,
+                    "trials must be in [1, " + std::to_string(kMaxTrials) + "] (got " +
+                        std::to_string(options.trials) + ")");
+  CFID_THROW_UNLESS(std::isfinite(options.max_normal_force) && options.min_normal_force > 0 &&
+                        options.min_normal_force <= options.max_normal_force,
+                    "the normal force range [min, max] must satisfy 0 < min <= max < infinity (got [" +
+                        Number(options.min_normal_force) + ", " + Number(options.max_normal_force) + "])");
+  CFID_THROW_UNLESS(options.max_friction_use >= 0 && options.max_friction_use <= 1,
+                    "the max friction use must be in [0, 1] (got " + Number(options.max_friction_use) + ")");
+  CFID_THROW_UNLESS(!options.load_sharing.empty(), "there is no way to share the load");
+  for (const LoadSharing& way : options.load_sharing) {
+    CFID_THROW_UNLESS(way.kind == LoadSharing::Kind::kDominant ||
+                          (way.concentration > 0 && way.concentration <= kMaxConcentration),
+                      "a Dirichlet concentration must be in (0, " + Number(kMaxConcentration) +
+                          "] (got " + Number(way.concentration) + ")");
+  }
+  for (std::size_t i : options.formations) {
+    CFID_THROW_UNLESS(i < formations.size(), "formation index " + std::to_string(i) +
+                                                 " is out of range (there are " +
+                                                 std::to_string(formations.size()) + ")");
+  }
+}
+
+// Reading `trial` of `formation`, whose contacts exert `w` on W: the external wrench g = -w
+// (eq. 13) plus one draw of the sensor's error, both in the sensor frame.
+// @throws cfid::Error if either lies beyond what Identify accepts.
+SimulatedReading Observe(std::size_t trial, std::size_t formation, const Wrench& w,
+                         const SensorModel& sensor, const ForceTransform& T_f,
+                         internal::RandomStream& random) {
+  const Wrench g_C = -w;
+  const Wrench noisy_C = g_C + internal::DrawSensorError(sensor, T_f, random);
+  for (const Wrench* x : {&g_C, &noisy_C}) {
+    const bool in_range = x->allFinite() && (x->cwiseAbs().array() <=
+                                             kMaxReadingBoxes * sensor.box.half_widths().array()).all();
+    CFID_THROW_UNLESS(in_range, "trial " + std::to_string(trial) +
+                                    ": the wrench is beyond the readings cfid identifies (more than " +
+                                    Number(kMaxReadingBoxes) +
+                                    " error-box half widths): lower the max normal force");
+  }
+  return SimulatedReading{formation, sensor.frame.ToSensor(g_C), sensor.frame.ToSensor(noisy_C)};
 }
 
 }  // namespace
@@ -143,28 +202,7 @@ std::string TruthNameProblem(const std::string& name) {
 
 std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
                                        const SensorModel& sensor, const SimulationOptions& options) {
-  CFID_THROW_UNLESS(!formations.empty(), "there is no formation to simulate");
-  CFID_THROW_UNLESS(options.trials >= 1 && options.trials <= kMaxTrials,
-                    "trials must be in [1, " + std::to_string(kMaxTrials) + "] (got " +
-                        std::to_string(options.trials) + ")");
-  CFID_THROW_UNLESS(std::isfinite(options.max_normal_force) && options.min_normal_force > 0 &&
-                        options.min_normal_force <= options.max_normal_force,
-                    "the normal force range [min, max] must satisfy 0 < min <= max < infinity (got [" +
-                        Number(options.min_normal_force) + ", " + Number(options.max_normal_force) + "])");
-  CFID_THROW_UNLESS(options.max_friction_use >= 0 && options.max_friction_use <= 1,
-                    "the max friction use must be in [0, 1] (got " + Number(options.max_friction_use) + ")");
-  CFID_THROW_UNLESS(!options.load_sharing.empty(), "there is no way to share the load");
-  for (const LoadSharing& way : options.load_sharing) {
-    CFID_THROW_UNLESS(way.kind == LoadSharing::Kind::kDominant ||
-                          (way.concentration > 0 && way.concentration <= kMaxConcentration),
-                      "a Dirichlet concentration must be in (0, " + Number(kMaxConcentration) +
-                          "] (got " + Number(way.concentration) + ")");
-  }
-  for (std::size_t i : options.formations) {
-    CFID_THROW_UNLESS(i < formations.size(), "formation index " + std::to_string(i) +
-                                                 " is out of range (there are " +
-                                                 std::to_string(formations.size()) + ")");
-  }
+  CheckOptions(formations, options);
   const ForceTransform T_f = sensor.frame.force_transform();
   const double log_min = std::log(options.min_normal_force);
   const double log_max = std::log(options.max_normal_force);
@@ -173,30 +211,18 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
     // A stream apart from the Monte Carlo set's ReadingSeed(seed, index), so that simulating and
     // identifying with the same seed do not reuse random numbers.
     internal::RandomStream random(ReadingSeed(options.seed, trial) ^ kSimulationStream);
-    SimulatedReading& r = readings[trial];
-    r.formation = options.formations.empty() ? random.Index(formations.size())
-                                             : options.formations[random.Index(options.formations.size())];
-    const std::vector<Contact>& contacts = formations[r.formation].contacts();
+    const std::size_t formation = options.formations.empty()
+                                      ? random.Index(formations.size())
+                                      : options.formations[random.Index(options.formations.size())];
+    const std::vector<Contact>& contacts = formations[formation].contacts();
     const double normal_force = std::exp(random.Uniform(log_min, log_max));
     const std::vector<double> shares = DrawShares(contacts.size(), options.load_sharing, random);
     Wrench w = Wrench::Zero();  // what E exerts on W
     for (std::size_t j = 0; j < contacts.size(); ++j) {
-      const Vector3 f = normal_force * shares[j] * DrawDirection(contacts[j], options.max_friction_use, random);
-      w.head<3>() += f;
-      w.tail<3>() += contacts[j].point.cross(f);
+      AddForce(contacts[j].point,
+               normal_force * shares[j] * DrawDirection(contacts[j], options.max_friction_use, random), w);
     }
-    const Wrench g_C = -w;  // equilibrium (eq. 13)
-    const Wrench noisy_C = g_C + internal::DrawSensorError(sensor, T_f, random);
-    for (const Wrench* x : {&g_C, &noisy_C}) {
-      const bool in_range = x->allFinite() && (x->cwiseAbs().array() <=
-                                               kMaxReadingBoxes * sensor.box.half_widths().array()).all();
-      CFID_THROW_UNLESS(in_range, "trial " + std::to_string(trial) +
-                                      ": the wrench is beyond the readings cfid identifies (more than " +
-                                      Number(kMaxReadingBoxes) +
-                                      " error-box half widths): lower the max normal force");
-    }
-    r.noise_free_S = sensor.frame.ToSensor(g_C);
-    r.reading_S = sensor.frame.ToSensor(noisy_C);
+    readings[trial] = Observe(trial, formation, w, sensor, T_f, random);
   }
   return readings;
 }
