@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numeric>
 #include <sstream>
 #include <system_error>
 
@@ -20,6 +21,9 @@ namespace {
 
 constexpr int kMaxTrials = 100'000'000;
 constexpr std::uint64_t kSimulationStream = 0x53494d554c415445ULL;  // "SIMULATE"
+constexpr std::uint64_t kTrajectoryStream = 0x5452414a45435459ULL;  // "TRAJECTY"
+constexpr std::uint64_t kTrajectoryNoiseStream = 0x5452414a4e4f4953ULL;  // "TRAJNOIS"
+constexpr double kPi = 3.14159265358979323846;
 
 constexpr double kMaxConcentration = 1000;
 // The largest whole shape drawn as a sum of exponentials.
@@ -87,6 +91,14 @@ Vector3 PyramidForce(const Vector3& n, const Eigen::Matrix3Xd& edges, double use
   return n + use * ((1 - position) * (edges.col(side) - n) + position * (edges.col(next) - n));
 }
 
+// PyramidForce at `angle` (radians) around the pyramid's boundary: 2πk/m is edge k, linear in
+// between, so that a direction that drifts by small angles drifts smoothly along the boundary.
+Vector3 PyramidForceAt(const Vector3& n, const Eigen::Matrix3Xd& edges, double use, double angle) {
+  const double x = angle / (2 * kPi) * static_cast<double>(edges.cols());
+  const Eigen::Index side = std::min(static_cast<Eigen::Index>(x), edges.cols() - 1);
+  return PyramidForce(n, edges, use, side, std::min(x - static_cast<double>(side), 1.0));
+}
+
 // A contact force of unit normal component with a friction use uniform in [0, max_use], in a
 // tangential direction uniform along the pyramid's boundary.
 Vector3 DrawDirection(const Contact& contact, double max_use, internal::RandomStream& random) {
@@ -152,6 +164,118 @@ SimulatedReading Observe(std::size_t trial, std::size_t formation, const Wrench&
                                     " error-box half widths): lower the max normal force");
   }
   return SimulatedReading{formation, sensor.frame.ToSensor(g_C), sensor.frame.ToSensor(noisy_C)};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trajectories.
+
+// The bounds of a trajectory's load walks.
+struct LoadRange {
+  double log_min_force;
+  double log_max_force;
+  double max_friction_use;
+};
+
+// The load on a formation's contacts during a dwell.
+struct Load {
+  double log_force;  // of the total normal force
+  std::vector<double> shares;  // of the total normal force, summing to 1
+  std::vector<double> use;     // friction use per contact
+  std::vector<double> angle;   // per contact, in [0, 2π): the direction around its pyramid
+  std::vector<Eigen::Matrix3Xd> edges;  // per contact, its pyramid (fixed for the dwell)
+};
+
+// `x` folded into [lo, hi] by reflection at both ends; lo when the interval is a point.
+double Reflect(double x, double lo, double hi) {
+  const double width = hi - lo;
+  if (!(width > 0)) return lo;
+  double y = std::fmod(x - lo, 2 * width);
+  if (y < 0) y += 2 * width;
+  return lo + (y <= width ? y : 2 * width - y);
+}
+
+// `shares` (summing to 1) lifted by the least uniform offset that brings the smallest to the
+// floor: a contact that carries nothing has broken, which would make another formation.
+void LiftShares(std::vector<double>& shares) {
+  const double n = static_cast<double>(shares.size());
+  const double least = std::min(kMinShare, 0.5 / n);  // below 1/n, so that it can hold
+  const double smallest = *std::min_element(shares.begin(), shares.end());
+  if (smallest >= least) return;
+  const double offset = (least - smallest) / (1 - n * least);
+  for (double& s : shares) s = (s + offset) / (1 + n * offset);
+}
+
+// A fresh load for `contacts`, drawn as Simulate draws one: the total normal force log-uniform in
+// the range, the shares by one of the ways of `sharing`, the friction use uniform and the
+// direction uniform.
+Load DrawLoad(const std::vector<Contact>& contacts, const std::vector<LoadSharing>& sharing,
+              const LoadRange& range, internal::RandomStream& random) {
+  Load load;
+  load.log_force = random.Uniform(range.log_min_force, range.log_max_force);
+  load.shares = DrawShares(contacts.size(), sharing, random);
+  LiftShares(load.shares);
+  for (const Contact& c : contacts) {
+    load.use.push_back(random.Uniform(0.0, range.max_friction_use));
+    load.angle.push_back(random.Uniform(0.0, 2 * kPi));
+    load.edges.push_back(FrictionPyramidEdges(c));
+  }
+  return load;
+}
+
+// One step of the load's walks, each uniform in [-step, step]: the log force and the friction
+// uses reflected at their bounds, the log shares renormalised and lifted, the angles wrapped.
+void StepLoad(const LoadRange& range, Load& load, internal::RandomStream& random) {
+  load.log_force = Reflect(load.log_force + kLogForceStep * random.UniformSymmetric(),
+                           range.log_min_force, range.log_max_force);
+  double sum = 0;
+  for (std::size_t j = 0; j < load.shares.size(); ++j) {
+    sum += load.shares[j] *= std::exp(kLogShareStep * random.UniformSymmetric());
+    load.use[j] = Reflect(load.use[j] + kFrictionUseStep * random.UniformSymmetric(), 0.0,
+                          range.max_friction_use);
+    double angle = std::fmod(load.angle[j] + kDirectionStep * random.UniformSymmetric(), 2 * kPi);
+    if (angle < 0) angle += 2 * kPi;
+    load.angle[j] = angle < 2 * kPi ? angle : 0.0;  // -1e-300 + 2π rounds to 2π
+  }
+  for (double& s : load.shares) s /= sum;
+  LiftShares(load.shares);
+}
+
+// The wrench that `load` makes `contacts` exert on W.
+Wrench LoadWrench(const std::vector<Contact>& contacts, const Load& load) {
+  const double normal_force = std::exp(load.log_force);
+  Wrench w = Wrench::Zero();
+  for (std::size_t j = 0; j < contacts.size(); ++j) {
+    AddForce(contacts[j].point,
+             normal_force * load.shares[j] *
+                 PyramidForceAt(contacts[j].normal, load.edges[j], load.use[j], load.angle[j]),
+             w);
+  }
+  return w;
+}
+
+// A dwell's length in readings: uniform in [mean/2, 3 mean/2], rounded, at least 1, at most
+// `longest` (the trajectory's length: a longer dwell would not end in it).
+std::size_t DrawDwell(double mean, double longest, internal::RandomStream& random) {
+  const double length = std::max(1.0, std::round(random.Uniform(0.5 * mean, 1.5 * mean)));
+  return static_cast<std::size_t>(std::min(length, longest));
+}
+
+// The formation after `current`: a neighbour the walk may visit, drawn uniformly; else any other
+// of the formations it may visit (`visited`, ascending); else `current`, the only one.
+std::size_t NextFormation(std::size_t current, const NeighbourGraph& neighbours,
+                          const std::vector<std::size_t>& visited, const std::vector<bool>& may_visit,
+                          internal::RandomStream& random) {
+  std::vector<std::size_t> candidates;
+  for (const std::uint32_t j : neighbours.neighbours(current)) {
+    if (may_visit[j]) candidates.push_back(j);
+  }
+  if (!candidates.empty()) return candidates[random.Index(candidates.size())];
+  if (visited.size() == 1) return current;
+  // One of the others, skipping `current` without listing them (there may be many).
+  const std::size_t k = random.Index(visited.size() - 1);
+  const std::size_t at = static_cast<std::size_t>(
+      std::lower_bound(visited.begin(), visited.end(), current) - visited.begin());
+  return visited[k < at ? k : k + 1];
 }
 
 }  // namespace
@@ -223,6 +347,59 @@ std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& form
                normal_force * shares[j] * DrawDirection(contacts[j], options.max_friction_use, random), w);
     }
     readings[trial] = Observe(trial, formation, w, sensor, T_f, random);
+  }
+  return readings;
+}
+
+std::vector<SimulatedReading> SimulateTrajectory(const std::vector<ContactFormation>& formations,
+                                                 const NeighbourGraph& neighbours,
+                                                 const SensorModel& sensor,
+                                                 const TrajectoryOptions& options) {
+  const SimulationOptions& o = options.simulation;
+  CheckOptions(formations, o);
+  CFID_THROW_UNLESS(neighbours.size() == formations.size(),
+                    "the neighbour graph is over " + std::to_string(neighbours.size()) +
+                        " formations, not the " + std::to_string(formations.size()) + " simulated");
+  CFID_THROW_UNLESS(std::isfinite(options.mean_dwell) && options.mean_dwell >= 1,
+                    "the mean dwell must be a finite number >= 1 (got " + Number(options.mean_dwell) + ")");
+  std::vector<std::size_t> visited = o.formations;  // the formations the walk may visit, ascending
+  if (visited.empty()) {
+    visited.resize(formations.size());
+    std::iota(visited.begin(), visited.end(), 0);
+  }
+  std::sort(visited.begin(), visited.end());
+  visited.erase(std::unique(visited.begin(), visited.end()), visited.end());
+  std::vector<bool> may_visit(formations.size(), false);
+  for (std::size_t i : visited) may_visit[i] = true;
+
+  const LoadRange range{std::log(o.min_normal_force), std::log(o.max_normal_force),
+                        o.max_friction_use};
+  const ForceTransform T_f = sensor.frame.force_transform();
+  const double readings_count = static_cast<double>(o.trials);
+  // The walk and the noise draw from streams of their own, so that the walk does not depend on
+  // how many numbers the sensor's noise model takes.
+  internal::RandomStream walk(ReadingSeed(o.seed, 0) ^ kTrajectoryStream);
+  internal::RandomStream noise(ReadingSeed(o.seed, 0) ^ kTrajectoryNoiseStream);
+  std::size_t current = visited[walk.Index(visited.size())];
+  Load load = DrawLoad(formations[current].contacts(), o.load_sharing, range, walk);
+  std::size_t remaining = DrawDwell(options.mean_dwell, readings_count, walk);
+  std::vector<SimulatedReading> readings(static_cast<std::size_t>(o.trials));
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    if (remaining == 0) {
+      const std::size_t next = NextFormation(current, neighbours, visited, may_visit, walk);
+      remaining = DrawDwell(options.mean_dwell, readings_count, walk);
+      if (next != current) {
+        // The contacts differ: the old load means nothing for the new ones.
+        current = next;
+        load = DrawLoad(formations[current].contacts(), o.load_sharing, range, walk);
+      } else {
+        StepLoad(range, load, walk);
+      }
+    } else if (k > 0) {
+      StepLoad(range, load, walk);
+    }
+    --remaining;
+    readings[k] = Observe(k, current, LoadWrench(formations[current].contacts(), load), sensor, T_f, noise);
   }
   return readings;
 }

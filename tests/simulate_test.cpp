@@ -1,6 +1,7 @@
 // The simulator (simulate.hpp): readings drawn by seed, trial by trial; noise-free wrenches that
 // the true formation's contacts can exert; the force range, sharing and friction as documented;
-// the sensor's noise statistics; and the readings.csv / truth.csv files.
+// the sensor's noise statistics; trajectories (switches to neighbours, dwell lengths, smooth
+// drift); and the readings.csv / truth.csv files.
 
 #include <algorithm>
 #include <cmath>
@@ -17,8 +18,11 @@
 
 #include "cfid/error.hpp"
 #include "cfid/hypotheses.hpp"
+#include "cfid/hypothesize.hpp"
 #include "cfid/library.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/readings.hpp"
+#include "cfid/scene.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
 #include "evaluation_sets.hpp"
@@ -456,6 +460,334 @@ TEST(SimulateTest, RefusesOptionsOutOfRange) {
   EXPECT_EQ(Simulate(PlateHypotheses(), sensor, o).size(), 1u);
   o.max_friction_use = 0;
   EXPECT_EQ(Simulate(PlateHypotheses(), sensor, o).size(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trajectories.
+
+TrajectoryOptions Trajectory(int readings, double mean_dwell, std::uint64_t seed = 0) {
+  TrajectoryOptions options;
+  options.simulation = Trials(readings, seed);
+  options.mean_dwell = mean_dwell;
+  return options;
+}
+
+// The formations `cfid hypothesize examples/scenes/peg-in-hole.json` generates.
+const std::vector<ContactFormation>& GeneratedPegFormations() {
+  static const std::vector<ContactFormation> formations = [] {
+    std::vector<ContactFormation> f;
+    const Scene scene = LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json");
+    for (const GeneratedFormation& g : Hypothesize(scene).formations) f.push_back(g.formation);
+    return f;
+  }();
+  return formations;
+}
+
+// A run of readings of one formation: [begin, end).
+struct Dwell {
+  std::size_t formation, begin, end;
+  [[nodiscard]] std::size_t length() const { return end - begin; }
+};
+
+// The readings cut where the formation changes (every change is a dwell's end when the walk has
+// more than one formation, since it never switches to the same one).
+std::vector<Dwell> Dwells(const std::vector<SimulatedReading>& readings) {
+  std::vector<Dwell> dwells;
+  for (std::size_t k = 0; k < readings.size(); ++k) {
+    if (k == 0 || readings[k].formation != readings[k - 1].formation) {
+      dwells.push_back({readings[k].formation, k, k});
+    }
+    dwells.back().end = k + 1;
+  }
+  return dwells;
+}
+
+bool Contains(const std::vector<std::uint32_t>& list, std::size_t i) {
+  return std::find(list.begin(), list.end(), i) != list.end();
+}
+
+// Every change goes to a neighbour in `graph` that the walk may visit (`allowed`, empty for
+// all), or, for a formation with no such neighbour, to another allowed formation. Returns the
+// number of changes.
+std::size_t ExpectChangesToNeighbours(const std::vector<ContactFormation>& formations,
+                                      const NeighbourGraph& graph,
+                                      const std::vector<SimulatedReading>& readings,
+                                      const std::vector<std::size_t>& allowed = {}) {
+  const auto may_visit = [&](std::size_t i) {
+    return allowed.empty() || std::find(allowed.begin(), allowed.end(), i) != allowed.end();
+  };
+  const std::vector<Dwell> dwells = Dwells(readings);
+  for (const Dwell& d : dwells) EXPECT_TRUE(may_visit(d.formation)) << formations[d.formation].name();
+  for (std::size_t k = 1; k < dwells.size(); ++k) {
+    const std::size_t from = dwells[k - 1].formation, to = dwells[k].formation;
+    bool has_neighbour = false;
+    for (const std::uint32_t j : graph.neighbours(from)) has_neighbour |= may_visit(j);
+    if (has_neighbour) {
+      EXPECT_TRUE(Contains(graph.neighbours(from), to))
+          << "reading " << dwells[k].begin << ": " << formations[from].name() << " -> "
+          << formations[to].name() << " is not an edge of the neighbour graph";
+    }
+  }
+  return dwells.size() - 1;
+}
+
+TEST(SimulateTrajectoryTest, SameSeedGivesIdenticalReadingsAndFewerArePrefix) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  const NeighbourGraph graph = ComputeNeighbours(PegHypotheses());
+  const std::vector<SimulatedReading> a = SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(3000, 50, 17));
+  const std::vector<SimulatedReading> b = SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(3000, 50, 17));
+  const std::vector<SimulatedReading> few = SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(1234, 50, 17));
+  ASSERT_EQ(a.size(), 3000u);
+  ASSERT_EQ(few.size(), 1234u);
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(SameReading(a[k], b[k])) << k;
+  for (std::size_t k = 0; k < few.size(); ++k) EXPECT_TRUE(SameReading(a[k], few[k])) << k;
+  const std::vector<SimulatedReading> c = SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(3000, 50, 18));
+  int same = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) same += a[k].noise_free_S == c[k].noise_free_S;
+  EXPECT_EQ(same, 0);
+}
+
+// The walk and the noise have streams of their own: the noise model changes the readings only.
+TEST(SimulateTrajectoryTest, NoiseModelDoesNotChangeTheWalk) {
+  const SensorModel uniform = LoadSensorModel(kPegDir + "/sensor-uniform.json");
+  const SensorModel gaussian = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  const NeighbourGraph graph = ComputeNeighbours(PegHypotheses());
+  const std::vector<SimulatedReading> a = SimulateTrajectory(PegHypotheses(), graph, uniform, Trajectory(2000, 100, 3));
+  const std::vector<SimulatedReading> b = SimulateTrajectory(PegHypotheses(), graph, gaussian, Trajectory(2000, 100, 3));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].formation, b[k].formation) << k;
+    EXPECT_TRUE(SameBits(a[k].noise_free_S, b[k].noise_free_S)) << k;
+    EXPECT_NE(a[k].reading_S, b[k].reading_S) << k;
+  }
+}
+
+TEST(SimulateTrajectoryTest, EveryChangeGoesToANeighbourOnTheEvaluationSets) {
+  for (const std::string& dir : {kPlateDir, kPegDir}) {
+    SCOPED_TRACE(dir);
+    const std::vector<ContactFormation>& formations = dir == kPlateDir ? PlateHypotheses() : PegHypotheses();
+    const SensorModel sensor = LoadSensorModel(dir + "/sensor-uniform.json");
+    const NeighbourGraph graph = ComputeNeighbours(formations);
+    ASSERT_GT(graph.edge_count(), 0u);
+    const std::vector<SimulatedReading> readings =
+        SimulateTrajectory(formations, graph, sensor, Trajectory(20000, 20, 5));
+    EXPECT_GT(ExpectChangesToNeighbours(formations, graph, readings), 500u);
+    if (dir == kPlateDir) {
+      // The plate's graph is connected: the walk visits every formation.
+      std::vector<int> seen(formations.size(), 0);
+      for (const SimulatedReading& r : readings) ++seen[r.formation];
+      for (std::size_t i = 0; i < seen.size(); ++i) {
+        EXPECT_GT(seen[i], 0) << formations[i].name() << " was never visited";
+      }
+    }
+  }
+}
+
+// The peg's walls, corner and tilts have no neighbour: they leave for any formation, and so
+// sooner or later for the floor's family, which the walk never leaves.
+TEST(SimulateTrajectoryTest, FormationWithoutNeighbourLeavesForAnyOther) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-uniform.json");
+  const NeighbourGraph graph = ComputeNeighbours(PegHypotheses());
+  std::map<std::size_t, int> left_isolated_for;
+  for (std::uint64_t seed = 0; seed < 200; ++seed) {
+    const std::vector<SimulatedReading> readings =
+        SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(100, 10, seed));
+    const std::vector<Dwell> dwells = Dwells(readings);
+    for (std::size_t k = 1; k < dwells.size(); ++k) {
+      if (graph.neighbours(dwells[k - 1].formation).empty()) ++left_isolated_for[dwells[k].formation];
+    }
+  }
+  // Half the first formations have no neighbour, each leaves for one of the 9 others.
+  EXPECT_EQ(left_isolated_for.size(), PegHypotheses().size());
+}
+
+TEST(SimulateTrajectoryTest, EveryChangeGoesToANeighbourOnAGeneratedSet) {
+  const std::vector<ContactFormation>& formations = GeneratedPegFormations();
+  ASSERT_GT(formations.size(), 50u);
+  const NeighbourGraph graph = ComputeNeighbours(formations);
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-uniform.json");
+  const std::vector<SimulatedReading> readings =
+      SimulateTrajectory(formations, graph, sensor, Trajectory(20000, 10, 6));
+  EXPECT_GT(ExpectChangesToNeighbours(formations, graph, readings), 1000u);
+}
+
+TEST(SimulateTrajectoryTest, RestrictedWalkStaysAmongTheNamedFormations) {
+  const std::vector<ContactFormation>& formations = GeneratedPegFormations();
+  const NeighbourGraph graph = ComputeNeighbours(formations);
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-uniform.json");
+  // A formation, some of its neighbours and some formations far from it (none of which may
+  // have a neighbour among the named ones: they are left for any other).
+  std::size_t hub = 0;
+  for (std::size_t i = 0; i < formations.size(); ++i) {
+    if (graph.neighbours(i).size() > graph.neighbours(hub).size()) hub = i;
+  }
+  ASSERT_GE(graph.neighbours(hub).size(), 3u);
+  TrajectoryOptions options = Trajectory(5000, 10, 7);
+  options.simulation.formations = {hub, graph.neighbours(hub)[0], graph.neighbours(hub)[1],
+                                   graph.neighbours(hub)[2], formations.size() - 1, 1, 1};
+  const std::vector<SimulatedReading> readings = SimulateTrajectory(formations, graph, sensor, options);
+  EXPECT_GT(ExpectChangesToNeighbours(formations, graph, readings, options.simulation.formations), 200u);
+}
+
+TEST(SimulateTrajectoryTest, SingleFormationStaysAndItsLoadDrifts) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  TrajectoryOptions options = Trajectory(3000, 100, 8);
+  options.simulation.formations = {0};
+  const std::vector<SimulatedReading> readings =
+      SimulateTrajectory(PlateHypotheses(), ComputeNeighbours(PlateHypotheses()), sensor, options);
+  for (const SimulatedReading& r : readings) ASSERT_EQ(r.formation, 0u);
+  // No fresh load at the end of a dwell: the drift goes on, step by step.
+  for (std::size_t k = 1; k < readings.size(); ++k) {
+    const double ratio = readings[k].noise_free_S[2] / readings[k - 1].noise_free_S[2];
+    EXPECT_LE(std::abs(std::log(ratio)), kLogForceStep * (1 + 1e-9)) << k;
+  }
+  EXPECT_NE(readings.front().noise_free_S, readings.back().noise_free_S);
+}
+
+TEST(SimulateTrajectoryTest, DwellsLastBetweenHalfAndThreeHalvesOfTheMean) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-uniform.json");
+  const NeighbourGraph graph = ComputeNeighbours(PegHypotheses());
+  for (const double mean : {40.0, 8.0}) {
+    SCOPED_TRACE(mean);
+    const std::vector<SimulatedReading> readings =
+        SimulateTrajectory(PegHypotheses(), graph, sensor, Trajectory(40000, mean, 9));
+    const std::vector<Dwell> dwells = Dwells(readings);
+    ASSERT_GT(dwells.size(), 900u);
+    double sum = 0;
+    std::size_t shortest = readings.size(), longest = 0;
+    for (std::size_t k = 0; k + 1 < dwells.size(); ++k) {
+      sum += static_cast<double>(dwells[k].length());
+      shortest = std::min(shortest, dwells[k].length());
+      longest = std::max(longest, dwells[k].length());
+    }
+    // Uniform in [D/2, 3D/2], rounded: the ends are reached, nothing beyond them (a geometric
+    // dwell of mean 40 would be shorter than 20 readings 40% of the time).
+    EXPECT_EQ(shortest, static_cast<std::size_t>(std::round(mean / 2)));
+    EXPECT_EQ(longest, static_cast<std::size_t>(std::round(1.5 * mean)));
+    EXPECT_LE(dwells.back().length(), longest) << "the last dwell is cut, never longer";
+    // The mean of over 900 dwells: standard deviation D / sqrt(12 * 900) < 0.4.
+    EXPECT_NEAR(sum / static_cast<double>(dwells.size() - 1), mean, 0.03 * mean);
+  }
+}
+
+TEST(SimulateTrajectoryTest, UnitMeanDwellChangesFormationEveryReading) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const std::vector<SimulatedReading> readings = SimulateTrajectory(
+      PlateHypotheses(), ComputeNeighbours(PlateHypotheses()), sensor, Trajectory(500, 1, 10));
+  for (std::size_t k = 1; k < readings.size(); ++k) EXPECT_NE(readings[k].formation, readings[k - 1].formation) << k;
+}
+
+// Within a dwell the load drifts: each step moves the wrench a little, a long dwell a lot.
+TEST(SimulateTrajectoryTest, LoadDriftsSmoothlyWithinADwell) {
+  for (const std::string& dir : {kPlateDir, kPegDir}) {
+    SCOPED_TRACE(dir);
+    const SensorModel sensor = LoadSensorModel(dir + "/sensor-uniform.json");
+    const std::vector<ContactFormation>& formations = dir == kPlateDir ? PlateHypotheses() : PegHypotheses();
+    const std::vector<SimulatedReading> readings = SimulateTrajectory(
+        formations, ComputeNeighbours(formations), sensor, Trajectory(40000, 1000, 11));
+    const std::vector<Dwell> dwells = Dwells(readings);
+    ASSERT_GT(dwells.size(), 30u);
+    double largest_step = 0;
+    int far = 0;
+    for (const Dwell& d : dwells) {
+      for (std::size_t k = d.begin + 1; k < d.end; ++k) {
+        const Wrench a = sensor.frame.ToC(readings[k - 1].noise_free_S);
+        const Wrench b = sensor.frame.ToC(readings[k].noise_free_S);
+        largest_step = std::max(largest_step, (b - a).norm() / a.norm());
+        if (dir == kPlateDir) {
+          // All normals are +z: fz is the total normal force, which moves by at most its step
+          // and stays in the range.
+          EXPECT_LE(std::abs(std::log(b[2] / a[2])), kLogForceStep * (1 + 1e-9)) << k;
+          EXPECT_GE(-b[2], 5 * (1 - 1e-9)) << k;
+          EXPECT_LE(-b[2], 50 * (1 + 1e-9)) << k;
+        }
+      }
+      if (d.length() < 500) continue;  // the last one may be short
+      const Wrench first = sensor.frame.ToC(readings[d.begin].noise_free_S);
+      const Wrench last = sensor.frame.ToC(readings[d.end - 1].noise_free_S);
+      far += (last - first).norm() > 0.1 * first.norm();
+    }
+    EXPECT_LT(largest_step, 0.15);
+    EXPECT_GE(far, static_cast<int>(dwells.size()) * 3 / 4) << "of " << dwells.size() << " dwells";
+  }
+}
+
+TEST(SimulateTrajectoryTest, SharesStayAboveTheFloor) {
+  // The plate's edge-face shares are read off the centre of pressure.
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  TrajectoryOptions options = Trajectory(20000, 500, 12);
+  options.simulation.load_sharing = ParseLoadSharing("dominant,dirichlet:0.05");
+  for (std::size_t i = 0; i < PlateHypotheses().size(); ++i) {
+    if (PlateHypotheses()[i].contacts().size() == 2) options.simulation.formations.push_back(i);
+  }
+  double smallest = 1;
+  for (const SimulatedReading& r : SimulateTrajectory(PlateHypotheses(), ComputeNeighbours(PlateHypotheses()),
+                                                      sensor, options)) {
+    const std::optional<double> share = EdgeFaceShare(sensor, r);
+    ASSERT_TRUE(share.has_value());
+    smallest = std::min({smallest, *share, 1 - *share});
+  }
+  EXPECT_GE(smallest, kMinShare * (1 - 1e-6));
+  EXPECT_LT(smallest, 2 * kMinShare) << "the dominant draws should press against the floor";
+}
+
+TEST(SimulateTrajectoryTest, NoiseFreeContactWrenchLiesInTheTrueFormationsCone) {
+  const SensorModel sensor = LoadSensorModel(kPegDir + "/sensor-gaussian.json");
+  const Library& library = PegLibrary();
+  const NeighbourGraph graph = ComputeNeighbours(PegHypotheses());
+  const auto expect_in_cones = [&](const TrajectoryOptions& options) {
+    const std::vector<SimulatedReading> readings = SimulateTrajectory(PegHypotheses(), graph, sensor, options);
+    for (std::size_t k = 0; k < readings.size(); ++k) {
+      const SimulatedReading& r = readings[k];
+      const Wrench w = -sensor.frame.ToC(r.noise_free_S);
+      ASSERT_LE(library.formations()[r.formation].face.Violation(w), 1e-9 * w.norm())
+          << "reading " << k << ", " << PegHypotheses()[r.formation].name();
+    }
+  };
+  for (const double max_use : {0.95, 1.0}) {
+    SCOPED_TRACE(max_use);
+    // The whole walk, through its changes.
+    TrajectoryOptions options = Trajectory(5000, 30, 13);
+    options.simulation.max_friction_use = max_use;
+    expect_in_cones(options);
+    // Every formation, its load drifting through a long dwell.
+    for (std::size_t i = 0; i < PegHypotheses().size(); ++i) {
+      SCOPED_TRACE(PegHypotheses()[i].name());
+      options.simulation.formations = {i};
+      expect_in_cones(options);
+    }
+  }
+}
+
+TEST(SimulateTrajectoryTest, RefusesOptionsOutOfRange) {
+  const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
+  const NeighbourGraph graph = ComputeNeighbours(PlateHypotheses());
+  const auto refused = [&](const TrajectoryOptions& options, std::vector<std::string> parts) {
+    return ThrowsErrorWith([&] { (void)SimulateTrajectory(PlateHypotheses(), graph, sensor, options); },
+                           std::move(parts));
+  };
+  for (const double dwell : {0.0, 0.5, -3.0, std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity()}) {
+    EXPECT_TRUE(refused(Trajectory(10, dwell), {"mean dwell", ">= 1"})) << dwell;
+  }
+  EXPECT_TRUE(refused(Trajectory(0, 10), {"trials", "got 0"}));
+  TrajectoryOptions o = Trajectory(10, 10);
+  o.simulation.max_friction_use = 2;
+  EXPECT_TRUE(refused(o, {"friction use"}));
+  o = Trajectory(10, 10);
+  o.simulation.formations = {9};
+  EXPECT_TRUE(refused(o, {"formation index 9"}));
+  o = Trajectory(10, 10);
+  o.simulation.min_normal_force = o.simulation.max_normal_force = 1e11;
+  EXPECT_TRUE(refused(o, {"trial 0", "max normal force"}));
+  EXPECT_TRUE(ThrowsErrorWith(
+      [&] { (void)SimulateTrajectory(PlateHypotheses(), ComputeNeighbours(PegHypotheses()), sensor, Trajectory(10, 10)); },
+      {"neighbour graph", "10", "9"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)SimulateTrajectory({}, NeighbourGraph(), sensor, Trajectory(10, 10)); },
+                              {"no formation"}));
+  // A dwell far longer than the trajectory is one dwell.
+  const std::vector<SimulatedReading> one = SimulateTrajectory(PlateHypotheses(), graph, sensor, Trajectory(100, 1e300));
+  EXPECT_EQ(Dwells(one).size(), 1u);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "cfid/contact.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/wrench.hpp"
 
@@ -78,6 +79,52 @@ struct SimulatedReading {
 [[nodiscard]] std::vector<SimulatedReading> Simulate(const std::vector<ContactFormation>& formations,
                                                      const SensorModel& sensor,
                                                      const SimulationOptions& options);
+
+/// The mean dwell of a trajectory, in readings: half a second of a 1 kHz sensor.
+inline constexpr double kDefaultMeanDwell = 500;
+
+/// Per reading, the largest step of a trajectory's load walks (docs/evaluation.md): each step is
+/// uniform in [-step, step]. Over a 500-reading dwell a walk spreads by about step * sqrt(500 / 3)
+/// (0.26 in log force, so the force moves by about 30%; 0.13 in friction use; 15 degrees of
+/// direction), a substantial change; from one reading to the next each contact's force changes by
+/// a few percent at most, smoothly.
+inline constexpr double kLogForceStep = 0.02;
+inline constexpr double kLogShareStep = 0.02;
+inline constexpr double kFrictionUseStep = 0.01;
+inline constexpr double kDirectionStep = 0.02;  // radians
+/// No contact's share of the normal force falls below this (a contact that carries nothing is
+/// broken, another formation), unless there are more than 5,000 contacts, where the floor is
+/// 1 / (2 * contacts).
+inline constexpr double kMinShare = 1e-4;
+
+/// How a sequence of readings is drawn (SimulateTrajectory). `simulation` gives the number of
+/// readings (`trials`), the seed, the force range, the friction use bound, the ways to share the
+/// load at the start of a dwell, and the formations the walk may visit.
+struct TrajectoryOptions {
+  SimulationOptions simulation;
+  /// D, the mean number of readings a formation lasts, finite and >= 1. Each dwell is uniform in
+  /// [D/2, 3D/2], rounded, at least 1: not geometric, so that a tracker's geometric model of
+  /// switches (tracker.hpp) is not the model that generated the data.
+  double mean_dwell = kDefaultMeanDwell;
+};
+
+/// Draws a sequence of `options.simulation.trials` readings in which the contact formation
+/// changes now and then, as a robot's contact state does. The first formation is drawn uniformly
+/// among those of `options.simulation.formations` (or all); at the end of each dwell the next is
+/// drawn uniformly among its neighbours in `neighbours` that the walk may visit, or, when it has
+/// none, among all the other formations it may visit (a formation that is the only one stays).
+/// At each change a fresh load is drawn as Simulate draws one; within a dwell the total normal
+/// force (log scale), the shares among the contacts (log scale), each contact's friction use and
+/// its tangential direction drift as bounded random walks, one step per reading (kLogForceStep
+/// and the others), reflected at the bounds of the force range and of the friction use. Every
+/// reading gets one draw of the sensor's error. Deterministic by seed; fewer readings are a prefix
+/// of more; the sequence of formations and noise-free wrenches in C does not depend on the
+/// sensor's noise model.
+/// @throws cfid::Error if Simulate would refuse `options.simulation`, `neighbours` is not a graph
+///   over `formations`, or the mean dwell is not a finite number >= 1.
+[[nodiscard]] std::vector<SimulatedReading> SimulateTrajectory(
+    const std::vector<ContactFormation>& formations, const NeighbourGraph& neighbours,
+    const SensorModel& sensor, const TrajectoryOptions& options);
 
 /// A record of `truth.csv`: the true formation's name and, when the file has them, the
 /// noise-free wrench in the sensor frame.
