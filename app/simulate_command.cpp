@@ -1,6 +1,6 @@
 // cfid simulate HYPOTHESES.json --sensor SENSOR.json --trials N --seed S -o DIR
 //               [--min-normal-force F] [--max-normal-force F] [--max-friction-use U]
-//               [--load-sharing SPEC] [--formation NAME]...
+//               [--load-sharing SPEC] [--formation NAME]... [--trajectory [--dwell D]]
 
 #include <iostream>
 #include <memory>
@@ -9,6 +9,7 @@
 
 #include "cfid/error.hpp"
 #include "cfid/hypotheses.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
 #include "commands.hpp"
@@ -23,7 +24,16 @@ struct SimulateArgs {
   std::string load_sharing;
   std::vector<std::string> only;
   SimulationOptions options;
+  bool trajectory = false;
+  double mean_dwell = kDefaultMeanDwell;
 };
+
+// The number of times the formation changes from one reading to the next.
+std::size_t Changes(const std::vector<SimulatedReading>& readings) {
+  std::size_t changes = 0;
+  for (std::size_t k = 1; k < readings.size(); ++k) changes += readings[k].formation != readings[k - 1].formation;
+  return changes;
+}
 
 void RunSimulate(SimulateArgs args) {
   try {
@@ -47,11 +57,15 @@ void RunSimulate(SimulateArgs args) {
     }
   }
   const SensorModel sensor = LoadSensorModel(args.sensor);
-  const std::vector<SimulatedReading> readings = Simulate(formations, sensor, args.options);
+  const std::vector<SimulatedReading> readings =
+      args.trajectory ? SimulateTrajectory(formations, ComputeNeighbours(formations), sensor,
+                                           TrajectoryOptions{args.options, args.mean_dwell})
+                      : Simulate(formations, sensor, args.options);
   SaveSimulation(args.output, formations, readings);
   std::cout << "cfid: wrote " << readings.size() << " readings of " << formations.size()
-            << " formations to " << args.output << "/readings.csv and " << args.output
-            << "/truth.csv\n";
+            << " formations";
+  if (args.trajectory) std::cout << " (a trajectory with " << Changes(readings) << " changes)";
+  std::cout << " to " << args.output << "/readings.csv and " << args.output << "/truth.csv\n";
 }
 
 }  // namespace
@@ -81,6 +95,14 @@ void AddSimulateCommand(CLI::App& app) {
       ->default_val(args->load_sharing);
   cmd->add_option("--formation", args->only,
                   "Draw only this formation (repeat for several); default: all of them");
+  CLI::Option* trajectory = cmd->add_flag(
+      "--trajectory", args->trajectory,
+      "Draw one sequence: the formation changes to a neighbour after each dwell, the load drifts "
+      "within one (docs/evaluation.md)");
+  cmd->add_option("--dwell", args->mean_dwell,
+                  "Mean number of readings a formation lasts in a trajectory (uniform in [D/2, 3D/2])")
+      ->default_val(args->mean_dwell)
+      ->needs(trajectory);
   cmd->callback([args] { RunSimulate(*args); });
 }
 

@@ -1,5 +1,6 @@
 // `cfid simulate` and `cfid evaluate` as real processes (docs/evaluation.md, SPEC §4): simulate
-// writes readings.csv and truth.csv, reproducibly by seed; evaluate on each bundled evaluation set
+// writes readings.csv and truth.csv, reproducibly by seed, as independent readings or as a
+// trajectory; evaluate on each bundled evaluation set
 // (the plate of the paper and a square peg in a hole, each with uniform and Gaussian noise)
 // reaches accuracy floors the methods really reach; its text and JSON reports are consistent; it
 // draws the confusion matrix with gnuplot; bad input gives exit status 2 and one stderr line
@@ -18,6 +19,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfid/hypotheses.hpp"
+#include "cfid/neighbours.hpp"
 #include "cfid/simulate.hpp"
 #include "run_cfid.hpp"
 #include "test_files.hpp"
@@ -679,6 +682,91 @@ TEST(SimulateCli, LoadSharingAndFormationSelectWhatIsDrawn) {
   std::set<std::string> names;
   for (const cfid::TruthRecord& r : truth) names.insert(r.name);
   EXPECT_EQ(names, (std::set<std::string>{"face-face", "vertex-face-x+y-"}));
+}
+
+// A trajectory: one row per reading, and the formation changes only to a neighbour.
+TEST(SimulateCli, TrajectoryChangesToNeighboursAfterDwellsOfAboutTheMean) {
+  const std::string dir = TestPath("trajectory");
+  const std::string out = RunOk({"simulate", kPegHypotheses, "--sensor", kPegUniform, "--trials",
+                                 "3000", "--seed", "4", "--trajectory", "--dwell", "30", "-o", dir});
+  EXPECT_NE(out.find("3000 readings"), std::string::npos) << out;
+  EXPECT_NE(out.find("changes"), std::string::npos) << out;
+  const std::vector<std::string> readings = Lines(ReadTestFile(dir + "/readings.csv"));
+  ASSERT_EQ(readings.size(), 3001u);
+  EXPECT_EQ(readings[0], kReadingsHeader);
+  const std::vector<cfid::TruthRecord> truth = cfid::LoadTruthCsv(dir + "/truth.csv");
+  ASSERT_EQ(truth.size(), 3000u);
+
+  const std::vector<ContactFormation> formations = LoadHypotheses(kPegHypotheses);
+  const NeighbourGraph graph = ComputeNeighbours(formations);
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < formations.size(); ++i) index[formations[i].name()] = i;
+  std::size_t changes = 0, run = 1;
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    if (truth[k].name == truth[k - 1].name) {
+      ++run;
+      continue;
+    }
+    const std::vector<std::uint32_t>& next = graph.neighbours(index.at(truth[k - 1].name));
+    EXPECT_NE(std::find(next.begin(), next.end(), index.at(truth[k].name)), next.end())
+        << "reading " << k << ": " << truth[k - 1].name << " -> " << truth[k].name;
+    EXPECT_GE(run, 15u) << "reading " << k;
+    EXPECT_LE(run, 45u) << "reading " << k;
+    ++changes;
+    run = 1;
+  }
+  // About 3000 / 30 = 100 dwells.
+  EXPECT_GT(changes, 80u);
+  EXPECT_LT(changes, 120u);
+  EXPECT_NE(out.find(std::to_string(changes) + " changes"), std::string::npos) << out;
+}
+
+TEST(SimulateCli, TrajectoryDefaultDwellAndSameSeedSameBytes) {
+  const std::string a = TestPath("a"), b = TestPath("b");
+  for (const std::string& dir : {a, b}) {
+    RunOk({"simulate", kPlateHypotheses, "--sensor", kPlateGaussian, "--trials", "2000", "--seed",
+           "8", "--trajectory", "-o", dir});
+  }
+  for (const char* file : {"/readings.csv", "/truth.csv"}) {
+    EXPECT_EQ(ReadTestFile(a + file), ReadTestFile(b + file)) << file;
+  }
+  // Dwells of 250 to 750 readings (the mean is 500); the last one is cut.
+  const std::vector<cfid::TruthRecord> truth = cfid::LoadTruthCsv(a + "/truth.csv");
+  ASSERT_EQ(truth.size(), 2000u);
+  std::size_t run = 1, changes = 0;
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    if (truth[k].name == truth[k - 1].name) {
+      ++run;
+      continue;
+    }
+    EXPECT_GE(run, 250u);
+    EXPECT_LE(run, 750u);
+    ++changes;
+    run = 1;
+  }
+  EXPECT_GE(changes, 2u);
+  EXPECT_LE(changes, 8u);
+}
+
+TEST(SimulateBadInput, DwellWithoutTrajectory) {
+  const std::string out = TestPath("out");
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--dwell", "20"}),
+                        {"--dwell", "--trajectory"}));
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SimulateBadInput, DwellNotAFiniteNumberAtLeastOne) {
+  const std::string out = TestPath("out");
+  for (const char* dwell : {"0", "-5", "0.5", "nan", "inf"}) {
+    SCOPED_TRACE(dwell);
+    EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--trajectory", "--dwell", dwell}),
+                          {"mean dwell", ">= 1"}));
+  }
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--trajectory", "--dwell", "abc"}),
+                        {"--dwell", "abc"}));
+  EXPECT_TRUE(FailsWith(SimulateArgs(kPlateHypotheses, kPlateUniform, out, {"--trajectory", "--dwell"}),
+                        {"--dwell"}));
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(SimulateBadInput, NegativeMinNormalForce) {
