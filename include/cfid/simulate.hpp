@@ -101,6 +101,7 @@ inline constexpr double kMinShare = 1e-4;
 /// readings (`trials`), the seed, the force range, the friction use bound, the ways to share the
 /// load at the start of a dwell, and the formations the walk may visit.
 struct TrajectoryOptions {
+  /// The draw's options; `trials` is the number of readings of the sequence.
   SimulationOptions simulation;
   /// D, the mean number of readings a formation lasts, finite and >= 1. Each dwell is uniform in
   /// [D/2, 3D/2], rounded, at least 1: not geometric, so that a tracker's geometric model of
