@@ -198,7 +198,7 @@ double Reflect(double x, double lo, double hi) {
 // floor: a contact that carries nothing has broken, which would make another formation.
 void LiftShares(std::vector<double>& shares) {
   const double n = static_cast<double>(shares.size());
-  const double least = std::min(kMinShare, 0.5 / n);  // below 1/n, so that it can hold
+  const double least = kMinEvenShare / n;
   const double smallest = *std::min_element(shares.begin(), shares.end());
   if (smallest >= least) return;
   const double offset = (least - smallest) / (1 - n * least);
@@ -260,8 +260,9 @@ std::size_t DrawDwell(double mean, double longest, internal::RandomStream& rando
   return static_cast<std::size_t>(std::min(length, longest));
 }
 
-// The formation after `current`: a neighbour the walk may visit, drawn uniformly; else any other
-// of the formations it may visit (`visited`, ascending); else `current`, the only one.
+// The formation after `current`: a neighbour the walk may visit, drawn uniformly, except for a
+// share kTrajectoryJumpShare of the changes (and always without such a neighbour): any other of
+// the formations it may visit (`visited`, ascending); else `current`, the only one.
 std::size_t NextFormation(std::size_t current, const NeighbourGraph& neighbours,
                           const std::vector<std::size_t>& visited, const std::vector<bool>& may_visit,
                           internal::RandomStream& random) {
@@ -269,7 +270,8 @@ std::size_t NextFormation(std::size_t current, const NeighbourGraph& neighbours,
   for (const std::uint32_t j : neighbours.neighbours(current)) {
     if (may_visit[j]) candidates.push_back(j);
   }
-  if (!candidates.empty()) return candidates[random.Index(candidates.size())];
+  const bool jump = random.Uniform() < kTrajectoryJumpShare;
+  if (!candidates.empty() && !jump) return candidates[random.Index(candidates.size())];
   if (visited.size() == 1) return current;
   // One of the others, skipping `current` without listing them (there may be many).
   const std::size_t k = random.Index(visited.size() - 1);

@@ -921,21 +921,22 @@ TEST(SimulateCli, TrajectoryChangesToNeighboursAfterDwellsOfAboutTheMean) {
   const NeighbourGraph graph = ComputeNeighbours(formations);
   std::map<std::string, std::size_t> index;
   for (std::size_t i = 0; i < formations.size(); ++i) index[formations[i].name()] = i;
-  std::size_t changes = 0, run = 1;
+  std::size_t changes = 0, jumps = 0, run = 1;
   for (std::size_t k = 1; k < truth.size(); ++k) {
     if (truth[k].name == truth[k - 1].name) {
       ++run;
       continue;
     }
+    // A neighbour, but for the share of changes that jump (kTrajectoryJumpShare).
     const std::vector<std::uint32_t>& next = graph.neighbours(index.at(truth[k - 1].name));
-    EXPECT_NE(std::find(next.begin(), next.end(), index.at(truth[k].name)), next.end())
-        << "reading " << k << ": " << truth[k - 1].name << " -> " << truth[k].name;
+    jumps += !next.empty() && std::find(next.begin(), next.end(), index.at(truth[k].name)) == next.end();
     EXPECT_GE(run, 15u) << "reading " << k;
     EXPECT_LE(run, 45u) << "reading " << k;
     ++changes;
     run = 1;
   }
-  // About 3000 / 30 = 100 dwells.
+  // About 3000 / 30 = 100 dwells, a tenth of them jumps.
+  EXPECT_LE(jumps, changes / 4);
   EXPECT_GT(changes, 80u);
   EXPECT_LT(changes, 120u);
   EXPECT_NE(out.find(std::to_string(changes) + " changes"), std::string::npos) << out;

@@ -507,8 +507,9 @@ bool Contains(const std::vector<std::uint32_t>& list, std::size_t i) {
 }
 
 // Every change goes to a neighbour in `graph` that the walk may visit (`allowed`, empty for
-// all), or, for a formation with no such neighbour, to another allowed formation. Returns the
-// number of changes.
+// all), but for the jumps: a share kTrajectoryJumpShare of the changes, and every change from a
+// formation with no such neighbour, goes to any other allowed formation. Returns the number of
+// changes.
 std::size_t ExpectChangesToNeighbours(const std::vector<ContactFormation>& formations,
                                       const NeighbourGraph& graph,
                                       const std::vector<SimulatedReading>& readings,
@@ -518,16 +519,17 @@ std::size_t ExpectChangesToNeighbours(const std::vector<ContactFormation>& forma
   };
   const std::vector<Dwell> dwells = Dwells(readings);
   for (const Dwell& d : dwells) EXPECT_TRUE(may_visit(d.formation)) << formations[d.formation].name();
+  std::size_t from_connected = 0, jumps = 0;
   for (std::size_t k = 1; k < dwells.size(); ++k) {
     const std::size_t from = dwells[k - 1].formation, to = dwells[k].formation;
     bool has_neighbour = false;
     for (const std::uint32_t j : graph.neighbours(from)) has_neighbour |= may_visit(j);
-    if (has_neighbour) {
-      EXPECT_TRUE(Contains(graph.neighbours(from), to))
-          << "reading " << dwells[k].begin << ": " << formations[from].name() << " -> "
-          << formations[to].name() << " is not an edge of the neighbour graph";
-    }
+    from_connected += has_neighbour;
+    jumps += has_neighbour && !Contains(graph.neighbours(from), to);
   }
+  // A jump lands on a non-neighbour at most a tenth of the time; over hundreds of changes the
+  // share stays well within twice that.
+  EXPECT_LE(static_cast<double>(jumps), 2 * kTrajectoryJumpShare * static_cast<double>(from_connected) + 3);
   return dwells.size() - 1;
 }
 
@@ -727,8 +729,9 @@ TEST(SimulateTrajectoryTest, SharesStayAboveTheFloor) {
     ASSERT_TRUE(share.has_value());
     smallest = std::min({smallest, *share, 1 - *share});
   }
-  EXPECT_GE(smallest, kMinShare * (1 - 1e-6));
-  EXPECT_LT(smallest, 2 * kMinShare) << "the dominant draws should press against the floor";
+  const double floor = kMinEvenShare / 2;  // two contacts
+  EXPECT_GE(smallest, floor * (1 - 1e-6));
+  EXPECT_LT(smallest, 1.01 * floor) << "the dominant draws should press against the floor";
 }
 
 TEST(SimulateTrajectoryTest, NoiseFreeContactWrenchLiesInTheTrueFormationsCone) {

@@ -92,10 +92,14 @@ inline constexpr double kLogForceStep = 0.02;
 inline constexpr double kLogShareStep = 0.02;
 inline constexpr double kFrictionUseStep = 0.01;
 inline constexpr double kDirectionStep = 0.02;  // radians
-/// No contact's share of the normal force falls below this (a contact that carries nothing is
-/// broken, another formation), unless there are more than 5,000 contacts, where the floor is
-/// 1 / (2 * contacts).
-inline constexpr double kMinShare = 1e-4;
+/// No contact's share of the normal force falls below this fraction of an even share (1 / n of
+/// n contacts): a contact pressed with less for hundreds of readings is, to a force sensor, the
+/// formation without it, and the sequence would be labelled with a formation it does not show.
+inline constexpr double kMinEvenShare = 0.2;
+/// The share of a trajectory's changes that go to any other formation the walk may visit rather
+/// than to a neighbour: walks then leave groups of neighbours that lead nowhere else (a
+/// hand-written set's graph knows only shared contacts).
+inline constexpr double kTrajectoryJumpShare = 0.1;
 
 /// How a sequence of readings is drawn (SimulateTrajectory). `simulation` gives the number of
 /// readings (`trials`), the seed, the force range, the friction use bound, the ways to share the
@@ -112,8 +116,9 @@ struct TrajectoryOptions {
 /// Draws a sequence of `options.simulation.trials` readings in which the contact formation
 /// changes now and then, as a robot's contact state does. The first formation is drawn uniformly
 /// among those of `options.simulation.formations` (or all); at the end of each dwell the next is
-/// drawn uniformly among its neighbours in `neighbours` that the walk may visit, or, when it has
-/// none, among all the other formations it may visit (a formation that is the only one stays).
+/// drawn uniformly among its neighbours in `neighbours` that the walk may visit, or, with
+/// probability kTrajectoryJumpShare or when it has none, among all the other formations it may
+/// visit (a formation that is the only one stays).
 /// At each change a fresh load is drawn as Simulate draws one; within a dwell the total normal
 /// force (log scale), the shares among the contacts (log scale), each contact's friction use and
 /// its tangential direction drift as bounded random walks, one step per reading (kLogForceStep
