@@ -267,18 +267,28 @@ BENCHMARK_CAPTURE(BM_IdentifyStream, paper, kPaper)->Unit(benchmark::kMicrosecon
 // (`LIBRARY=SENSOR` entries separated by `;`, as scripts/bench-scale.sh sets it), 500 simulated
 // readings of its formations (seed 1) identified in turn by each method, with and without
 // pruning (IdentifyOptions::prune); counters `formations` and `readings_per_second`.
+// A scale benchmark's library, its sensor and 500 simulated readings of its formations.
+struct ScaleSet {
+  ScaleSet(const std::string& library_path, const std::string& sensor_path)
+      : library(cfid::Library::Load(library_path)), sensor(cfid::LoadSensorModel(sensor_path)) {
+    std::vector<cfid::ContactFormation> formations;
+    for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+    readings = SimulatedReadings(formations, sensor, 500);
+  }
+  cfid::Library library;
+  cfid::SensorModel sensor;
+  std::vector<cfid::Wrench> readings;
+};
+
 void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
                       cfid::IdentifyMethod method, bool prune) {
-  const cfid::Library library = cfid::Library::Load(library_path);
-  const cfid::SensorModel sensor = cfid::LoadSensorModel(sensor_path);
-  std::vector<cfid::ContactFormation> formations;
-  for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  const ScaleSet set(library_path, sensor_path);
   cfid::IdentifyOptions options;
   options.method = method;
   options.prune = prune;
-  const cfid::Identifier identifier(library, {}, sensor, options);
-  IdentifyInTurn(state, identifier, SimulatedReadings(formations, sensor, 500));
-  state.counters["formations"] = static_cast<double>(library.size());
+  const cfid::Identifier identifier(set.library, {}, set.sensor, options);
+  IdentifyInTurn(state, identifier, set.readings);
+  state.counters["formations"] = static_cast<double>(set.library.size());
 }
 
 // The tracker's cost beside the identification it filters: the same 500 readings of the
@@ -288,14 +298,11 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
 // stands out of its noise (the filter does not depend on N).
 void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
                    int samples, bool track) {
-  const cfid::Library library = cfid::Library::Load(library_path);
-  const cfid::SensorModel sensor = cfid::LoadSensorModel(sensor_path);
-  std::vector<cfid::ContactFormation> formations;
-  for (const cfid::CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  const ScaleSet set(library_path, sensor_path);
+  const std::vector<cfid::Wrench>& readings = set.readings;
   cfid::IdentifyOptions options;
   options.samples = samples;
-  const cfid::Identifier identifier(library, {}, sensor, options);
-  const std::vector<cfid::Wrench> readings = SimulatedReadings(formations, sensor, 500);
+  const cfid::Identifier identifier(set.library, {}, set.sensor, options);
   if (track) {
     cfid::Tracker tracker(identifier);
     std::size_t k = 0;
@@ -305,7 +312,7 @@ void BM_TrackScale(benchmark::State& state, const std::string& library_path, con
   } else {
     IdentifyInTurn(state, identifier, readings);
   }
-  state.counters["formations"] = static_cast<double>(library.size());
+  state.counters["formations"] = static_cast<double>(set.library.size());
   state.counters["edges"] = static_cast<double>(identifier.neighbours().edge_count());
 }
 

@@ -18,24 +18,13 @@
 #include "evaluation_sets.hpp"
 #include "test_files.hpp"
 
-// Counts allocations while `g_counting` is set, to prove Update allocates nothing.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "count_allocations.hpp"
 
 namespace cfid {
 namespace {
+
+using testing::g_allocations;
+using testing::g_counting;
 
 using testing::ThrowsErrorWith;
 
