@@ -65,6 +65,9 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
     move_[i] = k > 0 ? r * (1 - options.jump_share) / static_cast<double>(k) : 0.0;
     jump_[i] = (k > 0 ? r * options.jump_share : r) / static_cast<double>(n - 1);
   }
+  // Below δ 2^-60 a likelihood adds less than half a unit in the last place of δ.
+  negligible_ = options.outlier_probability > 0 ? std::log(options.outlier_probability) - 60 * std::log(2.0)
+                                                : -std::numeric_limits<double>::infinity();
   uniform_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), 1.0 / static_cast<double>(n));
   prediction_.resize(static_cast<Eigen::Index>(n));
   beta_.resize(static_cast<Eigen::Index>(n));
@@ -126,8 +129,12 @@ const TrackResult* Tracker::Update(const Wrench& g_hat_S) {
   const double top = explained ? 1.0 : *single.ranked.front().confidence;
   const double delta = options_.outlier_probability;
   for (const HypothesisResult& r : single.ranked) {
-    const double likelihood = explained ? std::exp(*r.log_likelihood - largest) : *r.confidence / top;
-    e[static_cast<Eigen::Index>(r.hypothesis)] = (1 - delta) * likelihood + delta;
+    double& emission = e[static_cast<Eigen::Index>(r.hypothesis)];
+    if (explained && !(*r.log_likelihood - largest > negligible_)) {
+      emission = delta;  // what (1 - δ) L + δ rounds to, without the exponential
+    } else {
+      emission = (1 - delta) * (explained ? std::exp(*r.log_likelihood - largest) : *r.confidence / top) + delta;
+    }
   }
   Eigen::VectorXd& alpha = alpha_[slot];
   if (t == 0) {

@@ -130,6 +130,7 @@ class Tracker {
   std::vector<Eigen::VectorXd> alpha_;
   std::vector<Eigen::VectorXd> emission_;
   double stay_ = 1;           // 1 - r (1 for a single formation)
+  double negligible_ = 0;     // a log likelihood ratio whose emission is δ to rounding
   std::vector<double> move_;  // per formation: r (1 - jump share) / k to each of its k neighbours
   std::vector<double> jump_;  // per formation: its probability to each other formation
   Eigen::VectorXd uniform_, prediction_, beta_, scratch_;
