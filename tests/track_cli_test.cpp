@@ -245,7 +245,7 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
            {"--outlier-probability", "-1e-3", "outlier probability"},
            {"--lag", "-1", "lag"},
            {"--lag", "2.5", "--lag"},
-           {"--lag", "100001", "lag"},
+           {"--lag", "10001", "lag must be a whole number of readings in [0, 10000]"},
            {"--lag", "x", "--lag"}}) {
     EXPECT_TRUE(FailsWith(Track({option, value}, input), {message})) << option << " " << value;
   }

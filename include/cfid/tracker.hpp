@@ -33,8 +33,10 @@ inline constexpr double kDefaultJumpShare = 0.01;
 /// (a knock, a sensor glitch): its emission is then the same for every formation, so one such
 /// reading cannot flip the answer.
 inline constexpr double kDefaultOutlierProbability = 1e-3;
-/// The largest fixed lag accepted.
-inline constexpr int kMaxLag = 100'000;
+/// The largest fixed lag accepted: ten seconds at 1 kHz. A Tracker keeps lag + 1 single-reading
+/// answers (a Workspace each, some 100 kB for a few hundred formations) and its backward pass
+/// costs lag steps per reading, so a longer lag would cost memory and time without bound.
+inline constexpr int kMaxLag = 10'000;
 
 /// The hidden Markov model's parameters.
 struct TrackOptions {
@@ -91,6 +93,10 @@ class Tracker {
   /// @throws cfid::Error if the method is not specific (the paper method has no likelihoods),
   ///   or CheckTrackOptions refuses the options.
   Tracker(const Identifier& identifier, const TrackOptions& options = {});
+  // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+  Tracker(Tracker&&) = default;
 
   /// Starts a new sequence: every formation equally likely before its first reading.
   void Reset();
