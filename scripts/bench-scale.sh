@@ -12,11 +12,12 @@ mkdir -p "$out"
 resolutions=("$@")
 [ ${#resolutions[@]} -gt 0 ] || resolutions=(3 7 15)
 sensor=examples/evaluation/peg-in-hole/sensor-uniform.json
-[ -s "$out/plate.cfidlib" ] || build/cfid compile examples/paper/hypotheses.json -o "$out/plate.cfidlib" >/dev/null
+# A library this cfid cannot read (missing, or of an older format) is compiled again.
+build/cfid inspect "$out/plate.cfidlib" >/dev/null 2>&1 || build/cfid compile examples/paper/hypotheses.json -o "$out/plate.cfidlib" >/dev/null
 scale="$out/plate.cfidlib=examples/evaluation/plate/sensor-uniform.json"
 for r in "${resolutions[@]}"; do
   library="$out/peg-in-hole-r$r.cfidlib"
-  if [ ! -s "$library" ]; then
+  if ! build/cfid inspect "$library" >/dev/null 2>&1; then
     build/cfid hypothesize examples/scenes/peg-in-hole.json --resolution "$r" -o "$out/peg-in-hole-r$r.json"
     build/cfid compile "$out/peg-in-hole-r$r.json" -o "$library"
   fi

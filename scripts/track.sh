@@ -22,7 +22,7 @@ echo "|---|---|---|---|---|---|---|---|---|"
 for entry in "${sets[@]}"; do
   read -r name hypotheses sensors <<<"$entry"
   library="$out/$name.cfidlib"
-  [ -s "$library" ] || "$cfid" compile "$hypotheses" -o "$library" >/dev/null 2>&1
+  "$cfid" inspect "$library" >/dev/null 2>&1 || "$cfid" compile "$hypotheses" -o "$library" >/dev/null 2>&1
   for noise in uniform gaussian; do
     [ "$name" = peg-in-hole-generated ] && [ "$noise" = gaussian ] && continue
     sequence="$out/$name-$noise"
