@@ -188,17 +188,25 @@ void StreamIdentify(const Identifier& identifier, const IdentifyArgs& args) {
   ReadingsCsvStream stream(std::cin, "standard input");
   Answerer answerer(identifier, args);
   std::string out;
-  for (std::size_t i = 0;; ++i) {
-    const std::optional<Wrench> reading = stream.Next();
-    if (!reading.has_value()) break;
-    try {
-      identifier.CheckReading(*reading);
-    } catch (const Error& e) {
-      throw Error("standard input: line " + std::to_string(stream.line()) + ": " + e.what());
+  try {
+    for (std::size_t i = 0;; ++i) {
+      const std::optional<Wrench> reading = stream.Next();
+      if (!reading.has_value()) break;
+      try {
+        identifier.CheckReading(*reading);
+      } catch (const Error& e) {
+        throw Error("standard input: line " + std::to_string(stream.line()) + ": " + e.what());
+      }
+      answerer.Answer(*reading, i, out);
+      Write(out);
+      std::fflush(stdout);
     }
-    answerer.Answer(*reading, i, out);
+  } catch (const Error&) {
+    // The stream ends at a bad line: the readings a lag still holds are answered first.
+    answerer.Finish(out);
     Write(out);
     std::fflush(stdout);
+    throw;
   }
   answerer.Finish(out);
   Write(out);

@@ -1,3 +1,7 @@
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
 #include "cfid/error.hpp"
 #include "commands.hpp"
 
@@ -11,21 +15,22 @@ CLI::Validator TrackCheck(T TrackOptions::*field) {
   return CLI::Validator(
       [field](std::string& text) -> std::string {
         TrackOptions options;
-        try {
-          std::size_t used = 0;
-          const double value = std::stod(text, &used);
-          if (used != text.size()) return "not a number: " + text;
-          if constexpr (std::is_integral_v<T>) {
-            if (value != static_cast<double>(static_cast<long long>(value))) {
-              return "a whole number of readings (got " + text + ")";
-            }
+        char* end = nullptr;
+        // strtod, not stod: a subnormal value is a number too.
+        const double value = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0') return "not a number: " + text;
+        if constexpr (std::is_integral_v<T>) {
+          // Checked before any conversion to an integer, which out of range is undefined.
+          if (!(value >= 0 && value <= kMaxLag && value == std::floor(value))) {
+            return "the lag must be a whole number of readings in [0, " + std::to_string(kMaxLag) + "] (got " +
+                   text + ")";
           }
-          options.*field = static_cast<T>(value);
+        }
+        options.*field = static_cast<T>(value);
+        try {
           CheckTrackOptions(options);
         } catch (const Error& e) {
           return e.what();
-        } catch (const std::exception&) {
-          return "not a number: " + text;
         }
         return "";
       },

@@ -64,6 +64,11 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
     const std::size_t k = graph.neighbours(i).size();
     move_[i] = k > 0 ? r * (1 - options.jump_share) / static_cast<double>(k) : 0.0;
     jump_[i] = (k > 0 ? r * options.jump_share : r) / static_cast<double>(n - 1);
+    // A jump that underflows would make changes impossible, and a reading that rules out every
+    // reachable formation would leave nothing to normalise.
+    CFID_THROW_UNLESS(jump_[i] >= std::numeric_limits<double>::min(),
+                      "the switch rate times the jump share is too small for " + std::to_string(n) +
+                          " formations (a change to a non-neighbour would underflow)");
   }
   // Below δ 2^-60 a likelihood adds less than half a unit in the last place of δ.
   negligible_ = options.outlier_probability > 0 ? std::log(options.outlier_probability) - 60 * std::log(2.0)

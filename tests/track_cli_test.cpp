@@ -246,12 +246,36 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
            {"--lag", "-1", "lag"},
            {"--lag", "2.5", "--lag"},
            {"--lag", "10001", "lag must be a whole number of readings in [0, 10000]"},
-           {"--lag", "x", "--lag"}}) {
+           {"--lag", "x", "--lag"},
+           {"--lag", "3000000000", "lag must be a whole number of readings in [0, 10000] (got 3000000000)"},
+           {"--lag", "99999999999999999999", "(got 99999999999999999999)"}}) {
     EXPECT_TRUE(FailsWith(Track({option, value}, input), {message})) << option << " " << value;
   }
   EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--lag", "3"},
                         {"--lag needs --track"}));
   EXPECT_TRUE(FailsWith(Track({"--method", "paper"}, input), {"--track", "specific method"}));
+  EXPECT_TRUE(FailsWith(Track({"--switch-rate", "1e-300", "--jump-share", "1e-30"}, input), {"too small"}));
+  RunOk(Track({"--outlier-probability", "1e-320"}, input));  // a subnormal is a number
+}
+
+// A bad line ends the stream with exit status 2 after the answers to every line before it,
+// those the lag still held included.
+TEST(TrackCliTest, ABadLineEndsTheStreamAfterEveryEarlierAnswer) {
+  const std::string csv = ReadTestFile(Sequence());
+  std::string head;
+  std::size_t lines = 0, start = 0;
+  for (; lines < 7; ++lines) start = csv.find('\n', start) + 1;  // the header and six readings
+  const std::string bad = WriteTestFile("bad-track.csv", csv.substr(0, start) + "1,2,nan,4,5,6\n" + csv.substr(start));
+  for (const char* lag : {"0", "2", "10"}) {
+    const std::vector<std::string> args = Track({"--lag", lag}, "-");
+    const Outcome o = RunCfid(args, bad);
+    EXPECT_TRUE(o.exited && o.status == 2) << Describe(args, o);
+    const std::vector<json> records = ParseLines(o.out);
+    ASSERT_EQ(records.size(), 6u) << "lag " << lag;
+    for (std::size_t t = 0; t < records.size(); ++t) EXPECT_EQ(records[t]["index"], t);
+    EXPECT_NE(o.err.find("standard input: line 8"), std::string::npos) << o.err;
+    EXPECT_EQ(o.err.find('\n'), o.err.size() - 1) << o.err;
+  }
 }
 
 }  // namespace

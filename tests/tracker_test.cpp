@@ -282,6 +282,7 @@ TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
   EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 1.0, 0}, "outlier probability must be in [0, 1)"));
   EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 0, -1}, "lag"));
   EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 0, kMaxLag + 1}, "lag"));
+  EXPECT_TRUE(refused(TrackOptions{1e-300, 1e-30, 0, 0}, "too small for 3 formations"));
   IdentifyOptions paper;
   paper.method = IdentifyMethod::kPaper;
   const Identifier paper_identifier(ThreeFormations(), {}, PlateSensor(), paper);
