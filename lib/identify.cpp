@@ -12,6 +12,7 @@
 #include "cfid/lp.hpp"
 #include "random.hpp"
 #include "exact_face_form.hpp"
+#include "feature_sets.hpp"
 #include "nesting_exact.hpp"
 
 namespace cfid {
@@ -563,31 +564,15 @@ void Identifier::ListAlsoConsistent(Workspace& workspace) const {
 }
 
 void Identifier::RankFeatureSets(Workspace& workspace) const {
-  // Sets in the order of their best formation, then a stable sort by summed confidence.
-  std::vector<FeatureSetResult>& sets = workspace.result_.feature_sets;
-  std::vector<std::size_t>& position = workspace.feature_set_position_;
-  std::fill(position.begin(), position.end(), sets.size());  // not seen yet
-  std::size_t seen = 0;
-  for (const HypothesisResult& r : workspace.result_.ranked) {
-    const std::size_t k = hypotheses_[r.hypothesis].feature_set;
-    if (position[k] == sets.size()) {
-      position[k] = seen;
-      sets[seen++] = FeatureSetResult{k, std::nullopt};
-    }
-    if (r.confidence.has_value()) {
-      // Posteriors add up (capped at 1, since rounded posteriors can sum to 1 + 2^-52); the
-      // paper method's shares of F are not exclusive, and the largest stands for the set.
-      std::optional<double>& set = sets[position[k]].confidence;
-      set = options_.method == IdentifyMethod::kSpecific
-                ? std::min(1.0, set.value_or(0.0) + *r.confidence)
-                : std::max(set.value_or(0.0), *r.confidence);
-    }
-  }
-  std::sort(sets.begin(), sets.end(), [&](const FeatureSetResult& a, const FeatureSetResult& b) {
-    const double x = a.confidence.value_or(-1.0), y = b.confidence.value_or(-1.0);
-    if (x != y) return x > y;
-    return position[a.feature_set] < position[b.feature_set];
-  });
+  // The paper method's shares of F are not exclusive: the largest stands for the set.
+  const std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
+  internal::RankFeatureSets(
+      ranked.size(), [&](std::size_t k) { return ranked[k].hypothesis; },
+      [&](std::size_t h) { return hypotheses_[h].feature_set; }, [&](std::size_t k) { return ranked[k].confidence; },
+      [&](double set, double c) {
+        return options_.method == IdentifyMethod::kSpecific ? internal::SumOfPosteriors(set, c) : std::max(set, c);
+      },
+      workspace.result_.feature_sets, workspace.feature_set_position_);
 }
 
 const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cfid/error.hpp"
+#include "feature_sets.hpp"
 
 namespace cfid {
 namespace {
@@ -184,21 +185,10 @@ const TrackResult* Tracker::Answer(std::size_t t, std::size_t last) {
   };
   InsertionSort(ranked, before);
   for (std::size_t k = 0; k < ranked.size(); ++k) rank_of_[ranked[k]] = k;
-  // Feature sets: summed (capped at 1: rounded sums can exceed it), in the order of their best
-  // formation, then stably by their sums.
-  std::vector<FeatureSetResult>& sets = result_.feature_sets;
-  std::fill(feature_set_position_.begin(), feature_set_position_.end(), sets.size());
-  std::size_t seen = 0;
-  for (std::size_t h : ranked) {
-    const std::size_t k = identifier_.feature_set(h);
-    if (feature_set_position_[k] == sets.size()) {
-      feature_set_position_[k] = seen;
-      sets[seen++] = FeatureSetResult{k, 0.0};
-    }
-    std::optional<double>& sum = sets[feature_set_position_[k]].confidence;
-    sum = std::min(1.0, *sum + posterior[static_cast<Eigen::Index>(h)]);
-  }
-  InsertionSort(sets, [](const FeatureSetResult& a, const FeatureSetResult& b) { return *a.confidence > *b.confidence; });
+  internal::RankFeatureSets(
+      ranked.size(), [&](std::size_t k) { return ranked[k]; }, [&](std::size_t h) { return identifier_.feature_set(h); },
+      [&](std::size_t k) { return std::optional<double>(posterior[static_cast<Eigen::Index>(ranked[k])]); },
+      internal::SumOfPosteriors, result_.feature_sets, feature_set_position_);
   Workspace& workspace = workspaces_[Slot(t)];
   const IdentifyResult& single = *single_[Slot(t)];
   const std::size_t best = ranked.front();
