@@ -2,6 +2,7 @@ add_executable(cfid_app
   main.cpp
   bench_command.cpp
   compile_command.cpp
+  error_line.cpp
   evaluation_plots.cpp
   evaluate_command.cpp
   hypothesize_command.cpp

@@ -5,12 +5,13 @@
 
 #include <cstdio>
 #include <exception>
-#include <iostream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "cfid/error.hpp"
 #include "commands.hpp"
+#include "error_line.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"cfid: identify contact formations from force/torque readings", "cfid"};
@@ -27,22 +28,22 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
     // Output that never reached its destination (a full disk, a closed pipe) is a failure.
     if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
-      std::cerr << "cfid: error: cannot write the output (standard output)\n";
+      cfid::app::PrintErrorLine(2, "cannot write the output (standard output)");
       return 2;
     }
     return 0;
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::cerr << "cfid: error: " << e.what() << " (see cfid --help)\n";
+    cfid::app::PrintErrorLine(2, std::string(e.what()) + " (see cfid --help)");
     return 2;
   } catch (const cfid::Error& e) {
-    std::cerr << "cfid: error: " << e.what() << "\n";
+    cfid::app::PrintErrorLine(2, e.what());
     return 2;
   } catch (const std::bad_alloc&) {
-    std::cerr << "cfid: error: out of memory\n";
+    cfid::app::PrintErrorLine(2, "out of memory");
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "cfid: internal error: " << e.what() << "\n";
+    cfid::app::PrintErrorLine(3, e.what());
     return 3;
   }
 }

@@ -5,17 +5,16 @@
 #include <chrono>
 #include <climits>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <new>
 #include <optional>
-#include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "cfid/error.hpp"
 #include "cfid/hypotheses.hpp"
+#include "error_line.hpp"
 
 namespace cfid::app {
 namespace {
@@ -39,7 +38,6 @@ class MpiSession {
     if (active_) MPI_Finalize();
     active_ = false;
   }
-  [[nodiscard]] bool active() const { return active_; }
   [[nodiscard]] int rank() const { return rank_; }
   [[nodiscard]] int size() const { return size_; }
 
@@ -86,8 +84,9 @@ void Try(std::optional<Failure>& failure, std::uint64_t key, Step step) {
 }
 
 // Collective: if any rank failed, the failure of lowest key (then lowest rank) travels to rank
-// 0, which throws it as a one-process compile would; every other rank finalises MPI and exits
-// with its status, silently, so that one line reports the failure.
+// 0, which prints its one line (the line a one-process compile prints) before any rank ends, for
+// mpirun may stop the whole job at the first nonzero exit; then every rank finalises MPI and
+// exits with its status.
 void Agree(MpiSession& mpi, const std::optional<Failure>& failure) {
   const std::uint64_t mine = failure.has_value() ? failure->key : kNone;
   std::uint64_t first = kNone;
@@ -113,10 +112,10 @@ void Agree(MpiSession& mpi, const std::optional<Failure>& failure) {
   }
   // Every rank learns the status, so all end alike.
   MPI_Bcast(&reported.exit_status, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (mpi.rank() == 0) PrintErrorLine(reported.exit_status, reported.message);
+  MPI_Barrier(MPI_COMM_WORLD);
   mpi.Finalize();
-  if (mpi.rank() != 0) std::exit(reported.exit_status);
-  if (reported.exit_status == 2) throw Error(reported.message);
-  throw std::runtime_error(reported.message);
+  std::exit(reported.exit_status);
 }
 
 // Returns once every rank has called it, without spinning: OpenMPI's blocking collectives poll
@@ -260,13 +259,9 @@ void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& ou
   try {
     CompileShared(mpi, hypotheses_path, output, options);
   } catch (...) {
-    // Agree finalises MPI before it throws the agreed failure on rank 0; a failure MPI is still
-    // active for was not agreed on, and the other ranks may be waiting for this one.
-    if (!mpi.active()) throw;
+    // A failure outside the agreed steps: the other ranks may be waiting for this one.
     const Failure failure = Caught(kNoFormation);
-    std::fprintf(stderr, "cfid: %s%s\n", failure.exit_status == 2 ? "error: " : "internal error: ",
-                 failure.message.c_str());
-    std::fflush(stderr);
+    PrintErrorLine(failure.exit_status, failure.message);
     MPI_Abort(MPI_COMM_WORLD, failure.exit_status);
   }
 }

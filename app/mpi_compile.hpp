@@ -26,11 +26,10 @@ namespace cfid::app {
 /// share through `options.progress`.
 ///
 /// A failure on any rank (the first failing formation in file order, as in a one-process
-/// compile) is thrown on rank 0 as the one-process compile would throw it, and ends every other
-/// rank with the same exit status and no message, after MPI_Finalize.
+/// compile) is printed by rank 0 as the one line a one-process compile prints, before any rank
+/// ends; then every rank finalises MPI and exits with that compile's status (2, or 3 for a bug).
 /// @param options `options.jobs` must be 1: start one rank per core instead
-/// @throws cfid::Error (on rank 0) as a one-process compile, or if this cfid was built without
-///   MPI (app/mpi_unavailable.cpp).
+/// @throws cfid::Error only if this cfid was built without MPI (app/mpi_unavailable.cpp).
 void CompileOnMpiRanks(const std::string& hypotheses_path, const std::string& output,
                        const CompileOptions& options);
 
