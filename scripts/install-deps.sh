@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox libglpk-dev python3
   libopenmpi-dev openmpi-bin
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()
