@@ -72,10 +72,14 @@ bool CsvReader::Next(CsvTable::Row& row) {
   return false;
 }
 
-CsvTable ReadCsv(const std::string& path, const std::string& expected) {
+std::ifstream OpenCsvFile(const std::string& path) {
   std::ifstream file(path);
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  CsvReader reader(file, path, expected);
+  return file;
+}
+
+CsvTable ReadCsv(std::istream& in, const std::string& path, const std::string& expected) {
+  CsvReader reader(in, path, expected);
   CsvTable table = reader.table();
   CsvTable::Row row;
   while (reader.Next(row)) table.rows.push_back(std::move(row));

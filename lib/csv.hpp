@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstddef>
+#include <fstream>
 #include <istream>
 #include <string>
 #include <vector>
@@ -51,11 +52,15 @@ class CsvReader {
   std::size_t line_ = 1;
 };
 
-/// Reads a CSV file; `expected` describes the header for messages (e.g. "fx,fy,fz,mx,my,mz").
-/// A UTF-8 byte order mark is skipped; fields are trimmed of blanks.
-/// @throws cfid::Error naming the file (and line) for a missing or unreadable file, an empty file,
-///   or a line whose field count differs from the header's.
-[[nodiscard]] CsvTable ReadCsv(const std::string& path, const std::string& expected);
+/// Reads a CSV stream to its end; `path` names it in messages, `expected` describes the header
+/// (e.g. "fx,fy,fz,mx,my,mz"). A UTF-8 byte order mark is skipped; fields are trimmed of blanks.
+/// @throws cfid::Error naming the stream (and line) for an unreadable or empty stream, or a line
+///   whose field count differs from the header's.
+[[nodiscard]] CsvTable ReadCsv(std::istream& in, const std::string& path, const std::string& expected);
+
+/// The file at `path`, opened for reading.
+/// @throws cfid::Error naming `path` if it cannot be opened.
+[[nodiscard]] std::ifstream OpenCsvFile(const std::string& path);
 
 /// Splits one line at its commas, trimming blanks around every field.
 [[nodiscard]] std::vector<std::string> SplitFields(const std::string& line);

@@ -6,7 +6,9 @@
 #include <optional>
 
 #include "cfid/error.hpp"
+#include "file_io.hpp"
 #include "json_reader.hpp"
+#include "parsers.hpp"
 
 namespace cfid {
 namespace {
@@ -62,9 +64,13 @@ Contact ReadContact(const JsonField& field, const Defaults& defaults) {
 
 }  // namespace
 
-std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
-  const nlohmann::json json = JsonField::ParseFile(path);
-  const JsonField root(json, path);
+}  // namespace cfid
+
+namespace cfid::internal {
+
+std::vector<ContactFormation> ParseHypotheses(const std::string& text, const std::string& source) {
+  const nlohmann::json json = JsonField::Parse(text, source);
+  const JsonField root(json, source);
   root.RequireObject({"format", "defaults", "hypotheses"});
   const std::string format = root["format"].String();
   if (format != kHypothesesFormat) {
@@ -109,6 +115,14 @@ std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
     formations.emplace_back(name, std::move(parsed), orientation_offset);
   }
   return formations;
+}
+
+}  // namespace cfid::internal
+
+namespace cfid {
+
+std::vector<ContactFormation> LoadHypotheses(const std::string& path) {
+  return internal::ParseHypotheses(internal::ReadWholeFile(path, ""), path);
 }
 
 }  // namespace cfid

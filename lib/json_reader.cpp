@@ -10,7 +10,6 @@
 
 #include "cfid/contact.hpp"
 #include "cfid/error.hpp"
-#include "file_io.hpp"
 
 namespace cfid::internal {
 namespace {
@@ -132,10 +131,9 @@ class DomBuilder : public nlohmann::json::json_sax_t {
 
 }  // namespace
 
-nlohmann::json JsonField::ParseFile(const std::string& path) {
-  const std::string text = ReadWholeFile(path, "");
+nlohmann::json JsonField::Parse(const std::string& text, const std::string& source) {
   nlohmann::json json;
-  DomBuilder builder(json, path);
+  DomBuilder builder(json, source);
   nlohmann::json::sax_parse(text, &builder);
   return json;
 }

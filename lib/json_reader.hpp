@@ -22,8 +22,8 @@ namespace cfid::internal {
 /// throws cfid::Error as `FILE: PATH: problem` when it is wrong.
 class JsonField {
  public:
-  /// Parses the whole file at `path`. @throws cfid::Error if it is missing, unreadable or not JSON.
-  [[nodiscard]] static nlohmann::json ParseFile(const std::string& path);
+  /// Parses `text`, the whole of what `source` names. @throws cfid::Error if it is not JSON.
+  [[nodiscard]] static nlohmann::json Parse(const std::string& text, const std::string& source);
 
   JsonField(const nlohmann::json& value, std::string source, std::string path = "");
 

@@ -16,6 +16,7 @@
 #include "file_io.hpp"
 #include "nesting_exact.hpp"
 #include "parallel_compile.hpp"
+#include "parsers.hpp"
 
 namespace cfid {
 namespace {
@@ -286,7 +287,12 @@ void Library::Save(const std::string& path) const {
 }
 
 Library Library::Load(const std::string& path) {
-  const std::string bytes = internal::ReadWholeFile(path, "library file");
+  return internal::ParseLibrary(internal::ReadWholeFile(path, "library file"), path);
+}
+
+namespace internal {
+
+Library ParseLibrary(const std::string& bytes, const std::string& path) {
   if (bytes.empty()) throw Error(path + ": empty file, not a cfid library file");
   if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
     throw Error(path + ": not a cfid library file (wrong magic bytes)");
@@ -348,6 +354,8 @@ Library Library::Load(const std::string& path) {
     in.Fail(e.what());
   }
 }
+
+}  // namespace internal
 
 void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options) {
   std::set<std::string> names;

@@ -10,13 +10,15 @@
 #include "cfid/error.hpp"
 
 namespace cfid::internal {
+namespace {
 
-std::vector<Vector3> LoadMeshVertices(const std::string& path) {
-  // Node transforms are applied so that a part is where the file places it; identical vertices
-  // are joined because STL repeats every vertex once per triangle.
-  const std::unique_ptr<const aiScene, decltype(&aiReleaseImport)> scene(
-      aiImportFile(path.c_str(), aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices),
-      &aiReleaseImport);
+using ImportedScene = std::unique_ptr<const aiScene, decltype(&aiReleaseImport)>;
+
+// Node transforms are applied so that a part is where the file places it; identical vertices
+// are joined because STL repeats every vertex once per triangle.
+constexpr unsigned kImportFlags = aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices;
+
+std::vector<Vector3> DistinctVertices(const ImportedScene& scene) {
   if (scene == nullptr) {
     std::string reason = aiGetErrorString();
     std::replace(reason.begin(), reason.end(), '\n', ' ');
@@ -33,6 +35,18 @@ std::vector<Vector3> LoadMeshVertices(const std::string& path) {
   }
   CFID_THROW_UNLESS(!vertices.empty(), "the mesh has no vertices");
   return vertices;
+}
+
+}  // namespace
+
+std::vector<Vector3> LoadMeshVertices(const std::string& path) {
+  return DistinctVertices(ImportedScene(aiImportFile(path.c_str(), kImportFlags), &aiReleaseImport));
+}
+
+std::vector<Vector3> LoadMeshVerticesFromMemory(const std::string& bytes, const std::string& hint) {
+  return DistinctVertices(ImportedScene(
+      aiImportFileFromMemory(bytes.data(), static_cast<unsigned>(bytes.size()), kImportFlags, hint.c_str()),
+      &aiReleaseImport));
 }
 
 }  // namespace cfid::internal

@@ -15,4 +15,9 @@ namespace cfid::internal {
 ///   assimp knows, or if it holds no vertices; the message does not name the file (the caller does).
 [[nodiscard]] std::vector<Vector3> LoadMeshVertices(const std::string& path);
 
+/// LoadMeshVertices of a mesh file held in memory; `hint` is its extension ("obj", "stl"), which
+/// assimp tries first. Formats that refer to other files (an OBJ's materials) read only `bytes`.
+/// @throws cfid::Error as LoadMeshVertices.
+[[nodiscard]] std::vector<Vector3> LoadMeshVerticesFromMemory(const std::string& bytes, const std::string& hint);
+
 }  // namespace cfid::internal

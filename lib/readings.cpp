@@ -1,12 +1,11 @@
 #include "cfid/readings.hpp"
 
 #include <array>
-#include <cerrno>
-#include <cstring>
 #include <fstream>
 
 #include "cfid/error.hpp"
 #include "csv.hpp"
+#include "parsers.hpp"
 
 namespace cfid {
 
@@ -36,13 +35,16 @@ std::optional<Wrench> ReadingsCsvStream::Next() {
   return internal::ParseWrenchColumns(reader_->table(), row, columns_);
 }
 
-std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
-  std::ifstream file(path);
-  if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
-  ReadingsCsvStream stream(file, path);
+std::vector<Wrench> internal::ReadReadingsCsv(std::istream& in, const std::string& source) {
+  ReadingsCsvStream stream(in, source);
   std::vector<Wrench> readings;
   while (const std::optional<Wrench> w = stream.Next()) readings.push_back(*w);
   return readings;
+}
+
+std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
+  std::ifstream file = internal::OpenCsvFile(path);
+  return internal::ReadReadingsCsv(file, path);
 }
 
 }  // namespace cfid

@@ -10,8 +10,10 @@
 #include "cfid/contact.hpp"
 #include "cfid/error.hpp"
 #include "cfid/wrench.hpp"
+#include "file_io.hpp"
 #include "json_reader.hpp"
 #include "mesh_file.hpp"
+#include "parsers.hpp"
 
 namespace cfid {
 namespace {
@@ -133,16 +135,19 @@ double LargestTolerance(const Scene& scene) {
   return kMaxToleranceFraction * shortest;
 }
 
-Scene LoadScene(const std::string& path) {
-  const nlohmann::json json = JsonField::ParseFile(path);
-  const JsonField root(json, path);
+}  // namespace cfid
+
+namespace cfid::internal {
+
+Scene ParseScene(const std::string& text, const std::string& source, const std::filesystem::path& folder) {
+  const nlohmann::json json = JsonField::Parse(text, source);
+  const JsonField root(json, source);
   root.RequireObject(
       {"format", "defaults", "object", "environment", "pose", "uncertainty", "tolerance", "resolution"});
   const std::string format = root["format"].String();
   if (format != kSceneFormat) {
     root["format"].Fail("must be \"" + std::string(kSceneFormat) + "\" (got " + Quoted(format) + ")");
   }
-  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
   Scene scene{ReadPolyhedron(root["object"], {"vertices", "faces", "box", "mesh", "center_of_gravity"}, folder)};
 
   const JsonField defaults = root["defaults"];
@@ -220,6 +225,15 @@ Scene LoadScene(const std::string& path) {
     }
   }
   return scene;
+}
+
+}  // namespace cfid::internal
+
+namespace cfid {
+
+Scene LoadScene(const std::string& path) {
+  return internal::ParseScene(internal::ReadWholeFile(path, ""), path,
+                              std::filesystem::path(path).parent_path());
 }
 
 }  // namespace cfid

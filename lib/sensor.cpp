@@ -3,7 +3,9 @@
 #include <Eigen/Cholesky>
 
 #include "cfid/error.hpp"
+#include "file_io.hpp"
 #include "json_reader.hpp"
+#include "parsers.hpp"
 
 namespace cfid {
 namespace {
@@ -37,9 +39,13 @@ Eigen::Matrix<double, 6, 6> ReadQ(const JsonField& field) {
 
 }  // namespace
 
-SensorModel LoadSensorModel(const std::string& path) {
-  const nlohmann::json json = JsonField::ParseFile(path);
-  const JsonField root(json, path);
+}  // namespace cfid
+
+namespace cfid::internal {
+
+SensorModel ParseSensorModel(const std::string& text, const std::string& source) {
+  const nlohmann::json json = JsonField::Parse(text, source);
+  const JsonField root(json, source);
   root.RequireObject({"format", "rotation", "translation", "bounds", "bounds_C", "sigma", "Q"});
   if (const auto format = root.Optional("format")) {
     const std::string tag = format->String();
@@ -89,6 +95,14 @@ SensorModel LoadSensorModel(const std::string& path) {
     }
   }
   return model;
+}
+
+}  // namespace cfid::internal
+
+namespace cfid {
+
+SensorModel LoadSensorModel(const std::string& path) {
+  return internal::ParseSensorModel(internal::ReadWholeFile(path, ""), path);
 }
 
 Eigen::Matrix<double, 6, 6> NoiseCovariance(const SensorModel& sensor) {

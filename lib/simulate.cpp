@@ -13,6 +13,7 @@
 #include "cfid/monte_carlo.hpp"
 #include "csv.hpp"
 #include "file_io.hpp"
+#include "parsers.hpp"
 #include "random.hpp"
 #include "sensor_error.hpp"
 
@@ -438,8 +439,13 @@ void SaveSimulation(const std::string& dir, const std::vector<ContactFormation>&
 }
 
 std::vector<TruthRecord> LoadTruthCsv(const std::string& path) {
+  std::ifstream file = internal::OpenCsvFile(path);
+  return internal::ReadTruthCsv(file, path);
+}
+
+std::vector<TruthRecord> internal::ReadTruthCsv(std::istream& in, const std::string& source) {
   const std::string expected = std::string("index,name[,") + internal::kWrenchHeader + "]";
-  const internal::CsvTable table = internal::ReadCsv(path, expected);
+  const internal::CsvTable table = internal::ReadCsv(in, source, expected);
   const std::size_t index = table.Column("index", true, expected);
   const std::size_t name = table.Column("name", true, expected);
   const std::array<std::size_t, 6> wrench = internal::WrenchColumns(table, false);
