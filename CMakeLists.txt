@@ -10,6 +10,10 @@ endif()
 
 option(CFID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CFID_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The libFuzzer targets (fuzz/, docs/fuzzing.md); clang only. Everything in such a build is
+# compiled with coverage feedback for libFuzzer and AddressSanitizer and UndefinedBehaviorSanitizer
+# (any report aborts), so it is a build of its own (scripts/fuzz.sh uses build-fuzz).
+option(CFID_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 # The batched face-form kernel is written for the compiler to vectorise; -march=native lets it
 # use the machine's widest vectors (AVX2, AVX-512). It is a PUBLIC option of the cfid target
 # (lib/CMakeLists.txt): Eigen's fixed-size types change alignment with the instruction set, so
@@ -39,6 +43,15 @@ if(CFID_NATIVE)
   endif()
 endif()
 
+if(CFID_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CFID_BUILD_FUZZERS needs clang (configure with CXX=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(bench/support)  # `cfid bench` and bench/ share it
 add_subdirectory(app)
@@ -50,4 +63,7 @@ if(CFID_BUILD_TESTS)
 endif()
 if(CFID_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(CFID_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,66 @@
+// Fuzz target: a library file, parsed from bytes as Library::Load parses a file; a library that
+// loads is then used as a user would: inspected (every formation, its nesting and neighbours, as
+// `cfid inspect` prints them) and given to an Identifier with the paper example's sensor to
+// identify one reading, since a loaded but inconsistent library must not crash later either.
+//
+// A mutated payload almost never matches the header's CRC-32, so most inputs would stop at the
+// checksum. Byte 0 chooses: odd, the rest of the input gets a header whose payload size and
+// checksum fit its payload (magic, version, flags and reserved bytes stay as given), so that the fuzzer explores the
+// payload's records; even, the rest is parsed exactly as it is.
+
+#include <zlib.h>
+
+#include "paper_identifier.hpp"
+#include "parsers.hpp"
+
+namespace {
+
+// Header layout (docs/library-format.md): payload size at bytes 16..23, CRC-32 at 24..27.
+constexpr std::size_t kHeaderSize = 32;
+
+void PutLittleEndian(std::string& bytes, std::size_t offset, std::uint64_t value, int width) {
+  for (int i = 0; i < width; ++i) bytes[offset + i] = static_cast<char>(value >> (8 * i));
+}
+
+std::string WithMatchingHeader(std::string bytes) {
+  if (bytes.size() < kHeaderSize) return bytes;
+  const std::size_t payload = bytes.size() - kHeaderSize;
+  PutLittleEndian(bytes, 16, payload, 8);
+  const auto* start = reinterpret_cast<const Bytef*>(bytes.data() + kHeaderSize);
+  PutLittleEndian(bytes, 24, crc32(0L, start, static_cast<uInt>(payload)), 4);
+  return bytes;
+}
+
+// Touches what `cfid inspect` prints, through the same accessors.
+std::size_t Inspect(const cfid::Library& library) {
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < library.size(); ++i) {
+    const cfid::CompiledFormation& f = library.formations()[i];
+    total += f.formation.name().size() + f.formation.contacts().size() +
+             static_cast<std::size_t>(f.span.generators.cols() + f.face.inequalities().rows() +
+                                      f.face.equalities().rows() + f.face.dimension());
+    for (const auto* list : {&library.nesting().containers(i), &library.nesting().nested(i),
+                             &library.neighbours().neighbours(i)}) {
+      for (const std::uint32_t j : *list) total += library.formations().at(j).formation.name().size();
+    }
+  }
+  return total;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  if (size == 0) return 0;
+  std::string bytes = cfid::fuzz::Bytes(data + 1, size - 1);
+  if (data[0] % 2 == 1) bytes = WithMatchingHeader(std::move(bytes));
+  try {
+    const cfid::Library library = cfid::internal::ParseLibrary(bytes, "library.cfid");
+    (void)Inspect(library);
+    const cfid::Identifier identifier(library, {}, cfid::fuzz::PaperSensor(), cfid::fuzz::QuickOptions());
+    cfid::Workspace workspace(identifier);
+    (void)cfid::Identify(identifier, workspace, cfid::fuzz::PaperReading());
+  } catch (const cfid::Error& e) {
+    cfid::fuzz::CheckRefusal(e);
+  }
+  return 0;
+}
