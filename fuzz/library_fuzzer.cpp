@@ -3,10 +3,15 @@
 // `cfid inspect` prints them) and given to an Identifier with the paper example's sensor to
 // identify one reading, since a loaded but inconsistent library must not crash later either.
 //
-// A mutated payload almost never matches the header's CRC-32, so most inputs would stop at the
-// checksum. Byte 0 chooses: odd, the rest of the input gets a header whose payload size and
-// checksum fit its payload (magic, version, flags and reserved bytes stay as given), so that the fuzzer explores the
-// payload's records; even, the rest is parsed exactly as it is.
+// Byte 0 steers the rest of the input:
+//   bit 0  set: the rest gets a header whose payload size and checksum fit its payload (magic,
+//          version, flags and reserved bytes stay as given), since a mutated payload almost
+//          never matches the header's CRC-32 and would stop at the checksum; clear: the rest is
+//          parsed exactly as it is.
+//   bit 1  set: the Identifier is built for the specific method (its model: the nesting, the
+//          dominant-contact cones, a solid angle per cone, about 100 ms per library under the
+//          sanitizers); clear: for the paper method, which reads the same face forms in a
+//          fraction of the time.
 
 #include <zlib.h>
 
@@ -52,11 +57,13 @@ std::size_t Inspect(const cfid::Library& library) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   std::string bytes = cfid::fuzz::Bytes(data + 1, size - 1);
-  if (data[0] % 2 == 1) bytes = WithMatchingHeader(std::move(bytes));
+  if ((data[0] & 1) != 0) bytes = WithMatchingHeader(std::move(bytes));
   try {
     const cfid::Library library = cfid::internal::ParseLibrary(bytes, "library.cfid");
     (void)Inspect(library);
-    const cfid::Identifier identifier(library, {}, cfid::fuzz::PaperSensor(), cfid::fuzz::QuickOptions());
+    cfid::IdentifyOptions options = cfid::fuzz::QuickOptions();
+    if ((data[0] & 2) == 0) options.method = cfid::IdentifyMethod::kPaper;
+    const cfid::Identifier identifier(library, {}, cfid::fuzz::PaperSensor(), options);
     cfid::Workspace workspace(identifier);
     (void)cfid::Identify(identifier, workspace, cfid::fuzz::PaperReading());
   } catch (const cfid::Error& e) {
