@@ -12,7 +12,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-30}"
 read -r -a targets <<< "${CFID_FUZZ_TARGETS:-hypotheses sensor scene mesh readings readings_stream library cli}"
-out="${CFID_FUZZ_OUT:-build-fuzz/runs}"
+# Absolute: the cli target changes into its own work folder at start-up.
+out="$(realpath -m "${CFID_FUZZ_OUT:-build-fuzz/runs}")"
 
 if [[ -z ${CFID_FUZZ_SKIP_BUILD:-} ]]; then
   scripts/install-deps.sh
@@ -33,7 +34,7 @@ for target in "${targets[@]}"; do
   cp fuzz/corpus/"$target"/* "$dir/corpus/"
   flags=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
          -artifact_prefix="$dir/")
-  [[ -f fuzz/$target.dict ]] && flags+=(-dict="fuzz/$target.dict")
+  [[ -f fuzz/$target.dict ]] && flags+=(-dict="$PWD/fuzz/$target.dict")
   # The command line prints answers and one error line per refused input: noise in the log
   # (libFuzzer and the sanitizers still report on a copy of stderr).
   [[ $target == cli ]] && flags+=(-close_fd_mask=3)
