@@ -30,6 +30,16 @@ find_package(assimp CONFIG REQUIRED)  # assimp::assimp, mesh files for convex pa
 # on one machine does not need it (scripts/install-deps.sh installs OpenMPI).
 find_package(MPI COMPONENTS CXX)
 
+# Sanitizers for the whole build (scripts/sanitize.sh, docs/testing.md): a comma-separated list
+# for -fsanitize=, such as "address,undefined" or "thread". Every target gets it, the cfid binary
+# the command-line tests run included, so that a report in a child process fails its test too.
+# -fno-sanitize-recover=all makes every report fatal; the frame pointers give the stacks.
+set(CFID_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+if(CFID_SANITIZE)
+  add_compile_options(-fsanitize=${CFID_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${CFID_SANITIZE})
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)
   # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics when
