@@ -1,6 +1,7 @@
 // The tracker (tracker.hpp): its forward recursion against a brute-force sum over every path,
 // its sparse transitions against the dense matrix they stand for, its fixed-lag smoother against
-// forward-backward, a switch detected in a simulated sequence, and no allocation per reading.
+// forward-backward, a switch detected in a simulated sequence, no allocation per reading, and
+// threads sharing one Identifier with a Workspace and a Tracker each.
 
 #include <atomic>
 #include <cmath>
@@ -8,6 +9,8 @@
 #include <functional>
 #include <limits>
 #include <new>
+#include <optional>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -300,6 +303,58 @@ TEST(TrackerTest, ARefusedReadingLeavesTheStateAlone) {
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(bad); }, {"not finite"}));
   EXPECT_EQ(tracker.filtered(), before);
   EXPECT_EQ(tracker.Update(readings[1])->index, 1u);
+}
+
+
+// What one thread sees of a sequence: per reading, its single-reading answer and the tracked
+// posterior (lag 3, so the last three come from Flush).
+struct ThreadAnswers {
+  std::vector<std::vector<std::size_t>> single_ranked;
+  std::vector<std::vector<std::optional<double>>> single_confidence;
+  std::vector<Eigen::VectorXd> tracked;
+};
+
+ThreadAnswers AnswerSequence(const Identifier& identifier, const std::vector<Wrench>& readings) {
+  ThreadAnswers answers;
+  Workspace workspace(identifier);
+  TrackOptions options;
+  options.lag = 3;
+  Tracker tracker(identifier, options);
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const IdentifyResult& single = Identify(identifier, workspace, readings[t], t);
+    answers.single_ranked.emplace_back();
+    answers.single_confidence.emplace_back();
+    for (const HypothesisResult& r : single.ranked) {
+      answers.single_ranked.back().push_back(r.hypothesis);
+      answers.single_confidence.back().push_back(r.confidence);
+    }
+    if (const TrackResult* result = tracker.Update(readings[t])) answers.tracked.push_back(result->confidence);
+  }
+  while (const TrackResult* result = tracker.Flush()) answers.tracked.push_back(result->confidence);
+  return answers;
+}
+
+// The Identifier is shared read-only (identify.hpp: one Workspace per thread, tracker.hpp: one
+// Tracker per thread); scripts/sanitize.sh runs this under ThreadSanitizer.
+TEST(TrackerTest, ThreadsWithTheirOwnWorkspacesAndTrackersMatchTheSerialAnswers) {
+  const Library& library = testing::PlateLibrary();
+  const Identifier identifier(library, {}, PlateSensor());
+  std::vector<Wrench> readings = Readings(library, 0, 40, 1);
+  for (const Wrench& w : Readings(library, 1, 40, 2)) readings.push_back(w);
+  const ThreadAnswers serial = AnswerSequence(identifier, readings);
+  ASSERT_EQ(serial.tracked.size(), readings.size());
+  constexpr int kThreads = 4;
+  std::vector<ThreadAnswers> threaded(kThreads);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kThreads; ++k) {
+    threads.emplace_back([&, k] { threaded[k] = AnswerSequence(identifier, readings); });
+  }
+  for (std::thread& thread : threads) thread.join();
+  for (const ThreadAnswers& answers : threaded) {
+    EXPECT_EQ(answers.single_ranked, serial.single_ranked);
+    EXPECT_EQ(answers.single_confidence, serial.single_confidence);
+    EXPECT_EQ(answers.tracked, serial.tracked);
+  }
 }
 
 }  // namespace
