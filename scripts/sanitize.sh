@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The test suite under sanitizers (docs/testing.md): the whole ctest suite built with
+# AddressSanitizer + UndefinedBehaviorSanitizer in build-asan, and the concurrency tests (threads
+# sharing one Identifier or compiling one library) built with ThreadSanitizer in build-tsan.
+# Every target is instrumented, the cfid binary the command-line tests start included, and every
+# report is fatal: the process exits nonzero with the report on its stderr, which fails the test
+# (the command-line tests demand exit status 0 or 2 and a clean stderr of the cfid they run).
+# GCC 12, -O1 -g for stacks with file and line. Usage: scripts/sanitize.sh [asan] [tsan]
+# (default both).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+root=$PWD
+jobs=$(nproc)
+steps=("$@")
+[ ${#steps[@]} -gt 0 ] || steps=(asan tsan)
+
+configure() {  # build directory, -fsanitize= list
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCFID_SANITIZE="$2" -DCFID_BUILD_BENCH=OFF >/dev/null
+}
+
+# Sanitizers slow the suite down several times; no test comes near this.
+timeout=900
+common="halt_on_error=1:print_summary=1"
+for step in "${steps[@]}"; do
+  case $step in
+    asan)
+      configure build-asan address,undefined
+      cmake --build build-asan -j"$jobs"
+      # The MPI tests run too: OpenMPI's own leaks are suppressed in scripts/lsan.supp, with
+      # the reason for each entry.
+      ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1" \
+      UBSAN_OPTIONS="$common:print_stacktrace=1" \
+      LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0" \
+        ctest --test-dir build-asan --output-on-failure --timeout "$timeout" -j"$jobs"
+      ;;
+    tsan)
+      # Only what the concurrency tests need: the library's tests of threads identifying and
+      # tracking over one Identifier (identify_test, tracker_test) and of the parallel compile
+      # (library_test). `cfid compile --jobs` is that same parallel compile.
+      configure build-tsan thread
+      cmake --build build-tsan -j"$jobs" --target identify_test tracker_test library_test
+      TSAN_OPTIONS="$common:second_deadlock_stack=1" \
+        ctest --test-dir build-tsan --output-on-failure --timeout "$timeout" -j"$jobs" \
+          -R '^(BothMethods/)?(IdentifyTest|IdentifyThreadsTest|IdentifyModelTest|TrackerTest|LibraryTest)\.'
+      ;;
+    *)
+      echo "scripts/sanitize.sh: unknown step '$step' (asan or tsan)" >&2
+      exit 2
+      ;;
+  esac
+done
