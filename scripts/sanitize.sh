@@ -28,12 +28,17 @@ for step in "${steps[@]}"; do
     asan)
       configure build-asan address,undefined
       cmake --build build-asan -j"$jobs"
-      # The MPI tests run too: OpenMPI's own leaks are suppressed in scripts/lsan.supp, with
-      # the reason for each entry.
-      ASAN_OPTIONS="$common:detect_leaks=1:check_initialization_order=1:strict_init_order=1" \
-      UBSAN_OPTIONS="$common:print_stacktrace=1" \
-      LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0" \
-        ctest --test-dir build-asan --output-on-failure --timeout "$timeout" -j"$jobs"
+      asan="$common:check_initialization_order=1:strict_init_order=1"
+      export UBSAN_OPTIONS="$common:print_stacktrace=1"
+      export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+      ASAN_OPTIONS="$asan:detect_leaks=1" \
+        ctest --test-dir build-asan --output-on-failure --timeout "$timeout" -j"$jobs" -E '^MpiCliTest\.'
+      # The MPI tests run under ASan + UBSan without LeakSanitizer: OpenMPI 4.1 leaks in its own
+      # MPI_Init, in its event thread, and in plugins it unloads at MPI_Finalize, whose frames
+      # then cannot even be named for a suppression (docs/testing.md). cfid's code on that path
+      # other than app/mpi_compile.cpp is leak-checked by the tests above.
+      ASAN_OPTIONS="$asan:detect_leaks=0" \
+        ctest --test-dir build-asan --output-on-failure --timeout "$timeout" -j"$jobs" -R '^MpiCliTest\.'
       ;;
     tsan)
       # Only what the concurrency tests need: the library's tests of threads identifying and
