@@ -16,10 +16,21 @@ inline std::atomic<long> g_allocations{0};
 // replaces operator new with malloc.
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
+namespace cfid::testing {
+inline void* CountedMalloc(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return std::malloc(size == 0 ? 1 : size);
+}
+}  // namespace cfid::testing
+
 void* operator new(std::size_t size) {
-  if (cfid::testing::g_counting.load(std::memory_order_relaxed)) cfid::testing::g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  if (void* p = cfid::testing::CountedMalloc(size)) return p;
   throw std::bad_alloc();
 }
+// The nothrow forms too (std::stable_sort's temporary buffer uses them): the standard's default
+// calls the replaced operator new, but AddressSanitizer supplies its own, whose blocks the
+// replaced delete would then free with free() (scripts/sanitize.sh: alloc-dealloc-mismatch).
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept { return cfid::testing::CountedMalloc(size); }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
