@@ -20,8 +20,9 @@ configure() {  # build directory, -fsanitize= list
     -DCFID_SANITIZE="$2" -DCFID_BUILD_BENCH=OFF >/dev/null
 }
 
-# Sanitizers slow the suite down several times; no test comes near this.
-timeout=900
+# Sanitizers slow the suite down several times: the slowest test, IdentifyModelTest, took 570 s
+# under ASan on a heavily loaded machine (docs/results.md).
+timeout=1800
 common="halt_on_error=1:print_summary=1"
 for step in "${steps[@]}"; do
   case $step in
