@@ -34,12 +34,28 @@ find_package(assimp CONFIG REQUIRED)  # assimp::assimp, mesh files for convex pa
 # on one machine does not need it (scripts/install-deps.sh installs OpenMPI).
 find_package(MPI COMPONENTS CXX)
 
+# Sanitizers for the whole build (scripts/sanitize.sh, docs/testing.md): a comma-separated list
+# for -fsanitize=, such as "address,undefined" or "thread". Every target gets it, the cfid binary
+# the command-line tests run included, so that a report in a child process fails its test too.
+# -fno-sanitize-recover=all makes every report fatal; the frame pointers give the stacks.
+set(CFID_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+if(CFID_SANITIZE)
+  add_compile_options(-fsanitize=${CFID_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${CFID_SANITIZE})
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CFID_NATIVE)
   # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics when
   # they are inlined into Eigen's matrix-vector product (GCC bug 105593); -Wuninitialized stays.
+  # Built with sanitizers at -O1, GCC reports the same false positive as definite
+  # (-Wuninitialized; lib/double_description.cpp, membership.cpp, solid_angle.cpp,
+  # tests/identify_test.cpp), so those builds go without it and rely on the normal build's.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
+    if(CFID_SANITIZE)
+      add_compile_options(-Wno-uninitialized)
+    endif()
   endif()
 endif()
 
