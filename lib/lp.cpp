@@ -1,5 +1,7 @@
 #include "cfid/lp.hpp"
 
+#include <algorithm>
+
 #include "cdd_adapter.hpp"
 #include "cfid/error.hpp"
 
@@ -27,9 +29,14 @@ double LpSeparation(const SpanForm& span, const Wrench& w) {
     rows(k + 2 * i + 1, 0) = 1;
     rows(k + 2 * i + 1, 1 + i) = 1;
   }
+  // cddlib's zero, an absolute 1e-7, applies to the objective's reduced costs too, so a small
+  // wrench (small units) would read as zero. The separation is positively homogeneous in w: it
+  // is computed for w scaled to unit max-norm and scaled back.
+  const double scale = w.cwiseAbs().maxCoeff();
+  if (scale == 0) return 0;
   Eigen::VectorXd objective(7);
-  objective << 0, w;
-  return internal::FloatingLpMaximum(rows, objective);  // rows [b, -a]: b - a . x >= 0
+  objective << 0, w / scale;
+  return scale * internal::FloatingLpMaximum(rows, objective);  // rows [b, -a]: b - a . x >= 0
 }
 
 double LpBoxSeparation(const SpanForm& span, const ErrorBox& box, const Wrench& g_hat_C) {
@@ -48,9 +55,11 @@ double LpBoxSeparation(const SpanForm& span, const ErrorBox& box, const Wrench& 
     rows(k + 3 * i + 2, 0) = 1;
     rows(k + 3 * i + 2, 7 + i) = -1;
   }
+  // Homogeneous in the reading and the box together: scaled as LpSeparation's objective is.
+  const double scale = std::max(g_hat_C.cwiseAbs().maxCoeff(), box.half_widths().maxCoeff());
   Eigen::VectorXd objective(13);
-  objective << 0, g_hat_C, -box.half_widths();
-  return internal::FloatingLpMaximum(rows, objective);
+  objective << 0, g_hat_C / scale, -box.half_widths() / scale;
+  return scale * internal::FloatingLpMaximum(rows, objective);
 }
 
 }  // namespace cfid

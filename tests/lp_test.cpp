@@ -5,6 +5,7 @@
 #include "cfid/cone.hpp"
 #include "cfid/double_description.hpp"
 #include "cfid/error.hpp"
+#include "cfid/error_box.hpp"
 #include "cfid/lp.hpp"
 
 namespace cfid {
@@ -68,6 +69,39 @@ TEST(LpTest, FrictionlessRayContainsOnlyItsDirection) {
   EXPECT_TRUE(LpContains(span, 3.0 * h, kTolerance));
   EXPECT_FALSE(LpContains(span, -h, kTolerance));
   EXPECT_FALSE(LpContains(span, h + 0.01 * Wrench::Unit(0), kTolerance));
+}
+
+// The separation is positively homogeneous in w, whatever its units: cddlib's absolute zero of
+// 1e-7 once swallowed the objective of a small wrench, and the LP took a wrench of norm 1e-8 that
+// is 7.7e-8 outside a frictionless ray for inside (found by the membership agreement campaign).
+TEST(LpTest, SeparationScalesWithTheWrenchDownToTinyUnits) {
+  const SpanForm ray = MakeSpanForm(PaperVertexFace(0.0));
+  const SpanForm pyramid = MakeSpanForm(PaperVertexFace(0.3));
+  const Vector3 r(1.25, -4.12, -5);
+  for (const auto& [span, w] : {std::pair{&ray, ForceAt(r, Vector3(0.1, 0, 1))},
+                                std::pair{&pyramid, ForceAt(r, Vector3(0.5, 0, 1))},
+                                std::pair{&pyramid, ForceAt(Vector3(0, 0, -5), Vector3(0, 0, 1))}}) {
+    const double unit = LpSeparation(*span, w);
+    ASSERT_GT(unit, 0.01);
+    for (double scale : {1e-3, 1e-8, 1e-12, 1e6}) {
+      EXPECT_NEAR(LpSeparation(*span, scale * w), scale * unit, 1e-9 * scale * unit) << scale;
+    }
+  }
+  EXPECT_EQ(LpSeparation(pyramid, Wrench::Zero()), 0.0);
+}
+
+// The same for the box test, homogeneous in the reading and the box together.
+TEST(LpTest, BoxSeparationScalesWithTheReadingAndTheBox) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  const Wrench g = -ForceAt(Vector3(0, 0, -5), Vector3(0.2, 0, 1));
+  const Wrench half_widths = Wrench::Constant(0.01);
+  const double unit = LpBoxSeparation(span, ErrorBox::FromCBounds(half_widths), g);
+  ASSERT_GT(unit, 0.01);
+  for (double scale : {1e-8, 1e-12, 1e6}) {
+    EXPECT_NEAR(LpBoxSeparation(span, ErrorBox::FromCBounds(scale * half_widths), scale * g),
+                scale * unit, 1e-9 * scale * unit)
+        << scale;
+  }
 }
 
 TEST(LpTest, RejectsNonFiniteWrench) {
