@@ -111,7 +111,7 @@ void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& ine
   }
 }
 
-double FloatingLpMaximum(const Eigen::MatrixXd& constraints, const Eigen::VectorXd& objective) {
+double LpMaximum(const Eigen::MatrixXd& constraints, const Eigen::VectorXd& objective) {
   CFID_DEMAND(constraints.cols() == objective.size() && constraints.rows() > 0);
   CddLock lock;
   const auto rows = static_cast<ddf_rowrange>(constraints.rows());
@@ -130,11 +130,26 @@ double FloatingLpMaximum(const Eigen::MatrixXd& constraints, const Eigen::Vector
   DdfLpHandle lp(ddf_Matrix2LP(problem.get(), &error));
   CFID_DEMAND(error == ddf_NoError && lp != nullptr);
   ddf_LPSolve(lp.get(), ddf_DualSimplex, &error);
-  // The problems posed here are feasible and bounded; only a numerical breakdown of the double
-  // precision simplex on extreme data ends otherwise.
-  CFID_THROW_UNLESS(error == ddf_NoError && lp->LPS == ddf_Optimal,
-                    "cddlib's LP failed numerically (status " + std::to_string(lp->LPS) + ")");
-  return ddf_get_d(lp->optvalue);
+  if (error == ddf_NoError && lp->LPS == ddf_Optimal) return ddf_get_d(lp->optvalue);
+  // The problems posed here are feasible and bounded, so any other outcome is a numerical
+  // breakdown of the double precision simplex, as on nearly parallel generators (a friction
+  // pyramid of mu near 1e-6). The same problem in GMP rationals (every double converts exactly)
+  // has the answer, at a few times the cost, on these rare problems only.
+  DdMatrixHandle exact(dd_CreateMatrix(rows, cols));
+  CFID_DEMAND(exact != nullptr);
+  exact->representation = dd_Inequality;
+  exact->numbtype = dd_Rational;
+  for (dd_rowrange i = 0; i < rows; ++i) {
+    for (dd_colrange j = 0; j < cols; ++j) mpq_set_d(exact->matrix[i][j], constraints(i, j));
+  }
+  exact->objective = dd_LPmax;
+  for (dd_colrange j = 0; j < cols; ++j) mpq_set_d(exact->rowvec[j], objective[j]);
+  dd_ErrorType exact_error = dd_NoError;
+  DdLpHandle exact_lp(dd_Matrix2LP(exact.get(), &exact_error));
+  CFID_DEMAND(exact_error == dd_NoError && exact_lp != nullptr);
+  dd_LPSolve(exact_lp.get(), dd_DualSimplex, &exact_error);
+  CFID_DEMAND(exact_error == dd_NoError && exact_lp->LPS == dd_Optimal);
+  return mpq_get_d(exact_lp->optvalue);
 }
 
 }  // namespace cfid::internal

@@ -36,11 +36,10 @@ void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& ine
                                RowMatrix& equalities);
 
 /// `max { objective . [1; x] : constraints [1; x] >= 0 }` by cddlib's dual simplex in double
-/// precision (cddlib's row form `b - A x >= 0` is a row `[b, -A]` here). The caller guarantees a
-/// bounded feasible problem.
-/// @throws cfid::Error if the simplex breaks down numerically all the same.
+/// precision (cddlib's row form `b - A x >= 0` is a row `[b, -A]` here), or, when that breaks
+/// down numerically, in GMP rationals. The caller guarantees a bounded feasible problem.
 /// @pre `constraints.cols() == objective.size()`.
-[[nodiscard]] double FloatingLpMaximum(const Eigen::MatrixXd& constraints,
-                                       const Eigen::VectorXd& objective);
+[[nodiscard]] double LpMaximum(const Eigen::MatrixXd& constraints,
+                                const Eigen::VectorXd& objective);
 
 }  // namespace cfid::internal

@@ -36,7 +36,7 @@ double LpSeparation(const SpanForm& span, const Wrench& w) {
   if (scale == 0) return 0;
   Eigen::VectorXd objective(7);
   objective << 0, w / scale;
-  return scale * internal::FloatingLpMaximum(rows, objective);  // rows [b, -a]: b - a . x >= 0
+  return scale * internal::LpMaximum(rows, objective);  // rows [b, -a]: b - a . x >= 0
 }
 
 double LpBoxSeparation(const SpanForm& span, const ErrorBox& box, const Wrench& g_hat_C) {
@@ -59,7 +59,7 @@ double LpBoxSeparation(const SpanForm& span, const ErrorBox& box, const Wrench& 
   const double scale = std::max(g_hat_C.cwiseAbs().maxCoeff(), box.half_widths().maxCoeff());
   Eigen::VectorXd objective(13);
   objective << 0, g_hat_C / scale, -box.half_widths() / scale;
-  return scale * internal::FloatingLpMaximum(rows, objective);
+  return scale * internal::LpMaximum(rows, objective);
 }
 
 }  // namespace cfid

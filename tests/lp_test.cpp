@@ -7,6 +7,7 @@
 #include "cfid/error.hpp"
 #include "cfid/error_box.hpp"
 #include "cfid/lp.hpp"
+#include "cfid/membership.hpp"
 
 namespace cfid {
 namespace {
@@ -102,6 +103,32 @@ TEST(LpTest, BoxSeparationScalesWithTheReadingAndTheBox) {
                 scale * unit, 1e-9 * scale * unit)
         << scale;
   }
+}
+
+// Two contacts with mu about 4e-6: each pyramid's edges are nearly parallel, and cddlib's double
+// precision simplex broke down on this wrench (status 3, "dual inconsistent", though the problem
+// is bounded and feasible), 1.1e-6 outside the cone (found by the membership agreement
+// campaign). The same LP in rationals answers.
+TEST(LpTest, NearlyParallelGeneratorsAreSolvedWhenTheFloatingSimplexBreaksDown) {
+  Contact a;
+  a.point = Vector3(1.1143348067738812, 4.7160124923221547, -2.6199489127002811);
+  a.normal = Vector3(-0.082612387511290269, -0.79373333514641609, 0.60262972554217042);
+  a.mu = 3.5929840591020048e-06;
+  Contact b;
+  b.point = Vector3(-1.2602884814424875, -3.4354414365130728, 3.7356995744443888);
+  b.normal = Vector3(0.2210537640299346, 0.69334644616186247, 0.6858614575866715);
+  b.mu = 4.1359821891644179e-06;
+  const ContactFormation formation("tiny-mu", {a, b});
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  const Wrench g = (Wrench() << -0.14981144767221771, 0.57055015762090566, -2.1365583452962871,
+                    5.4662683789635631, -1.4891794833520224, 1.1238724347901072).finished();
+  const Wrench half_widths = (Wrench() << 0.2173404602236387, 0.16341869846360088, 0.22748677570283687,
+                              0.61865595923365646, 0.07171027438114945, 0.034907317056429681).finished();
+  const Weight Q = half_widths.cwiseInverse().cwiseAbs2().asDiagonal();
+  const Wrench w = -WeightedHull(span.generators, Q, face.dimension()).Project(g);
+  ASSERT_GT(face.Violation(w), 1e-6);
+  EXPECT_GE(LpSeparation(span, w), face.Violation(w) - kTolerance);
 }
 
 TEST(LpTest, RejectsNonFiniteWrench) {

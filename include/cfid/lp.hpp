@@ -2,7 +2,8 @@
 /// @file
 /// Cone tests by linear programming (paper eqs. 19–21, 22–25, 29–32 and 51–53): for hypotheses
 /// that have no face form yet, to certify that the error box meets a cone, and as the
-/// independent check of the face forms. Solved by cddlib's dual simplex in double precision.
+/// independent check of the face forms. Solved by cddlib's dual simplex in double precision,
+/// in GMP rationals on the rare problems where the double precision simplex breaks down.
 ///
 /// Both tests are posed in their Farkas (dual) form, a search for a separating direction y with
 /// `|y|_inf <= 1`, over generators scaled to unit norm: that LP has 6 or 12 variables whatever the
