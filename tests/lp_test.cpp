@@ -5,7 +5,9 @@
 #include "cfid/cone.hpp"
 #include "cfid/double_description.hpp"
 #include "cfid/error.hpp"
+#include "cfid/error_box.hpp"
 #include "cfid/lp.hpp"
+#include "cfid/membership.hpp"
 
 namespace cfid {
 namespace {
@@ -68,6 +70,65 @@ TEST(LpTest, FrictionlessRayContainsOnlyItsDirection) {
   EXPECT_TRUE(LpContains(span, 3.0 * h, kTolerance));
   EXPECT_FALSE(LpContains(span, -h, kTolerance));
   EXPECT_FALSE(LpContains(span, h + 0.01 * Wrench::Unit(0), kTolerance));
+}
+
+// The separation is positively homogeneous in w, whatever its units: cddlib's absolute zero of
+// 1e-7 once swallowed the objective of a small wrench, and the LP took a wrench of norm 1e-8 that
+// is 7.7e-8 outside a frictionless ray for inside (found by the membership agreement campaign).
+TEST(LpTest, SeparationScalesWithTheWrenchDownToTinyUnits) {
+  const SpanForm ray = MakeSpanForm(PaperVertexFace(0.0));
+  const SpanForm pyramid = MakeSpanForm(PaperVertexFace(0.3));
+  const Vector3 r(1.25, -4.12, -5);
+  for (const auto& [span, w] : {std::pair{&ray, ForceAt(r, Vector3(0.1, 0, 1))},
+                                std::pair{&pyramid, ForceAt(r, Vector3(0.5, 0, 1))},
+                                std::pair{&pyramid, ForceAt(Vector3(0, 0, -5), Vector3(0, 0, 1))}}) {
+    const double unit = LpSeparation(*span, w);
+    ASSERT_GT(unit, 0.01);
+    for (double scale : {1e-3, 1e-8, 1e-12, 1e6}) {
+      EXPECT_NEAR(LpSeparation(*span, scale * w), scale * unit, 1e-9 * scale * unit) << scale;
+    }
+  }
+  EXPECT_EQ(LpSeparation(pyramid, Wrench::Zero()), 0.0);
+}
+
+// The same for the box test, homogeneous in the reading and the box together.
+TEST(LpTest, BoxSeparationScalesWithTheReadingAndTheBox) {
+  const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
+  const Wrench g = -ForceAt(Vector3(0, 0, -5), Vector3(0.2, 0, 1));
+  const Wrench half_widths = Wrench::Constant(0.01);
+  const double unit = LpBoxSeparation(span, ErrorBox::FromCBounds(half_widths), g);
+  ASSERT_GT(unit, 0.01);
+  for (double scale : {1e-8, 1e-12, 1e6}) {
+    EXPECT_NEAR(LpBoxSeparation(span, ErrorBox::FromCBounds(scale * half_widths), scale * g),
+                scale * unit, 1e-9 * scale * unit)
+        << scale;
+  }
+}
+
+// Two contacts with mu about 4e-6: each pyramid's edges are nearly parallel, and cddlib's double
+// precision simplex broke down on this wrench (status 3, "dual inconsistent", though the problem
+// is bounded and feasible), 1.1e-6 outside the cone (found by the membership agreement
+// campaign). The same LP in rationals answers.
+TEST(LpTest, NearlyParallelGeneratorsAreSolvedWhenTheFloatingSimplexBreaksDown) {
+  Contact a;
+  a.point = Vector3(1.1143348067738812, 4.7160124923221547, -2.6199489127002811);
+  a.normal = Vector3(-0.082612387511290269, -0.79373333514641609, 0.60262972554217042);
+  a.mu = 3.5929840591020048e-06;
+  Contact b;
+  b.point = Vector3(-1.2602884814424875, -3.4354414365130728, 3.7356995744443888);
+  b.normal = Vector3(0.2210537640299346, 0.69334644616186247, 0.6858614575866715);
+  b.mu = 4.1359821891644179e-06;
+  const ContactFormation formation("tiny-mu", {a, b});
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  const Wrench g = (Wrench() << -0.14981144767221771, 0.57055015762090566, -2.1365583452962871,
+                    5.4662683789635631, -1.4891794833520224, 1.1238724347901072).finished();
+  const Wrench half_widths = (Wrench() << 0.2173404602236387, 0.16341869846360088, 0.22748677570283687,
+                              0.61865595923365646, 0.07171027438114945, 0.034907317056429681).finished();
+  const Weight Q = half_widths.cwiseInverse().cwiseAbs2().asDiagonal();
+  const Wrench w = -WeightedHull(span.generators, Q, face.dimension()).Project(g);
+  ASSERT_GT(face.Violation(w), 1e-6);
+  EXPECT_GE(LpSeparation(span, w), face.Violation(w) - kTolerance);
 }
 
 TEST(LpTest, RejectsNonFiniteWrench) {
