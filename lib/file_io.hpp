@@ -11,8 +11,12 @@ namespace cfid::internal {
 /// @throws cfid::Error naming `path` if it cannot be opened or read (a directory, say).
 [[nodiscard]] std::string ReadWholeFile(const std::string& path, const std::string& what);
 
-/// Writes `bytes` to a temporary file beside `path`, flushes it to disk, and renames it over
-/// `path`, so that readers see either the old file or the whole new one.
+/// Writes `bytes` to a temporary file beside `path` (`path.tmp-PID-XXXXXX`), flushes it to disk,
+/// renames it over `path` and flushes the folder, so that readers see either the old file or the
+/// whole new one, and the new one survives a crash of the machine once this returns. First removes
+/// the temporaries that writes to `path` killed before their rename left: those whose process PID
+/// no longer exists and that no process holds locked (a live write, even one in another PID
+/// namespace, holds its temporary locked until its rename).
 /// @throws cfid::Error naming `path` if any step fails; the temporary file is removed then.
 void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what);
 
@@ -24,7 +28,9 @@ struct FileToWrite {
 };
 
 /// Writes every file to a temporary beside it and flushes it; only when all are complete are they
-/// renamed over their paths, in order. On failure the temporaries are removed and no path changed.
+/// renamed over their paths, in order, and their folders flushed. On failure the temporaries are
+/// removed and no path changed. Killed writes' temporaries are removed first, as
+/// WriteFileAtomically does.
 void WriteFilesAtomically(const std::vector<FileToWrite>& files);
 
 }  // namespace cfid::internal

@@ -165,6 +165,7 @@ class WorkerPool {
 
   WorkerPool(std::size_t count, const std::vector<ContactFormation>& hypotheses, const CompileOptions& options) {
     workers_.reserve(count);
+    const pid_t parent = getpid();
     for (std::size_t w = 0; w < count; ++w) {
       int fds[2];
       if (socketpair(AF_UNIX, SOCK_STREAM, 0, fds) != 0) {
@@ -181,6 +182,9 @@ class WorkerPool {
 #ifdef __linux__
         prctl(PR_SET_PDEATHSIG, SIGKILL);  // a worker does not outlive an interrupted compile
 #endif
+        // A compiling process killed before prctl took effect sent no signal: its worker sees a
+        // new parent instead. (Elsewhere, a worker sees the end of its connection, once it reads.)
+        if (getppid() != parent) _exit(1);
         close(fds[0]);
         // The other workers' connections, inherited: holding them would keep those workers
         // from seeing the compiling process close them.

@@ -1,9 +1,23 @@
 // cfid compile --jobs N as a real process: the same library file, byte for byte, for every N
-// (the default, every core, included), a bad N refused with exit status 2, and a failing
-// formation reported as a one-process compile reports it.
+// (the default, every core, included), a bad N refused with exit status 2, a failing
+// formation reported as a one-process compile reports it, and a compile killed at any moment
+// leaves the old library or the whole new one and no process behind.
 
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -16,11 +30,13 @@ namespace {
 
 using testing::FailsWith;
 using testing::kPaperHypotheses;
+using testing::ListDir;
 using testing::ReadTestFile;
 using testing::RunCfid;
 using testing::RunOk;
 using testing::TestPath;
 using testing::WithoutProgress;
+using testing::WriteTestFile;
 
 // The library file `cfid compile hypotheses` writes with `extra` arguments.
 std::string CompiledBytes(const std::string& hypotheses, const std::vector<std::string>& extra) {
@@ -66,6 +82,137 @@ TEST(CompileCliTest, AFailingFormationIsReportedAsInAOneJobCompile) {
     EXPECT_TRUE(parallel.exited && parallel.status == 2) << jobs;
     EXPECT_EQ(WithoutProgress(parallel.err), WithoutProgress(serial.err)) << jobs;
   }
+}
+
+// Starts `cfid args` without waiting for it, its output discarded; returns its pid.
+pid_t StartCfid(const std::vector<std::string>& args) {
+  std::vector<std::string> strings = {CFID_BINARY};
+  strings.insert(strings.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : strings) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = open("/dev/null", O_RDWR);
+    if (null < 0 || dup2(null, STDIN_FILENO) < 0 || dup2(null, STDOUT_FILENO) < 0 || dup2(null, STDERR_FILENO) < 0) {
+      _exit(127);
+    }
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// The fields of /proc/PID/status, "Name:\tvalue" as {"Name", "value"} (empty once PID is gone).
+std::vector<std::pair<std::string, std::string>> ProcessStatus(const std::string& pid) {
+  std::vector<std::pair<std::string, std::string>> fields;
+  std::ifstream status("/proc/" + pid + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    const std::size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    const std::size_t value = line.find_first_not_of(" \t", colon + 1);
+    fields.emplace_back(line.substr(0, colon), value == std::string::npos ? "" : line.substr(value));
+  }
+  return fields;
+}
+
+std::string Field(const std::vector<std::pair<std::string, std::string>>& fields, const std::string& name) {
+  for (const auto& [key, value] : fields) {
+    if (key == name) return value;
+  }
+  return "";
+}
+
+// This process's children (orphaned descendants are among them: see below), pid and status.
+std::vector<std::pair<pid_t, std::vector<std::pair<std::string, std::string>>>> Children() {
+  std::vector<std::pair<pid_t, std::vector<std::pair<std::string, std::string>>>> children;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    auto fields = ProcessStatus(name);
+    if (Field(fields, "PPid") == std::to_string(getpid())) children.emplace_back(std::stoi(name), std::move(fields));
+  }
+  return children;
+}
+
+// Checks the orphans of a compile just killed (and reaped), then reaps them: empty if each was
+// already dead or had SIGKILL pending, and all end within 5 s; else what was wrong. The check is
+// exact, not a race: the kernel sends PR_SET_PDEATHSIG's signal while the parent exits, before
+// waitpid can see it. A worker without it would be found running (computing, or about to write).
+std::string OrphansProblem() {
+  std::string problem;
+  for (const auto& [pid, fields] : Children()) {
+    const std::string state = Field(fields, "State");
+    // SigPnd: the thread's pending signals in hex, SIGKILL (9) is bit 8.
+    const bool dying = state.rfind('Z', 0) == 0 || state.rfind('X', 0) == 0 ||
+                       (std::stoull("0" + Field(fields, "SigPnd"), nullptr, 16) & (1ull << (SIGKILL - 1))) != 0;
+    if (!dying) problem += "process " + std::to_string(pid) + " outlived its parent (state " + state + "); ";
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (true) {
+    const pid_t pid = waitpid(-1, nullptr, WNOHANG);
+    if (pid < 0 && errno == ECHILD) return problem;
+    if (pid > 0) continue;
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (const auto& child : Children()) kill(child.first, SIGKILL);
+  while (waitpid(-1, nullptr, 0) > 0) {
+  }
+  return problem + "a process was still running 5 s after its parent was killed";
+}
+
+// SIGKILL at 20 moments spread over a compile writing over an older library, with one job and with
+// two: every time the file is the old one or the whole new one, byte for byte, cfid inspect reads
+// it, and no worker is left running (this process is the subreaper of the orphans, so it sees
+// them). A later compile to the same path works, and removes the temporaries killed writes left.
+TEST(CompileCliTest, AKilledCompileLeavesTheOldOrTheNewLibraryAndNoProcess) {
+  ASSERT_EQ(prctl(PR_SET_CHILD_SUBREAPER, 1), 0) << std::strerror(errno);
+  const std::string hypotheses = testing::SmallGeneratedSet();
+  const std::string old_bytes = CompiledBytes(kPaperHypotheses, {"--jobs", "1"});
+  const auto start = std::chrono::steady_clock::now();
+  const std::string new_bytes = CompiledBytes(hypotheses, {"--jobs", "1"});
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_NE(old_bytes, new_bytes);
+  std::filesystem::create_directory(TestPath("target"));
+  const std::string path = TestPath("target/lib.cfidlib");
+  std::mt19937 random(14);
+  // Up to 1.2 times a whole compile, so some kills land after the rename.
+  std::uniform_real_distribution<double> moment(0, 1.2 * seconds);
+  for (const char* jobs : {"1", "2"}) {
+    int old_seen = 0;
+    for (int kill_number = 0; kill_number < 20; ++kill_number) {
+      WriteTestFile("target/lib.cfidlib", old_bytes);
+      const double delay = moment(random);
+      const pid_t pid = StartCfid({"compile", hypotheses, "-o", path, "--jobs", jobs});
+      ASSERT_GT(pid, 0);
+      std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+      kill(pid, SIGKILL);
+      int status = 0;
+      ASSERT_EQ(waitpid(pid, &status, 0), pid);
+      SCOPED_TRACE(std::string("--jobs ") + jobs + ", killed after " + std::to_string(delay) + " s");
+      EXPECT_EQ(OrphansProblem(), "");
+      const std::string bytes = ReadTestFile(path);
+      EXPECT_TRUE(bytes == old_bytes || bytes == new_bytes) << bytes.size() << " bytes";
+      old_seen += bytes == old_bytes;
+      RunOk({"inspect", path});
+    }
+    // Recorded, not asserted: where the kills land depends on the machine's load.
+    ::testing::Test::RecordProperty(std::string("kills_leaving_the_old_library_jobs_") + jobs, old_seen);
+  }
+  // What a write killed between its temporary and its rename leaves, by a process now gone.
+  const pid_t gone = fork();
+  if (gone == 0) _exit(0);
+  ASSERT_EQ(waitpid(gone, nullptr, 0), gone);
+  const std::string stale = "lib.cfidlib.tmp-" + std::to_string(gone) + "-AbC123";
+  WriteTestFile("target/" + stale, new_bytes.substr(0, new_bytes.size() / 2));
+  RunOk({"inspect", path});
+  RunOk({"identify", path, "--sensor", std::string(CFID_SOURCE_DIR) + "/examples/paper/sensor-face-face.json",
+         "--wrench", "-2.3763,-0.9345,-38.9998,2.3798,11.4358,8.1665", "--samples", "16"});
+  RunOk({"compile", hypotheses, "-o", path, "--jobs", "2"});
+  EXPECT_EQ(ReadTestFile(path), new_bytes);
+  EXPECT_EQ(ListDir(TestPath("target")), std::vector<std::string>{"lib.cfidlib"});
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // The compiled library file (SPEC §4): Save and Load round trip exactly; a corrupt, truncated,
-// foreign, other-version or missing file is refused with a one-line cfid::Error naming it; Save
-// is atomic and leaves no temporary files.
+// foreign, other-version or missing file, and every change of one byte and every truncation, is
+// refused with a one-line cfid::Error naming it; Save is atomic, leaves no temporary files and
+// removes those that killed saves left.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -11,7 +13,11 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -371,6 +377,39 @@ TEST(LibraryTest, SaveReplacesAnExistingFileWhole) {
   EXPECT_EQ(ReadTestFile(path), expected);  // no tail of the longer old file remains
   EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
   EXPECT_EQ(ListDir(TestDir()), (std::vector<std::string>{"existing.cfidlib", "saved.cfidlib"}));
+}
+
+// The pid of a process that has ended (and been reaped), so no process has it for now.
+pid_t EndedProcessId() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+TEST(LibraryTest, SaveRemovesOnlyTheTemporariesOfEndedWrites) {
+  const std::string path = WriteTestFile("lib.cfidlib", "an older library");
+  const std::string prefix = "lib.cfidlib.tmp-";
+  // A killed write's half-written temporary; one of a write still running here; one whose pid has
+  // ended but that a live process (this one) holds locked, as a writer in another PID namespace
+  // does; a name of another pattern; a temporary of another path.
+  const std::string ended = prefix + std::to_string(EndedProcessId()) + "-AbC123";
+  const std::string running = prefix + std::to_string(getpid()) + "-XyZ789";
+  const std::string locked = prefix + std::to_string(EndedProcessId()) + "-LoCk00";
+  const std::string other_pattern = prefix + "notapid";
+  const std::string other_path = "other.cfidlib.tmp-" + std::to_string(EndedProcessId()) + "-AbC123";
+  for (const std::string& name : {ended, running, locked, other_pattern, other_path}) {
+    WriteTestFile(name, SavedBytes().substr(0, 40));
+  }
+  const int held = open(TestPath(locked).c_str(), O_RDONLY);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(flock(held, LOCK_EX), 0);
+  SmallLibrary().Save(path);
+  close(held);
+  EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
+  std::vector<std::string> expected = {"lib.cfidlib", locked, other_pattern, running, other_path, "saved.cfidlib"};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(ListDir(TestDir()), expected);
 }
 
 TEST(LibraryTest, RejectsDuplicateNames) {
