@@ -311,9 +311,13 @@ Library Library::Load(const std::string& path) {
                 " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
                 "); recompile the hypotheses");
   }
-  head.U32();
+  const std::uint32_t flags = head.U32();
   const std::uint64_t payload_size = head.U64();
   const std::uint32_t checksum = head.U32();
+  // Outside the checksum, so a damaged flag or reserved byte is caught only here.
+  if (flags != 0 || head.U32() != 0) {
+    throw Error(path + ": corrupt library file: the header's reserved fields are not zero");
+  }
   if (bytes.size() - kHeaderSize < payload_size) {
     throw Error(path + ": truncated library file (" + std::to_string(bytes.size()) + " bytes, " +
                 std::to_string(kHeaderSize + payload_size) + " expected)");

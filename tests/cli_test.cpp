@@ -264,6 +264,36 @@ TEST(CliTest, InspectRejectsTruncatedLibrary) {
   EXPECT_TRUE(FailsWith({"inspect", truncated}, {truncated, "truncated"}));
 }
 
+// Every 97th single-byte change and truncation of a small library (two formations: a pyramid; a
+// tangent, a frictionless contact and their dominant-contact cones), through the real commands:
+// cfid inspect and cfid identify each refuse it with exit status 2 and one error line naming the
+// file (library_test checks every one through Library::Load).
+TEST(CliTest, DamagedLibrariesAreRefusedByInspectAndIdentify) {
+  const std::string hypotheses = WriteTestFile("two.json", R"({ "format": "cfid-hypotheses/1", "hypotheses": [
+      { "name": "vertex-face", "contacts": [
+          { "type": "B", "point": [1.25, -4.12, -5], "normal": [0, 0, 1], "mu": 0.3, "pyramid_sides": 4 } ] },
+      { "name": "mixed", "contacts": [
+          { "type": "A", "point": [-1.25, 4.12, -5], "normal": [0.6, 0, 0.8], "mu": 0.2, "pyramid_sides": 4,
+            "tangent": [0, 1, 0] },
+          { "type": "C", "point": [0.5, 0.5, 1], "normal": [0, -1, 0], "mu": 0 } ] } ] })");
+  const std::string library = TestPath("two.cfidlib");
+  ASSERT_TRUE(RunCfid({"compile", hypotheses, "-o", library}).status == 0);
+  const std::string bytes = ReadTestFile(library);
+  const std::string sensor = std::string(CFID_SOURCE_DIR) + "/examples/paper/sensor-face-face.json";
+  const auto refused = [&](const std::string& damaged) {
+    const std::string path = WriteTestFile("damaged.cfidlib", damaged);
+    EXPECT_TRUE(FailsWith({"inspect", path}, {path}));
+    EXPECT_TRUE(FailsWith({"identify", path, "--sensor", sensor, "--wrench", "0,0,-10,0,0,0"}, {path}));
+  };
+  for (std::size_t at = 0; at < bytes.size(); at += 97) {
+    SCOPED_TRACE(at);
+    std::string changed = bytes;
+    changed[at] = static_cast<char>(changed[at] ^ 0x80);
+    refused(changed);
+    refused(bytes.substr(0, at));
+  }
+}
+
 // Exit status exactly 2, never a signal or another status, whatever the bytes.
 void ExpectCleanFailure(const std::vector<std::string>& args) {
   const Outcome o = RunCfid(args);

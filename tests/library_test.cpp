@@ -42,7 +42,9 @@ using testing::WriteTestFile;
 // Header layout (lib/library.cpp): magic 0..7, version 8..11, flags 12..15, payload size 16..23,
 // CRC-32 of the payload 24..27, reserved 28..31; the payload follows.
 constexpr std::size_t kVersionOffset = 8;
+constexpr std::size_t kFlagsOffset = 12;
 constexpr std::size_t kChecksumOffset = 24;
+constexpr std::size_t kReservedOffset = 28;
 constexpr std::size_t kHeaderSize = 32;
 
 Contact MakeContact(ContactType type, const Vector3& point, const Vector3& normal, double mu,
@@ -217,11 +219,45 @@ TEST(LibraryTest, RejectsTruncatedFile) {
   EXPECT_TRUE(Refused(bytes.substr(0, 20), {"truncated", "header"}));
 }
 
+// The bytes of a small library file for the exhaustive damage tests: SmallHypotheses() but the
+// formation of two pyramids, so that every field stays (a tangent, a frictionless contact,
+// dominant-contact cones, nesting and neighbours) in a few kilobytes.
+std::string TinyLibraryBytes() {
+  const std::vector<ContactFormation> all = SmallHypotheses();
+  const std::string path = TestPath("tiny.cfidlib");
+  CompileLibrary({all[1], all[2]}).Save(path);
+  return ReadTestFile(path);
+}
+
 TEST(LibraryTest, EveryTruncationIsRefused) {
-  const std::string bytes = SavedBytes();
-  for (std::size_t size = 0; size < bytes.size(); size += 7) {
+  const std::string bytes = TinyLibraryBytes();
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
     SCOPED_TRACE(size);
-    EXPECT_TRUE(Refused(bytes.substr(0, size), {}));
+    ASSERT_TRUE(Refused(bytes.substr(0, size), {}));
+  }
+}
+
+// Every byte of the file, header included, is checked: the payload by its CRC-32 (which catches
+// every burst of up to 32 bits), the header's fields by what they must hold.
+TEST(LibraryTest, EveryChangeOfOneByteIsRefused) {
+  const std::string bytes = TinyLibraryBytes();
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    const int original = static_cast<unsigned char>(bytes[at]);
+    for (const int changed : {original ^ 0x01, original ^ 0x80, original ^ 0xFF, 0x00}) {
+      if (changed == original) continue;
+      std::string damaged = bytes;
+      damaged[at] = static_cast<char>(changed);
+      SCOPED_TRACE("byte " + std::to_string(at) + " to " + std::to_string(changed));
+      ASSERT_TRUE(Refused(damaged, {}));
+    }
+  }
+}
+
+TEST(LibraryTest, NonZeroReservedHeaderFieldsAreRefused) {
+  for (const std::size_t field : {kFlagsOffset, kReservedOffset}) {
+    std::string bytes = SavedBytes();
+    PutU32(bytes, field, 1);
+    EXPECT_TRUE(Refused(bytes, {"corrupt", "reserved"})) << field;
   }
 }
 
