@@ -1,5 +1,5 @@
 // cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating] [--dominant-share K]
-//   [--jobs N]; under mpirun or srun, the formations are shared among the MPI ranks.
+//   [--jobs N] [--max-contacts N] [--max-generators N]; under mpirun or srun, the formations are shared among the MPI ranks.
 
 #include <algorithm>
 #include <chrono>
@@ -19,12 +19,18 @@
 namespace cfid::app {
 namespace {
 
+// The largest values --max-contacts and --max-generators take: the library file counts in 32 bits.
+constexpr std::size_t kMaxContactsLimit = 1u << 20;
+constexpr std::size_t kMaxGeneratorsLimit = 1u << 24;
+
 struct CompileArgs {
   std::string hypotheses;
   std::string output;
   Arithmetic arithmetic = Arithmetic::kExact;
   double dominant_share = kDefaultDominantShare;
   unsigned jobs = 1;
+  std::size_t max_contacts = kDefaultMaxContacts;
+  std::size_t max_generators = kDefaultMaxGenerators;
 };
 
 // Every core the machine has, as the default --jobs (one when the count is unknown).
@@ -77,6 +83,8 @@ void RunCompile(const CompileArgs& args) {
   options.arithmetic = args.arithmetic;
   options.dominant_share = args.dominant_share;
   options.jobs = args.jobs;
+  options.max_contacts = args.max_contacts;
+  options.max_generators = args.max_generators;
   options.progress = [progress](std::size_t done, std::size_t total, const std::string& name) {
     (*progress)(done, total, name);
   };
@@ -110,6 +118,16 @@ void AddCompileCommand(CLI::App& app) {
                                       "Formations compiled at once, each in its own process (default: every "
                                       "core). Under MPI each rank compiles on one core: start one rank per core")
                           ->check(JobsValidator());
+  // CLI::Range also refuses "-1", which CLI11 wraps to a huge unsigned value.
+  cmd->add_option("--max-contacts", args->max_contacts,
+                  "Refuse a formation of more contacts (each adds a dominant-contact cone to convert)")
+      ->default_val(args->max_contacts)
+      ->check(CLI::Range(std::size_t{1}, kMaxContactsLimit));
+  cmd->add_option("--max-generators", args->max_generators,
+                  "Refuse a formation of more cone generators (pyramid sides summed over its contacts): "
+                  "K generators make at most (K-3)(K-4) facets")
+      ->default_val(args->max_generators)
+      ->check(CLI::Range(std::size_t{1}, kMaxGeneratorsLimit));
   cmd->callback([args, arithmetic, jobs] {
     args->arithmetic = *arithmetic == "exact" ? Arithmetic::kExact : Arithmetic::kFloating;
     // Under MPI the default is one job per rank; a --jobs given there is refused.

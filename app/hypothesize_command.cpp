@@ -1,5 +1,5 @@
 // cfid hypothesize SCENE.json -o HYPOTHESES.json [--resolution N] [--translation-samples M]
-//                  [--tolerance T]
+//                  [--tolerance T] [--max-hypotheses N]
 
 #include <cmath>
 #include <cstdlib>
@@ -23,6 +23,7 @@ struct HypothesizeArgs {
   std::optional<int> rotation_levels;
   std::optional<int> translation_samples;
   std::optional<double> tolerance;
+  std::size_t max_hypotheses = kDefaultMaxHypotheses;
 };
 
 void RunHypothesize(const HypothesizeArgs& args) {
@@ -40,7 +41,7 @@ void RunHypothesize(const HypothesizeArgs& args) {
   }
   HypothesisSet set;
   try {
-    set = Hypothesize(scene);
+    set = Hypothesize(scene, args.max_hypotheses);
   } catch (const Error& e) {
     throw Error(args.scene + ": " + e.what());
   }
@@ -82,6 +83,11 @@ void AddHypothesizeCommand(CLI::App& app) {
                        : "must be a finite number > 0";
           },
           "POSITIVE"));
+  // CLI::Range also refuses "-1", which CLI11 wraps to a huge unsigned value.
+  cmd->add_option("--max-hypotheses", args->max_hypotheses,
+                  "Stop with an error when the scene gives more hypotheses than this")
+      ->default_val(args->max_hypotheses)
+      ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 32));
   cmd->callback([args] { RunHypothesize(*args); });
 }
 

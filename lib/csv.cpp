@@ -10,6 +10,36 @@
 #include "cfid/error.hpp"
 
 namespace cfid::internal {
+namespace {
+
+// A line of a readings or truth file is a few hundred bytes; a longer one is no record, and
+// reading it whole (a stream without newlines) could take any amount of memory.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
+// std::getline, refusing a line longer than kMaxLineBytes before it is all read; `path` and
+// `number` name the line in the message.
+bool ReadLine(std::istream& in, std::string& line, const std::string& path, std::size_t number) {
+  line.clear();
+  bool any = false;
+  while (true) {
+    char chunk[4096];
+    in.get(chunk, sizeof chunk, '\n');
+    const std::streamsize n = in.gcount();
+    line.append(chunk, static_cast<std::size_t>(n));
+    any = any || n > 0;
+    CFID_THROW_UNLESS(line.size() <= kMaxLineBytes, path + ": line " + std::to_string(number) + ": longer than " +
+                                                        std::to_string(kMaxLineBytes) + " bytes, the limit of a line");
+    if (in.bad()) return false;
+    if (in.eof()) return any;
+    if (in.fail()) in.clear();  // nothing stored: the line's next character is its newline
+    if (in.peek() == '\n') {
+      in.ignore();
+      return true;
+    }
+  }
+}
+
+}  // namespace
 
 std::vector<std::string> SplitFields(const std::string& line) {
   std::vector<std::string> fields;
@@ -45,7 +75,7 @@ CsvReader::CsvReader(std::istream& in, std::string path, const std::string& expe
   table_.path = std::move(path);
   std::string line;
   errno = 0;
-  if (!std::getline(in_, line)) {
+  if (!ReadLine(in_, line, table_.path, 1)) {
     // A read error (for example a directory opened as a file) is not an empty file.
     if (in_.bad()) {
       throw Error(table_.path + ": cannot read (" + std::strerror(errno != 0 ? errno : EIO) + ")");
@@ -59,7 +89,7 @@ CsvReader::CsvReader(std::istream& in, std::string path, const std::string& expe
 
 bool CsvReader::Next(CsvTable::Row& row) {
   std::string line;
-  while (std::getline(in_, line)) {
+  while (ReadLine(in_, line, table_.path, line_ + 1)) {
     ++line_;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     row = CsvTable::Row{line_, SplitFields(line)};
@@ -72,13 +102,21 @@ bool CsvReader::Next(CsvTable::Row& row) {
   return false;
 }
 
+std::string TooManyRecords(const std::string& path, std::size_t line, const std::string& what) {
+  return path + ": line " + std::to_string(line) + ": more than " + std::to_string(kMaxRecordsReadWhole) + " " +
+         what + ", the limit of a file read whole";
+}
+
 CsvTable ReadCsv(const std::string& path, const std::string& expected) {
   std::ifstream file(path);
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
   CsvReader reader(file, path, expected);
   CsvTable table = reader.table();
   CsvTable::Row row;
-  while (reader.Next(row)) table.rows.push_back(std::move(row));
+  while (reader.Next(row)) {
+    CFID_THROW_UNLESS(table.rows.size() < kMaxRecordsReadWhole, TooManyRecords(path, row.line, "records"));
+    table.rows.push_back(std::move(row));
+  }
   return table;
 }
 

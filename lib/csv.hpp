@@ -51,10 +51,18 @@ class CsvReader {
   std::size_t line_ = 1;
 };
 
+/// The most records a file read whole (ReadCsv, LoadReadingsCsv) may hold: beyond it the file is
+/// refused before it takes memory without bound. A stream read record by record has no limit.
+inline constexpr std::size_t kMaxRecordsReadWhole = 1'000'000;
+
+/// The message of a file with more than kMaxRecordsReadWhole records, its record at `line` the first
+/// beyond; `what` names them ("readings").
+[[nodiscard]] std::string TooManyRecords(const std::string& path, std::size_t line, const std::string& what);
+
 /// Reads a CSV file; `expected` describes the header for messages (e.g. "fx,fy,fz,mx,my,mz").
 /// A UTF-8 byte order mark is skipped; fields are trimmed of blanks.
 /// @throws cfid::Error naming the file (and line) for a missing or unreadable file, an empty file,
-///   or a line whose field count differs from the header's.
+///   a line whose field count differs from the header's, or more than kMaxRecordsReadWhole records.
 [[nodiscard]] CsvTable ReadCsv(const std::string& path, const std::string& expected);
 
 /// Splits one line at its commas, trimming blanks around every field.

@@ -565,7 +565,7 @@ std::vector<Vector3> OrientationGrid(const Scene& scene) {
   return grid;
 }
 
-HypothesisSet Hypothesize(const Scene& scene) {
+HypothesisSet Hypothesize(const Scene& scene, std::size_t max_hypotheses) {
   HypothesisSet set;
   long long orientations = 1;
   for (int i = 0; i < 3; ++i) {
@@ -642,6 +642,10 @@ HypothesisSet Hypothesize(const Scene& scene) {
       pose.rotation_offset = grid[o];
       pose.pose.rotation = rotation;
       pose.pose.translation = candidate.translation - rotation * scene.center_of_gravity;
+      CFID_THROW_UNLESS(set.formations.size() < max_hypotheses,
+                        "more than " + std::to_string(max_hypotheses) + " hypotheses by orientation " + std::to_string(o) +
+                            " of " + std::to_string(grid.size()) +
+                            " (the limit; --max-hypotheses raises it, a lower resolution gives fewer)");
       bucket.push_back(set.formations.size());
       set.formations.push_back(
           {ContactFormation(key + "@o" + std::to_string(o), std::move(contacts), pose.rotation_offset),

@@ -355,7 +355,19 @@ Library Library::Load(const std::string& path) {
 
 void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options) {
   std::set<std::string> names;
-  for (const ContactFormation& formation : hypotheses) RequireNewName(names, formation.name());
+  for (const ContactFormation& formation : hypotheses) {
+    RequireNewName(names, formation.name());
+    const std::size_t contacts = formation.contacts().size();
+    CFID_THROW_UNLESS(contacts <= options.max_contacts,
+                      "hypothesis " + Printable(formation.name()) + ": " + std::to_string(contacts) +
+                          " contacts, more than the limit of " + std::to_string(options.max_contacts) +
+                          " per formation (--max-contacts raises it)");
+    const auto generators = static_cast<std::size_t>(formation.generator_count());
+    CFID_THROW_UNLESS(generators <= options.max_generators,
+                      "hypothesis " + Printable(formation.name()) + ": " + std::to_string(generators) +
+                          " cone generators, more than the limit of " + std::to_string(options.max_generators) +
+                          " per formation (--max-generators raises it)");
+  }
   CFID_THROW_UNLESS(options.dominant_share > 0 && options.dominant_share <= 1,
                     "the dominant share must be in (0, 1] (got " + std::to_string(options.dominant_share) + ")");
   CFID_THROW_UNLESS(options.jobs >= 1, "the number of compile jobs must be at least 1");

@@ -41,7 +41,13 @@ std::vector<Wrench> LoadReadingsCsv(const std::string& path) {
   if (!file) throw Error(path + ": cannot open (" + std::strerror(errno) + ")");
   ReadingsCsvStream stream(file, path);
   std::vector<Wrench> readings;
-  while (const std::optional<Wrench> w = stream.Next()) readings.push_back(*w);
+  while (const std::optional<Wrench> w = stream.Next()) {
+    // Standard input read whole (`--input /dev/stdin`) could otherwise take any amount of memory.
+    CFID_THROW_UNLESS(readings.size() < internal::kMaxRecordsReadWhole,
+                      internal::TooManyRecords(path, stream.line(), "readings") +
+                          " (cfid identify --input - reads standard input reading by reading, without a limit)");
+    readings.push_back(*w);
+  }
   return readings;
 }
 

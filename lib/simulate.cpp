@@ -19,7 +19,8 @@
 namespace cfid {
 namespace {
 
-constexpr int kMaxTrials = 100'000'000;
+// No more than a file read whole may hold (kMaxRecordsReadWhole), so cfid evaluate reads every set.
+constexpr int kMaxTrials = static_cast<int>(internal::kMaxRecordsReadWhole);
 constexpr std::uint64_t kSimulationStream = 0x53494d554c415445ULL;  // "SIMULATE"
 constexpr std::uint64_t kTrajectoryStream = 0x5452414a45435459ULL;  // "TRAJECTY"
 constexpr std::uint64_t kTrajectoryNoiseStream = 0x5452414a4e4f4953ULL;  // "TRAJNOIS"

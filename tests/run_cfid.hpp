@@ -2,6 +2,7 @@
 // Runs the real cfid binary (CFID_BINARY) as a separate process, for the command-line tests.
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,6 +21,7 @@ struct Outcome {
   int status = -1;      // the exit status, or the signal number
   std::string out;
   std::string err;
+  long peak_kib = 0;    // the process's peak resident size (getrusage's ru_maxrss), KiB
 };
 
 // Runs `program` with `args`, stdin from the file `stdin_path` (default /dev/null), stdout and
@@ -48,10 +50,12 @@ inline Outcome RunProgram(const std::string& program, const std::vector<std::str
   }
   Outcome outcome;
   int wstatus = 0;
-  if (pid < 0 || waitpid(pid, &wstatus, 0) != pid) {
+  rusage usage{};
+  if (pid < 0 || wait4(pid, &wstatus, 0, &usage) != pid) {
     ADD_FAILURE() << "cannot run " << program;
     return outcome;
   }
+  outcome.peak_kib = usage.ru_maxrss;
   outcome.exited = WIFEXITED(wstatus);
   outcome.status = outcome.exited ? WEXITSTATUS(wstatus) : WTERMSIG(wstatus);
   outcome.out = ReadTestFile(out_path);

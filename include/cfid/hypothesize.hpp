@@ -3,6 +3,7 @@
 /// The hypothesis phase (paper section 1): from a scene's geometry and pose uncertainty, the
 /// discrete set D_s of poses and the contact formations possible at each (docs/hypothesis.md).
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -83,10 +84,16 @@ struct HypothesisSet {
 /// `Rx(a) Ry(b) Rz(c)` for `offset = (a, b, c)`.
 [[nodiscard]] Matrix3 EulerXyz(const Vector3& offset);
 
+/// The default limit on the formations one run of Hypothesize keeps (cfid hypothesize
+/// --max-hypotheses): each takes a few kilobytes here and a conversion in cfid compile, and a
+/// scene at the grid limit (kMaxOrientations, kMaxResolution) can give millions.
+inline constexpr std::size_t kDefaultMaxHypotheses = 100'000;
+
 /// Runs the hypothesis phase on `scene` (docs/hypothesis.md describes the method).
-/// @throws cfid::Error if the orientation grid would exceed kMaxOrientations, or if no pose within
-///   the uncertainty touches E without interpenetrating it.
-[[nodiscard]] HypothesisSet Hypothesize(const Scene& scene);
+/// @throws cfid::Error if the orientation grid would exceed kMaxOrientations, if more than
+///   `max_hypotheses` formations are found (the run stops at the first beyond), or if no pose
+///   within the uncertainty touches E without interpenetrating it.
+[[nodiscard]] HypothesisSet Hypothesize(const Scene& scene, std::size_t max_hypotheses = kDefaultMaxHypotheses);
 
 /// Writes `set` as a `cfid-hypotheses/1` file, atomically; each hypothesis carries its pose.
 /// @throws cfid::Error if the file cannot be written.

@@ -37,6 +37,17 @@ struct CompiledFormation {
 /// measurement (docs/results.md).
 inline constexpr double kDefaultDominantShare = 0.05;
 
+/// The default limit on the contacts of one formation (CompileOptions::max_contacts). Each
+/// contact adds a dominant-contact cone, a conversion as large as the formation's own.
+inline constexpr std::size_t kDefaultMaxContacts = 32;
+
+/// The default limit on the cone generators of one formation (CompileOptions::max_generators).
+/// By the upper bound theorem, K generators in dimension 6 span a cone of at most (K-3)(K-4)
+/// facets, and so does every intermediate cone of the double description, which is spanned by
+/// some of them; the limit bounds the conversion's memory up front (cddlib has no callback that
+/// could stop it midway).
+inline constexpr std::size_t kDefaultMaxGenerators = 256;
+
 /// A set of compiled hypotheses with unique names, in the order they were given, the nesting of
 /// their cones and their neighbour graph. Immutable once built, so one library can serve several
 /// threads.
@@ -95,6 +106,11 @@ struct CompileOptions {
   /// calling process, so call it with more than one job only while no other thread of the
   /// process is inside cfid.
   unsigned jobs = 1;
+  /// The most contacts a formation may have; one with more is refused before any conversion.
+  std::size_t max_contacts = kDefaultMaxContacts;
+  /// The most cone generators a formation may have (a contact has one per pyramid side, a
+  /// frictionless one one); one with more is refused before any conversion.
+  std::size_t max_generators = kDefaultMaxGenerators;
   /// Called after each hypothesis with (number done, total, name of the one just done), always
   /// from the calling thread, in the order the formations finish (file order for one job). May
   /// be empty.
@@ -102,8 +118,9 @@ struct CompileOptions {
 };
 
 /// Checks what CompileLibrary checks before its first conversion.
-/// @throws cfid::Error if two hypotheses share a name, the dominant share is out of range or
-///   `options.jobs` is 0.
+/// @throws cfid::Error if two hypotheses share a name, a formation has more contacts or cone
+///   generators than `options.max_contacts` or `options.max_generators`, the dominant share is out
+///   of range or `options.jobs` is 0.
 void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const CompileOptions& options);
 
 /// Compiles every hypothesis (MakeSpanForm then ComputeFaceForm, and the face forms of its

@@ -33,8 +33,8 @@ class ReadingsCsvStream {
   ReadingsCsvStream& operator=(const ReadingsCsvStream&) = delete;
 
   /// The next reading, or nullopt at the end of the stream.
-  /// @throws cfid::Error naming the line for a wrong field count or a value that is not a finite
-  ///   number.
+  /// @throws cfid::Error naming the line for a wrong field count, a line longer than 1 MiB, or a
+  ///   value that is not a finite number.
   [[nodiscard]] std::optional<Wrench> Next();
   /// The line number of the reading Next returned last (1 is the header).
   [[nodiscard]] std::size_t line() const { return line_; }
@@ -49,7 +49,8 @@ class ReadingsCsvStream {
 /// `fx,fy,fz,mx,my,mz` (in any order; other columns, such as a time stamp `t`, are ignored); every
 /// other non-empty line is one reading.
 /// @throws cfid::Error naming the file and line for a missing file, a header without the six
-///   columns, a line with the wrong number of fields, or a value that is not a finite number.
+///   columns, a line with the wrong number of fields or longer than 1 MiB, a value that is not a
+///   finite number, or more than 10^6 readings (ReadingsCsvStream reads any number).
 [[nodiscard]] std::vector<Wrench> LoadReadingsCsv(const std::string& path);
 
 }  // namespace cfid
