@@ -123,10 +123,10 @@ bool ProcessMayExist(long pid) {
 void RemoveStaleTemporaries(const std::string& path) {
   const std::string folder = FolderOf(path);
   const std::string prefix = std::filesystem::path(TemporaryPrefix(path)).filename().string();
+  // A folder that cannot be listed is left as it is: the write itself reports one it cannot use.
   std::error_code error;
-  std::filesystem::directory_iterator entries(folder, error);
-  if (error) return;  // the write itself reports a folder it cannot use
-  for (const std::filesystem::directory_entry& entry : entries) {
+  for (std::filesystem::directory_iterator it(folder, error), end; !error && it != end; it.increment(error)) {
+    const std::filesystem::directory_entry& entry = *it;
     const std::string name = entry.path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
     // PID-XXXXXX exactly: digits, '-', mkstemp's six characters.
