@@ -1,5 +1,6 @@
 // cfid compile HYPOTHESES.json -o LIBRARY [--arithmetic exact|floating] [--dominant-share K]
-//   [--jobs N] [--max-contacts N] [--max-generators N]; under mpirun or srun, the formations are shared among the MPI ranks.
+//   [--jobs N] [--max-contacts N] [--max-generators N]; under mpirun or srun, the formations are
+//   shared among the MPI ranks.
 
 #include <algorithm>
 #include <chrono>
@@ -19,7 +20,8 @@
 namespace cfid::app {
 namespace {
 
-// The largest values --max-contacts and --max-generators take: the library file counts in 32 bits.
+// The largest values --max-contacts and --max-generators accept, far beyond any formation whose
+// conversion could finish.
 constexpr std::size_t kMaxContactsLimit = 1u << 20;
 constexpr std::size_t kMaxGeneratorsLimit = 1u << 24;
 
@@ -125,7 +127,7 @@ void AddCompileCommand(CLI::App& app) {
       ->check(CLI::Range(std::size_t{1}, kMaxContactsLimit));
   cmd->add_option("--max-generators", args->max_generators,
                   "Refuse a formation of more cone generators (pyramid sides summed over its contacts): "
-                  "K generators make at most (K-3)(K-4) facets")
+                  "K generators make of the order of K^2 facets at most")
       ->default_val(args->max_generators)
       ->check(CLI::Range(std::size_t{1}, kMaxGeneratorsLimit));
   cmd->callback([args, arithmetic, jobs] {

@@ -42,10 +42,10 @@ inline constexpr double kDefaultDominantShare = 0.05;
 inline constexpr std::size_t kDefaultMaxContacts = 32;
 
 /// The default limit on the cone generators of one formation (CompileOptions::max_generators).
-/// By the upper bound theorem, K generators in dimension 6 span a cone of at most (K-3)(K-4)
-/// facets, and so does every intermediate cone of the double description, which is spanned by
-/// some of them; the limit bounds the conversion's memory up front (cddlib has no callback that
-/// could stop it midway).
+/// K generators in dimension 6 span a cone of the order of K^2 facets at most (the upper bound
+/// theorem: (K-3)(K-4) for a pointed full-dimensional cone), and so does every intermediate cone
+/// of the double description, spanned by some of them; the limit bounds the conversion's memory up
+/// front (cddlib has no callback that could stop it midway).
 inline constexpr std::size_t kDefaultMaxGenerators = 256;
 
 /// A set of compiled hypotheses with unique names, in the order they were given, the nesting of
