@@ -183,8 +183,9 @@ class WorkerPool {
         prctl(PR_SET_PDEATHSIG, SIGKILL);  // a worker does not outlive an interrupted compile
 #endif
         // A compiling process killed before prctl took effect sent no signal: its worker sees a
-        // new parent instead. (Elsewhere, a worker sees the end of its connection, once it reads.)
-        if (getppid() != parent) _exit(1);
+        // new parent instead, and ends before any work, with nothing to report (status 0).
+        // (Elsewhere, a worker sees the end of its connection, once it reads.)
+        if (getppid() != parent) _exit(0);
         close(fds[0]);
         // The other workers' connections, inherited: holding them would keep those workers
         // from seeing the compiling process close them.

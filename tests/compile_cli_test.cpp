@@ -3,6 +3,7 @@
 // formation reported as a one-process compile reports it, and a compile killed at any moment
 // leaves the old library or the whole new one and no process behind.
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -137,23 +138,34 @@ std::vector<std::pair<pid_t, std::vector<std::pair<std::string, std::string>>>> 
 }
 
 // Checks the orphans of a compile just killed (and reaped), then reaps them: empty if each was
-// already dead or had SIGKILL pending, and all end within 5 s; else what was wrong. The check is
-// exact, not a race: the kernel sends PR_SET_PDEATHSIG's signal while the parent exits, before
-// waitpid can see it. A worker without it would be found running (computing, or about to write).
+// already dead or had SIGKILL pending, or else ends by SIGKILL (one already taken from the
+// pending set, still exiting) or with status 0 (a worker forked just before the kill, before its
+// PR_SET_PDEATHSIG, ends by itself doing no work); and all end within 5 s. Else what was wrong: a
+// worker left computing finishes its formation, fails to send it and exits 1.
+// The kernel sends PR_SET_PDEATHSIG's signal while the parent exits, before waitpid can see it.
 std::string OrphansProblem() {
   std::string problem;
+  std::vector<pid_t> suspects;
   for (const auto& [pid, fields] : Children()) {
     const std::string state = Field(fields, "State");
     // SigPnd: the thread's pending signals in hex, SIGKILL (9) is bit 8.
     const bool dying = state.rfind('Z', 0) == 0 || state.rfind('X', 0) == 0 ||
                        (std::stoull("0" + Field(fields, "SigPnd"), nullptr, 16) & (1ull << (SIGKILL - 1))) != 0;
-    if (!dying) problem += "process " + std::to_string(pid) + " outlived its parent (state " + state + "); ";
+    if (!dying) suspects.push_back(pid);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (true) {
-    const pid_t pid = waitpid(-1, nullptr, WNOHANG);
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid < 0 && errno == ECHILD) return problem;
-    if (pid > 0) continue;
+    if (pid > 0) {
+      if (std::find(suspects.begin(), suspects.end(), pid) != suspects.end() &&
+          !(WIFEXITED(status) && WEXITSTATUS(status) == 0) && !(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) {
+        problem += "process " + std::to_string(pid) + " outlived its parent and ended with status " +
+                   std::to_string(status) + "; ";
+      }
+      continue;
+    }
     if (std::chrono::steady_clock::now() > deadline) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
