@@ -38,7 +38,13 @@ std::optional<Wrench> ReadingsCsvStream::Next() {
 std::vector<Wrench> internal::ReadReadingsCsv(std::istream& in, const std::string& source) {
   ReadingsCsvStream stream(in, source);
   std::vector<Wrench> readings;
-  while (const std::optional<Wrench> w = stream.Next()) readings.push_back(*w);
+  while (const std::optional<Wrench> w = stream.Next()) {
+    // Standard input read whole (`--input /dev/stdin`) could otherwise take any amount of memory.
+    CFID_THROW_UNLESS(readings.size() < internal::kMaxRecordsReadWhole,
+                      internal::TooManyRecords(source, stream.line(), "readings") +
+                          " (cfid identify --input - reads standard input reading by reading, without a limit)");
+    readings.push_back(*w);
+  }
   return readings;
 }
 

@@ -1,7 +1,9 @@
 // The compiled library file (SPEC §4): Save and Load round trip exactly; a corrupt, truncated,
-// foreign, other-version or missing file is refused with a one-line cfid::Error naming it; Save
-// is atomic and leaves no temporary files.
+// foreign, other-version or missing file, and every change of one byte and every truncation, is
+// refused with a one-line cfid::Error naming it; Save is atomic, leaves no temporary files and
+// removes those that killed saves left.
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -11,7 +13,11 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -36,7 +42,9 @@ using testing::WriteTestFile;
 // Header layout (lib/library.cpp): magic 0..7, version 8..11, flags 12..15, payload size 16..23,
 // CRC-32 of the payload 24..27, reserved 28..31; the payload follows.
 constexpr std::size_t kVersionOffset = 8;
+constexpr std::size_t kFlagsOffset = 12;
 constexpr std::size_t kChecksumOffset = 24;
+constexpr std::size_t kReservedOffset = 28;
 constexpr std::size_t kHeaderSize = 32;
 
 Contact MakeContact(ContactType type, const Vector3& point, const Vector3& normal, double mu,
@@ -211,11 +219,45 @@ TEST(LibraryTest, RejectsTruncatedFile) {
   EXPECT_TRUE(Refused(bytes.substr(0, 20), {"truncated", "header"}));
 }
 
+// The bytes of a small library file for the exhaustive damage tests: SmallHypotheses() but the
+// formation of two pyramids, so that every field stays (a tangent, a frictionless contact,
+// dominant-contact cones, nesting and neighbours) in a few kilobytes.
+std::string TinyLibraryBytes() {
+  const std::vector<ContactFormation> all = SmallHypotheses();
+  const std::string path = TestPath("tiny.cfidlib");
+  CompileLibrary({all[1], all[2]}).Save(path);
+  return ReadTestFile(path);
+}
+
 TEST(LibraryTest, EveryTruncationIsRefused) {
-  const std::string bytes = SavedBytes();
-  for (std::size_t size = 0; size < bytes.size(); size += 7) {
+  const std::string bytes = TinyLibraryBytes();
+  for (std::size_t size = 0; size < bytes.size(); ++size) {
     SCOPED_TRACE(size);
-    EXPECT_TRUE(Refused(bytes.substr(0, size), {}));
+    ASSERT_TRUE(Refused(bytes.substr(0, size), {}));
+  }
+}
+
+// Every byte of the file, header included, is checked: the payload by its CRC-32 (which catches
+// every burst of up to 32 bits), the header's fields by what they must hold.
+TEST(LibraryTest, EveryChangeOfOneByteIsRefused) {
+  const std::string bytes = TinyLibraryBytes();
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    const int original = static_cast<unsigned char>(bytes[at]);
+    for (const int changed : {original ^ 0x01, original ^ 0x80, original ^ 0xFF, 0x00}) {
+      if (changed == original) continue;
+      std::string damaged = bytes;
+      damaged[at] = static_cast<char>(changed);
+      SCOPED_TRACE("byte " + std::to_string(at) + " to " + std::to_string(changed));
+      ASSERT_TRUE(Refused(damaged, {}));
+    }
+  }
+}
+
+TEST(LibraryTest, NonZeroReservedHeaderFieldsAreRefused) {
+  for (const std::size_t field : {kFlagsOffset, kReservedOffset}) {
+    std::string bytes = SavedBytes();
+    PutU32(bytes, field, 1);
+    EXPECT_TRUE(Refused(bytes, {"corrupt", "reserved"})) << field;
   }
 }
 
@@ -371,6 +413,39 @@ TEST(LibraryTest, SaveReplacesAnExistingFileWhole) {
   EXPECT_EQ(ReadTestFile(path), expected);  // no tail of the longer old file remains
   EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
   EXPECT_EQ(ListDir(TestDir()), (std::vector<std::string>{"existing.cfidlib", "saved.cfidlib"}));
+}
+
+// The pid of a process that has ended (and been reaped), so no process has it for now.
+pid_t EndedProcessId() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+TEST(LibraryTest, SaveRemovesOnlyTheTemporariesOfEndedWrites) {
+  const std::string path = WriteTestFile("lib.cfidlib", "an older library");
+  const std::string prefix = "lib.cfidlib.tmp-";
+  // A killed write's half-written temporary; one of a write still running here; one whose pid has
+  // ended but that a live process (this one) holds locked, as a writer in another PID namespace
+  // does; a name of another pattern; a temporary of another path.
+  const std::string ended = prefix + std::to_string(EndedProcessId()) + "-AbC123";
+  const std::string running = prefix + std::to_string(getpid()) + "-XyZ789";
+  const std::string locked = prefix + std::to_string(EndedProcessId()) + "-LoCk00";
+  const std::string other_pattern = prefix + "notapid";
+  const std::string other_path = "other.cfidlib.tmp-" + std::to_string(EndedProcessId()) + "-AbC123";
+  for (const std::string& name : {ended, running, locked, other_pattern, other_path}) {
+    WriteTestFile(name, SavedBytes().substr(0, 40));
+  }
+  const int held = open(TestPath(locked).c_str(), O_RDONLY);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(flock(held, LOCK_EX), 0);
+  SmallLibrary().Save(path);
+  close(held);
+  EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
+  std::vector<std::string> expected = {"lib.cfidlib", locked, other_pattern, running, other_path, "saved.cfidlib"};
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(ListDir(TestDir()), expected);
 }
 
 TEST(LibraryTest, RejectsDuplicateNames) {
