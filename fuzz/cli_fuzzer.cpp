@@ -52,17 +52,27 @@ constexpr Bundled kBundled[] = {
 };
 constexpr const char* kInputFile = "in";
 
+// Removed when the fuzzer exits (libFuzzer ends a timed run with exit(), which runs static
+// destructors); a crashing run leaves them, beside its reproducer.
 struct Folders {
+  Folders(const Folders&) = delete;
+  Folders& operator=(const Folders&) = delete;
+  explicit Folders(const fs::path& root_path) : root(root_path), bundle(root_path / "bundle"), work(root_path / "work") {}
+  ~Folders() {
+    std::error_code ignored;
+    fs::remove_all(root, ignored);
+  }
+  fs::path root;
   fs::path bundle;  // the bundled files, never written after start-up
   fs::path work;    // the current directory: links to the bundle, and what a command writes
 };
 
 const Folders& TheFolders() {
-  static const Folders folders = [] {
+  static const Folders folders([] {
     std::string root = (fs::temp_directory_path() / "cfid-cli-fuzzer-XXXXXX").string();
     if (mkdtemp(root.data()) == nullptr) std::abort();
-    return Folders{fs::path(root) / "bundle", fs::path(root) / "work"};
-  }();
+    return fs::path(root);
+  }());
   return folders;
 }
 

@@ -5,7 +5,7 @@
 # Every target is instrumented, the cfid binary the command-line tests start included, and every
 # report is fatal: the process exits nonzero with the report on its stderr, which fails the test
 # (the command-line tests demand exit status 0 or 2 and a clean stderr of the cfid they run).
-# GCC 12, -O1 -g for stacks with file and line. Usage: scripts/sanitize.sh [asan] [tsan]
+# GCC 12, -O2 -g (stacks with file and line, the numerical tests at near-Release speed). Usage: scripts/sanitize.sh [asan] [tsan]
 # (default both).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,7 +16,7 @@ steps=("$@")
 [ ${#steps[@]} -gt 0 ] || steps=(asan tsan)
 
 configure() {  # build directory, -fsanitize= list
-  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  cmake -S . -B "$1" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g" \
     -DCFID_SANITIZE="$2" -DCFID_BUILD_BENCH=OFF >/dev/null
 }
 
@@ -42,14 +42,15 @@ for step in "${steps[@]}"; do
         ctest --test-dir build-asan --output-on-failure --timeout "$timeout" -j"$jobs" -R '^MpiCliTest\.'
       ;;
     tsan)
-      # Only what the concurrency tests need: the library's tests of threads identifying and
-      # tracking over one Identifier (identify_test, tracker_test) and of the parallel compile
-      # (library_test). `cfid compile --jobs` is that same parallel compile.
+      # The concurrency tests only: threads identifying and tracking over one Identifier, each
+      # with its own Workspace (and Tracker), and the parallel compile, whose parent thread
+      # reads the workers' results while it reports progress. The rest of the suite is serial
+      # (ASan above runs it all), and under TSan's slowdown would take far longer than CI has.
       configure build-tsan thread
       cmake --build build-tsan -j"$jobs" --target identify_test tracker_test library_test
       TSAN_OPTIONS="$common:second_deadlock_stack=1" \
         ctest --test-dir build-tsan --output-on-failure --timeout "$timeout" -j"$jobs" \
-          -R '^(BothMethods/)?(IdentifyTest|IdentifyThreadsTest|IdentifyModelTest|TrackerTest|LibraryTest)\.'
+          -R '^(BothMethods/IdentifyThreadsTest\.|TrackerTest\.Threads|LibraryTest\.(.*Job|Parallel))'
       ;;
     *)
       echo "scripts/sanitize.sh: unknown step '$step' (asan or tsan)" >&2
