@@ -24,8 +24,8 @@ if [[ -z ${CFID_FUZZ_SKIP_BUILD:-} ]]; then
   cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]/%/_fuzzer}"
 fi
 
-# Leaks inside third-party libraries that cfid cannot fix (fuzz/lsan.supp says which).
-export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+# Leaks inside third-party libraries that cfid cannot fix (scripts/lsan.supp says which).
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 failed=0
 for target in "${targets[@]}"; do
   dir="$out/$target"

@@ -180,6 +180,10 @@ TEST(LimitsCliTest, AReadingsFileReadWholeIsRefusedBeyondAMillionReadings) {
 // Standard input is answered reading by reading: 100,000 readings take no more memory than 1,000
 // (2 MiB of slack, less than the 4.8 MB the bare readings alone would take), filtered or tracked.
 TEST(LimitsCliTest, ReadingsOnStandardInputRunInBoundedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer's quarantine keeps freed memory (up to 256 MB), so the peak RSS "
+                  "of a sanitized cfid does not measure what cfid holds";
+#endif
   const std::string library = CompiledPaper();
   const std::vector<std::vector<std::string>> modes = {{}, {"--track"}, {"--track", "--lag", "50"}};
   for (const std::vector<std::string>& extra : modes) {
