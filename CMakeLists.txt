@@ -29,7 +29,6 @@ find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Cddgmp REQUIRED)   # cmake/FindCddgmp.cmake: libcddgmp and GMP, never libcdd
 find_package(Qhull CONFIG REQUIRED)  # Qhull::qhull_r, the reentrant C library
-find_package(assimp CONFIG REQUIRED)  # assimp::assimp, mesh files for convex parts
 # MPI::MPI_CXX for `cfid compile` under mpirun or srun (app/ only); optional, since a compile
 # on one machine does not need it (scripts/install-deps.sh installs OpenMPI).
 find_package(MPI COMPONENTS CXX)

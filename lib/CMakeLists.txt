@@ -40,7 +40,7 @@ target_include_directories(cfid PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(cfid
   PUBLIC Eigen3::Eigen
-  PRIVATE Cddgmp::Cddgmp Qhull::qhull_r assimp::assimp nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
+  PRIVATE Cddgmp::Cddgmp Qhull::qhull_r nlohmann_json::nlohmann_json ZLIB::ZLIB Threads::Threads)
 if(CFID_NATIVE)
   target_compile_options(cfid PUBLIC -march=native)
 endif()

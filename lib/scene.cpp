@@ -68,9 +68,13 @@ ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<co
     std::vector<Vector3> vertices;
     try {
       vertices = internal::LoadMeshVertices(file);
+    } catch (const Error& e) {
+      mesh.Fail(e.what());
+    }
+    try {
       return ConvexPolyhedron::FromVertices(vertices);
     } catch (const Error& e) {
-      // assimp numbers a mesh's vertices its own way, so name the vertex by where it is.
+      // Vertex indices count distinct vertices, not a file's lines, so name the vertex by where it is.
       std::string problem = e.what();
       std::size_t index = 0;
       if (std::sscanf(problem.c_str(), "vertices[%zu]", &index) == 1 && index < vertices.size()) {
@@ -79,7 +83,7 @@ ConvexPolyhedron ReadPolyhedron(const JsonField& field, std::initializer_list<co
            << ")";
         problem = at.str() + problem.substr(problem.find(']') + 1);
       }
-      mesh.Fail(file + ": " + problem + (vertices.empty() ? "" : " (a part must be convex)"));
+      mesh.Fail(file + ": " + problem + " (a part must be convex)");
     }
   }
   if (!field.Has("vertices")) field.FailAt("vertices", "missing (give box, mesh or vertices)");

@@ -4,7 +4,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config
-  libcdd-dev libgmp-dev libeigen3-dev libqhull-dev libassimp-dev
+  libcdd-dev libgmp-dev libeigen3-dev libqhull-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox libglpk-dev python3

@@ -324,13 +324,19 @@ TEST(SceneCli, MeshFileGivesTheSameFormationsAsTheBox) {
 
 TEST(SceneCli, MissingMeshFile) {
   const std::string scene = SceneWithObject(R"("mesh": "no-such.stl",)");
-  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"no-such.stl: cannot read the mesh"}));
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"no-such.stl: cannot open mesh file"}));
+}
+
+TEST(SceneCli, MeshFileOfAFormatCfidDoesNotRead) {
+  WriteTestFile("part.dae", "<COLLADA/>");
+  const std::string scene = SceneWithObject(R"("mesh": "part.dae",)");
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"part.dae: a mesh file's extension must be .obj, .stl, .ply or .off"}));
 }
 
 TEST(SceneCli, CorruptMeshFile) {
   WriteTestFile("corrupt.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 1 2\n");
   const std::string scene = SceneWithObject(R"("mesh": "corrupt.stl",)");
-  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"corrupt.stl: cannot read the mesh"}));
+  EXPECT_TRUE(HypothesizeFails(scene, "object.mesh", {"corrupt.stl: line 4: vertex: expected a finite number"}));
 }
 
 // A tetrahedron with a fifth vertex pushed inside: the mesh is not convex.
