@@ -18,6 +18,7 @@ WeightedCone::WeightedCone(const SpanForm& span, const FaceForm* face, const Wei
   Lt_ = llt.matrixU();
   Lt_inverse_ = Lt_.inverse();
   whitened_generators_ = Lt_ * span.generators;
+  has_face_form_ = face != nullptr;
   if (face != nullptr) {
     // -g in K  <=>  A (-g) <= 0 and E g = 0  <=>  A g >= 0, E g >= 0, -E g >= 0.
     const Eigen::Index a = face->inequalities().rows();

@@ -117,6 +117,39 @@ TEST(WeightedConeTest, BoxDistanceIsFeasibleExactlyWhenTheLpSaysSo) {
   EXPECT_GT(infeasible, 20);
 }
 
+// Found by the NNLS agreement campaign (scripts/agreement.sh nnls, seed 7, problem 11): three
+// contacts with large friction whose cone is the whole wrench space, a face form with no rows.
+// Every reading is consistent, at distance zero, with or without the box.
+TEST(WeightedConeTest, AConeThatFillsTheSpaceIsAtDistanceZero) {
+  const auto contact = [](Vector3 point, Vector3 normal, double mu) {
+    Contact c;
+    c.point = point;
+    c.normal = normal.normalized();
+    c.mu = mu;
+    c.pyramid_sides = 3;
+    return c;
+  };
+  const ContactFormation formation(
+      "whole-space",
+      {contact({3.3049245519965065, -3.955107182641235, -1.2473673673788943},
+               {-0.55452002930264344, -0.65715774739855948, 0.51054013763488426}, 73.357651623156116),
+       contact({2.5463409149571872, -4.5963309306626279, 4.6346082302529199},
+               {0.74863024825649616, 0.054980550599443727, 0.66070408690365989}, 524.98791994745329),
+       contact({-4.9257799568217377, 2.7698473002845669, -1.9944956702138477},
+               {-0.25620083814377803, -0.33326866514730019, 0.90735501727017653}, 179.13813739458055)});
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  ASSERT_EQ(face.inequalities().rows() + face.equalities().rows(), 0);
+  const WeightedCone weighted(span, &face, DefaultWeight());
+  ASSERT_TRUE(weighted.has_face_form());
+  DistanceWorkspace workspace(span.generators.cols(), 0);
+  const ErrorBox box = ErrorBox::FromCBounds(kHalfWidths);
+  const Wrench g = (Wrench() << -0.2699, 0.1152, 0.2446, 0.2227, 0.1298, 0.1057).finished();
+  EXPECT_NEAR(weighted.Distance(g, workspace), 0, kTolerance);
+  EXPECT_EQ(weighted.FaceDistance(g, nullptr, workspace), std::optional<double>(0.0));
+  EXPECT_EQ(weighted.FaceDistance(g, &box, workspace), std::optional<double>(0.0));
+}
+
 TEST(WeightedConeTest, RejectsAWeightThatIsNotPositiveDefinite) {
   std::mt19937_64 rng(17);
   const Fixture f = MakeFixture(1, rng);

@@ -54,7 +54,8 @@ class WeightedCone {
   [[nodiscard]] std::optional<double> FaceDistance(const Wrench& g_hat_C, const ErrorBox* box,
                                                    DistanceWorkspace& workspace) const;
 
-  [[nodiscard]] bool has_face_form() const { return face_rows_.rows() > 0; }
+  /// Whether a face form was given; a cone that fills the whole space has one with no rows.
+  [[nodiscard]] bool has_face_form() const { return has_face_form_; }
   [[nodiscard]] Eigen::Index generator_count() const { return whitened_generators_.cols(); }
   [[nodiscard]] Eigen::Index face_row_count() const { return face_rows_.rows(); }
 
@@ -64,6 +65,7 @@ class WeightedCone {
   GeneratorMatrix whitened_generators_;        // L^T H
   RowMatrix face_rows_;                        // rows f with f . g >= 0 for g in -K: [A; E; -E]
   RowMatrix whitened_face_rows_;               // face_rows_ L^-T
+  bool has_face_form_ = false;
 };
 
 }  // namespace cfid
