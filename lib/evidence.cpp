@@ -77,15 +77,23 @@ std::vector<MixtureTerm> LoadMixture(const LoadPrior& prior, std::size_t own,
   return terms;
 }
 
+namespace {
+
+// log Γ(x) for the x <= 4 of dimensions up to 6. Not std::lgamma: it writes the global signgam,
+// a data race between threads identifying at once (found by ThreadSanitizer).
+double LogGamma(double x) { return std::log(std::tgamma(x)); }
+
+}  // namespace
+
 double LogConeDensity(int dimension, double fraction) {
   CFID_DEMAND(dimension >= 1 && dimension <= 6 && fraction > 0);
-  const double log_sphere = std::log(2.0) + 0.5 * dimension * std::log(M_PI) - std::lgamma(0.5 * dimension);
+  const double log_sphere = std::log(2.0) + 0.5 * dimension * std::log(M_PI) - LogGamma(0.5 * dimension);
   return -log_sphere - std::log(fraction);
 }
 
 double LogBallVolume(int m, double h) {
   CFID_DEMAND(m >= 0 && m <= 6 && h > 0);
-  return 0.5 * m * std::log(M_PI) + m * std::log(h) - std::lgamma(0.5 * m + 1);
+  return 0.5 * m * std::log(M_PI) + m * std::log(h) - LogGamma(0.5 * m + 1);
 }
 
 double LogGaussianDensity(int m, double d) { return -0.5 * d * d - 0.5 * m * std::log(2 * M_PI); }
