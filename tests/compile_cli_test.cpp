@@ -92,13 +92,30 @@ pid_t StartCfid(const std::vector<std::string>& args) {
   std::vector<char*> argv;
   for (std::string& a : strings) argv.push_back(a.data());
   argv.push_back(nullptr);
+  // Under AddressSanitizer, LeakSanitizer checks a process at its exit from a tracer process it
+  // clones; a kill that lands during that check orphans the tracer, which then aborts: the
+  // sanitizer's process, not cfid's. The leak check stays off in the compiles killed here (the
+  // tests whose compiles finish check them for leaks).
+  std::vector<std::string> environment;
+  bool asan_options = false;
+  for (char** e = environ; *e != nullptr; ++e) {
+    environment.emplace_back(*e);
+    if (environment.back().rfind("ASAN_OPTIONS=", 0) == 0) {
+      environment.back() += ":detect_leaks=0";
+      asan_options = true;
+    }
+  }
+  if (!asan_options) environment.emplace_back("ASAN_OPTIONS=detect_leaks=0");
+  std::vector<char*> envp;
+  for (std::string& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
     const int null = open("/dev/null", O_RDWR);
     if (null < 0 || dup2(null, STDIN_FILENO) < 0 || dup2(null, STDOUT_FILENO) < 0 || dup2(null, STDERR_FILENO) < 0) {
       _exit(127);
     }
-    execv(argv[0], argv.data());
+    execve(argv[0], argv.data(), envp.data());
     _exit(127);
   }
   return pid;

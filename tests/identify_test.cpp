@@ -36,7 +36,6 @@ using testing::g_counting;
 using testing::PlateHypotheses;
 using testing::PlateLibrary;
 
-constexpr double kTolerance = 1e-9;
 // A posterior against the direct integral of its model: the Monte Carlo errors of both.
 constexpr double kModelTolerance = 0.02;  // measured: 0.015 at most (bounded noise, a 1% share)
 

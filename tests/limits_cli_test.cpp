@@ -22,6 +22,19 @@
 #include "run_cfid.hpp"
 #include "test_files.hpp"
 
+
+// GCC says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
+#if defined(__SANITIZE_ADDRESS__)
+#define CFID_UNDER_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CFID_UNDER_ADDRESS_SANITIZER 1
+#endif
+#endif
+#ifndef CFID_UNDER_ADDRESS_SANITIZER
+#define CFID_UNDER_ADDRESS_SANITIZER 0
+#endif
+
 namespace cfid {
 namespace {
 
@@ -180,7 +193,7 @@ TEST(LimitsCliTest, AReadingsFileReadWholeIsRefusedBeyondAMillionReadings) {
 // Standard input is answered reading by reading: 100,000 readings take no more memory than 1,000
 // (2 MiB of slack, less than the 4.8 MB the bare readings alone would take), filtered or tracked.
 TEST(LimitsCliTest, ReadingsOnStandardInputRunInBoundedMemory) {
-#if defined(__SANITIZE_ADDRESS__)
+#if CFID_UNDER_ADDRESS_SANITIZER
   GTEST_SKIP() << "AddressSanitizer's quarantine keeps freed memory (up to 256 MB), so the peak RSS "
                   "of a sanitized cfid does not measure what cfid holds";
 #endif

@@ -97,13 +97,13 @@ TEST(ErrorBoxTest, CBoundsAreTakenAsGiven) {
 TEST(ErrorBoxTest, RejectsBoundsThatAreNotPositiveAndFinite) {
   Wrench bounds = Wrench::Constant(1.0);
   bounds[3] = 0;
-  EXPECT_THROW(ErrorBox::FromCBounds(bounds), Error);
+  EXPECT_THROW((void)ErrorBox::FromCBounds(bounds), Error);
   bounds[3] = -1;
-  EXPECT_THROW(ErrorBox::FromSensorBounds(SensorFrame(), bounds), Error);
+  EXPECT_THROW((void)ErrorBox::FromSensorBounds(SensorFrame(), bounds), Error);
   bounds[3] = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(ErrorBox::FromCBounds(bounds), Error);
+  EXPECT_THROW((void)ErrorBox::FromCBounds(bounds), Error);
   bounds[3] = std::nan("");
-  EXPECT_THROW(ErrorBox::FromCBounds(bounds), Error);
+  EXPECT_THROW((void)ErrorBox::FromCBounds(bounds), Error);
 }
 
 }  // namespace
