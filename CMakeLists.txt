@@ -12,7 +12,8 @@ option(CFID_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CFID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # The libFuzzer targets (fuzz/, docs/fuzzing.md); clang only. Everything in such a build is
 # compiled with coverage feedback for libFuzzer and AddressSanitizer and UndefinedBehaviorSanitizer
-# (any report aborts), so it is a build of its own (scripts/fuzz.sh uses build-fuzz).
+# (any report aborts), so it is a build of its own: scripts/build-asan.sh's build-asan, where the
+# fuzz targets and the whole suite under the sanitizers share one compile of the library.
 option(CFID_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 # The batched face-form kernel is written for the compiler to vectorise; -march=native lets it
 # use the machine's widest vectors (AVX2, AVX-512). It is a PUBLIC option of the cfid target
