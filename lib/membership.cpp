@@ -143,18 +143,54 @@ Eigen::Index CountPasses(const MonteCarloSet& F, const Rows& rows) {
   return count;
 }
 
-// Copies row `from` to `to` with its offset raised by row . shift (unchanged for a zero shift).
-void ShiftRow(const double* from, const Wrench& shift, double* to) {
-  std::copy(from, from + BatchedFaceForm::kRowStride, to);
-  to[6] = from[6] + (from[0] * shift[0] + from[1] * shift[1] + from[2] * shift[2] +
-                     from[3] * shift[3] + from[4] * shift[4] + from[5] * shift[5]);
+// Rows as blocks of kLanes, structure of arrays: per block the lanes of each of the 6
+// coefficients, then those of the offset (padding rows are zero), so that the decisions below
+// treat kLanes rows at once. The kernel reads the rows themselves (kRowStride doubles each).
+constexpr std::size_t kBlockDoubles = 7 * kLanes;
+
+std::vector<double> ToBlocks(const std::vector<double>& rows) {
+  const std::size_t count = rows.size() / BatchedFaceForm::kRowStride;
+  std::vector<double> blocks((count + kLanes - 1) / kLanes * kBlockDoubles, 0.0);
+  for (std::size_t r = 0; r < count; ++r) {
+    for (std::size_t j = 0; j < 7; ++j) {
+      blocks[r / kLanes * kBlockDoubles + j * kLanes + r % kLanes] = rows[r * BatchedFaceForm::kRowStride + j];
+    }
+  }
+  return blocks;
 }
 
-// ShiftRow for every row of `from`; returns the end of what it wrote.
-double* ShiftedRows(const std::vector<double>& from, const Wrench& shift, double* to) {
-  for (std::size_t r = 0; r < from.size(); r += BatchedFaceForm::kRowStride) {
-    ShiftRow(&from[r], shift, to);
-    to += BatchedFaceForm::kRowStride;
+Lanes LoadLanes(const double* p) {
+  Lanes v;
+  Load(p, v);
+  return v;
+}
+
+Lanes Abs(const Lanes& v) { return v < 0 ? -v : v; }
+
+// The offsets `offset + row . shift` of a block's rows: the one expression for every path that
+// applies shifted rows, so that they all apply the same ones.
+Lanes ShiftedOffsets(const double* block, const Wrench& shift) {
+  Lanes sum = LoadLanes(block) * shift[0];
+  for (int j = 1; j < 6; ++j) sum += LoadLanes(block + j * kLanes) * shift[j];
+  return LoadLanes(block + 6 * kLanes) + sum;
+}
+
+// Writes the coefficients of lane `lane` of `block` with `offset` to `to` as a kernel row
+// (from the block, which the decisions have just read: the rows' own copy stays out of cache);
+// returns the end of what it wrote.
+double* WriteRow(const double* block, std::size_t lane, double offset, double* to) {
+  for (std::size_t j = 0; j < 6; ++j) to[j] = block[j * kLanes + lane];
+  to[6] = offset;
+  to[7] = 0;
+  return to + BatchedFaceForm::kRowStride;
+}
+
+// The `count` rows of `blocks`, shifted, to `to`; returns the end of what it wrote.
+double* ShiftedRows(const std::vector<double>& blocks, std::size_t count, const Wrench& shift, double* to) {
+  for (std::size_t b = 0; b * kLanes < count; ++b) {
+    const double* block = &blocks[b * kBlockDoubles];
+    const Lanes offsets = ShiftedOffsets(block, shift);
+    for (std::size_t l = 0; l < kLanes && b * kLanes + l < count; ++l) to = WriteRow(block, l, offsets[l], to);
   }
   return to;
 }
@@ -170,60 +206,79 @@ struct Box {
   Wrench magnitude;
 };
 
-// The range of `row . x + row[6]` over the box, `row . c + row[6] ± |row| . h`, widened by a
-// bound on the rounding of both this computation (with that of c and h, at most 10 units in the
-// last place of the largest magnitude involved, |row[6]| + |row| . (|c| + h)) and the kernel's
-// (at most 7): 32 of them.
-struct RowRange {
-  double low;
-  double high;
+// The range of `row . x + offset` over the box for a block's rows, `row . c + offset ± |row| . h`,
+// widened by a bound on the rounding of both this computation (with that of c and h, at most 10
+// units in the last place of the largest magnitude involved, |offset| + |row| . (|c| + h)) and
+// the kernel's (at most 7): 32 of them.
+struct RowRanges {
+  Lanes low;
+  Lanes high;
 };
-RowRange RangeOverBox(const double* row, const Box& box) {
-  double middle = row[6], spread = 0, magnitude = std::abs(row[6]);
+RowRanges RangesOverBox(const double* block, const Lanes& offsets, const Box& box) {
+  Lanes middle = offsets, spread = {}, magnitude = Abs(offsets);
   for (int i = 0; i < 6; ++i) {
-    const double a = std::abs(row[i]);
-    middle += row[i] * box.centre[i];
-    spread += a * box.half[i];
-    magnitude += a * box.magnitude[i];
+    const Lanes a = LoadLanes(block + i * kLanes);
+    const Lanes abs_a = Abs(a);
+    middle += a * box.centre[i];
+    spread += abs_a * box.half[i];
+    magnitude += abs_a * box.magnitude[i];
   }
-  const double margin = 32 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
-  return RowRange{middle - spread - margin, middle + spread + margin};
+  const Lanes margin = 32 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
+  return RowRanges{middle - spread - margin, middle + spread + margin};
 }
 
-// The count of CountPasses over the rows `row(r, out)` writes (kRowStride doubles each; the
-// complement rows first, then the inequality rows), after deciding what F's bounding box settles
-// for the whole set (F finite): the hull distance when its squares' sum is below τ² everywhere
-// or above it everywhere (the kernel's sum of squares rounds by at most 7 ulps more), and each
-// inequality row that every sample satisfies (dropped) or violates (the count is 0, found
-// before the rows after it are even written: most cones a reading cannot reach end at one of
-// their first rows). The rows kept go to `scratch`, the complement rows first.
-template <typename WriteRow>
-Eigen::Index CountDecidingRows(const MonteCarloSet& F, std::size_t complement_rows, std::size_t inequality_rows,
-                               double squared_tolerance, WriteRow row, double* scratch) {
+// The count of CountPasses over the complement rows and the inequality rows (as blocks, with
+// `offsets(block)` the offsets of each block's rows), after deciding what F's
+// bounding box settles for the whole set (F finite): the hull distance when its squares' sum is
+// below τ² everywhere or above it everywhere (the kernel's sum of squares rounds by at most 7
+// ulps more), and each inequality row that every sample satisfies (dropped) or violates (the
+// count is 0, found a block at a time: most cones a reading cannot reach end in their first
+// block). The rows kept go to `scratch`, the complement rows first.
+struct RowSet {
+  const std::vector<double>& blocks;
+  std::size_t rows;
+};
+template <typename ComplementOffsets, typename InequalityOffsets>
+Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, ComplementOffsets complement_offsets,
+                               RowSet inequalities, InequalityOffsets inequality_offsets, double squared_tolerance,
+                               double* scratch) {
   constexpr std::size_t kStride = BatchedFaceForm::kRowStride;
   const Box box(F);
+  const std::size_t complement_rows = complement.rows;
   double least = 0, most = 0;
-  for (std::size_t r = 0; r < complement_rows; ++r) {
-    row(r, scratch + r * kStride);
-    const RowRange range = RangeOverBox(scratch + r * kStride, box);
-    const double nearest = range.low > 0 ? range.low : range.high < 0 ? -range.high : 0.0;
-    least += nearest * nearest;
-    most += std::max(range.low * range.low, range.high * range.high);
+  double* to = scratch;
+  for (std::size_t b = 0; b * kLanes < complement_rows; ++b) {
+    const Lanes offsets = complement_offsets(b);
+    const double* block = &complement.blocks[b * kBlockDoubles];
+    const RowRanges range = RangesOverBox(block, offsets, box);
+    for (std::size_t l = 0; l < kLanes && b * kLanes + l < complement_rows; ++l) {
+      const double nearest = range.low[l] > 0 ? range.low[l] : range.high[l] < 0 ? -range.high[l] : 0.0;
+      least += nearest * nearest;
+      most += std::max(range.low[l] * range.low[l], range.high[l] * range.high[l]);
+      to = WriteRow(block, l, offsets[l], to);
+    }
   }
   const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
   if (least > squared_tolerance * sum_rounding) return 0;
   const std::size_t kept_complement = most * sum_rounding < squared_tolerance ? 0 : complement_rows;
-  double* const inequalities = scratch + complement_rows * kStride;
-  std::size_t kept = 0;
-  for (std::size_t r = 0; r < inequality_rows; ++r) {
-    double* const to = inequalities + kept * kStride;
-    row(complement_rows + r, to);
-    const RowRange range = RangeOverBox(to, box);
-    if (range.low > 0) return 0;
-    kept += range.high > 0;
+  double* const kept_inequalities = scratch + kept_complement * kStride;
+  to = kept_inequalities;
+  const std::size_t inequality_rows = inequalities.rows;
+  for (std::size_t b = 0; b * kLanes < inequality_rows; ++b) {
+    const Lanes offsets = inequality_offsets(b);
+    const double* block = &inequalities.blocks[b * kBlockDoubles];
+    const RowRanges range = RangesOverBox(block, offsets, box);
+    const std::size_t n = std::min<std::size_t>(kLanes, inequality_rows - b * kLanes);
+    for (std::size_t l = 0; l < n; ++l) {
+      if (range.low[l] > 0) return 0;
+    }
+    for (std::size_t l = 0; l < n; ++l) {
+      if (range.high[l] > 0) to = WriteRow(block, l, offsets[l], to);
+    }
   }
+  const std::size_t kept = static_cast<std::size_t>(to - kept_inequalities) / kStride;
   if (kept_complement == 0 && kept == 0) return F.size();
-  return CountPasses(F, Rows{scratch, kept_complement, inequalities, kept, squared_tolerance});
+  return CountPasses(F, Rows{scratch, kept_complement, kept_inequalities, kept, squared_tolerance});
 }
 
 }  // namespace
@@ -301,6 +356,8 @@ BatchedFaceForm::BatchedFaceForm(const FaceForm& face, const WeightedHull& hull,
     inequalities_.push_back(-kFacetSlackBoxes * rows.row(r).cwiseAbs().dot(half_widths.transpose()));
     inequalities_.resize(inequalities_.size() + kRowStride - 7, 0.0);
   }
+  complement_blocks_ = ToBlocks(complement_);
+  inequality_blocks_ = ToBlocks(inequalities_);
 }
 
 bool BatchedFaceForm::Contains(const Wrench& g) const {
@@ -317,8 +374,8 @@ Eigen::Index BatchedFaceForm::CountContainedEveryRow(const MonteCarloSet& F, con
                                                      std::vector<double>& scratch) const {
   if (!shift.allFinite()) return 0;  // its offsets would be NaN, which the maxima skip
   if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
-  double* inequalities = ShiftedRows(complement_, shift, scratch.data());
-  ShiftedRows(inequalities_, shift, inequalities);
+  double* inequalities = ShiftedRows(complement_blocks_, complement_.size() / kRowStride, shift, scratch.data());
+  ShiftedRows(inequality_blocks_, inequalities_.size() / kRowStride, shift, inequalities);
   return CountPasses(F, Rows{scratch.data(), complement_.size() / kRowStride, inequalities,
                              inequalities_.size() / kRowStride, squared_tolerance_});
 }
@@ -327,24 +384,23 @@ Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F, const Wrenc
                                              std::vector<double>& scratch) const {
   if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
   if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
-  const std::size_t complement_rows = complement_.size() / kRowStride;
   return CountDecidingRows(
-      F, complement_rows, inequalities_.size() / kRowStride, squared_tolerance_,
-      [&](std::size_t r, double* to) {
-        ShiftRow(r < complement_rows ? &complement_[r * kRowStride] : &inequalities_[(r - complement_rows) * kRowStride],
-                 shift, to);
-      },
-      scratch.data());
+      F, RowSet{complement_blocks_, complement_.size() / kRowStride},
+      [&](std::size_t b) { return ShiftedOffsets(&complement_blocks_[b * kBlockDoubles], shift); },
+      RowSet{inequality_blocks_, inequalities_.size() / kRowStride},
+      [&](std::size_t b) { return ShiftedOffsets(&inequality_blocks_[b * kBlockDoubles], shift); },
+      squared_tolerance_, scratch.data());
 }
 
 HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis,
                      const Eigen::Matrix<double, 6, 6>& box, const Wrench& half_widths)
     : cone_(face.inequalities()), box_(box) {
   CFID_DEMAND(basis.cols() == face.dimension() && basis.cols() >= 1 && basis.cols() <= 6);
+  std::vector<double> rows;
   auto push = [&](const Eigen::RowVectorXd& coefficients, double offset) {
-    for (Eigen::Index j = 0; j < 6; ++j) rows_.push_back(j < coefficients.size() ? coefficients[j] : 0.0);
-    rows_.push_back(offset);
-    rows_.resize(rows_.size() + kRowStride - 7, 0.0);
+    for (Eigen::Index j = 0; j < 6; ++j) rows.push_back(j < coefficients.size() ? coefficients[j] : 0.0);
+    rows.push_back(offset);
+    rows.resize(rows.size() + kRowStride - 7, 0.0);
   };
   // In the box: |R_i (p + basis ξ - ĝ)| <= 1, a row for each sign; first, as the box rejects
   // most of the ball's points.
@@ -356,28 +412,34 @@ HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen:
   for (Eigen::Index r = 0; r < cone_.rows(); ++r) {
     push(-(cone_.row(r) * basis), -kFacetSlackBoxes * cone_.row(r).cwiseAbs().dot(half_widths.transpose()));
   }
+  row_count_ = rows.size() / kRowStride;
+  row_blocks_ = ToBlocks(rows);
 }
 
 Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& projection, const Wrench& reading,
                               std::vector<double>& scratch) const {
   if (!projection.allFinite() || !reading.allFinite()) return 0;
-  if (scratch.size() < rows_.size()) scratch.resize(rows_.size());
+  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
   // The offsets' reading parts: R (p - ĝ) for the box's rows (with each sign), -A p for the
-  // cone's, added as each row is written.
+  // cone's.
   const Wrench off = projection - reading;
+  static const std::vector<double> kNoRows;
   return CountDecidingRows(
-      points, 0, rows_.size() / kRowStride, 0.0,
-      [&](std::size_t r, double* to) {
-        std::copy(&rows_[r * kRowStride], &rows_[(r + 1) * kRowStride], to);
-        const Eigen::Index i = static_cast<Eigen::Index>(r);
-        if (i < 12) {
-          const double v = box_.row(i / 2).dot(off);
-          to[6] += i % 2 == 0 ? v : -v;
-        } else {
-          to[6] -= cone_.row(i - 12).dot(projection);
+      points, RowSet{kNoRows, 0}, [](std::size_t) { return Lanes{}; }, RowSet{row_blocks_, row_count_},
+      [&](std::size_t b) {
+        Lanes offsets = LoadLanes(&row_blocks_[b * kBlockDoubles + 6 * kLanes]);
+        for (std::size_t l = 0; l < kLanes && b * kLanes + l < row_count_; ++l) {
+          const Eigen::Index i = static_cast<Eigen::Index>(b * kLanes + l);
+          if (i < 12) {
+            const double v = box_.row(i / 2).dot(off);
+            offsets[l] += i % 2 == 0 ? v : -v;
+          } else {
+            offsets[l] -= cone_.row(i - 12).dot(projection);
+          }
         }
+        return offsets;
       },
-      scratch.data());
+      0.0, scratch.data());
 }
 
 BatchedFaceForm::WeightedCount BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {

@@ -1,10 +1,13 @@
 #include "cfid/monte_carlo.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "cfid/error.hpp"
 #include "random.hpp"
 #include "sensor_error.hpp"
+#include "vector_lanes.hpp"
 
 namespace cfid {
 
@@ -21,18 +24,57 @@ void MonteCarloSet::Draw(const SensorModel& sensor, const Wrench& g_hat_S, Eigen
   internal::RandomStream random(seed);
   const ForceTransform T_f = sensor.frame.force_transform();
   const Wrench g_hat_C = sensor.frame.ToC(g_hat_S);
-  for (Eigen::Index k = 0; k < count; ++k) {
-    samples_.row(k) = (g_hat_C + internal::DrawSensorError(sensor, T_f, random)).transpose();
+  // In chunks: the errors in bulk, then added to the reading, component by component.
+  constexpr Eigen::Index kChunk = 256;
+  Eigen::Matrix<double, 6, kChunk> errors;
+  for (Eigen::Index start = 0; start < count; start += kChunk) {
+    const Eigen::Index m = std::min(kChunk, count - start);
+    internal::DrawSensorErrors(sensor, T_f, random, errors.data(), m);
+    for (int i = 0; i < 6; ++i) {
+      for (Eigen::Index k = 0; k < m; ++k) samples_(start + k, i) = g_hat_C[i] + errors(i, k);
+    }
   }
   UpdateBounds();
 }
 
 void MonteCarloSet::UpdateBounds() {
+  using internal::kLanes;
+  using internal::Lanes;
   if (size_ == 0) return;
-  const auto samples = samples_.topRows(size_);
-  finite_ = samples.allFinite();
-  lower_ = samples.colwise().minCoeff().transpose();
-  upper_ = samples.colwise().maxCoeff().transpose();
+  // One pass per component, kLanes samples at a time (Eigen's reductions took three, scalar).
+  // 0 x v is NaN exactly for a non-finite v, and NaN stays NaN through the sum.
+  Lanes poison = {};
+  for (int i = 0; i < 6; ++i) {
+    const double* v = samples_.col(i).data();
+    double lower = v[0], upper = v[0];
+    Eigen::Index k = 0;
+    if (size_ >= kLanes) {
+      Lanes low, high;
+      std::memcpy(&low, v, sizeof low);
+      high = low;
+      for (; k + kLanes <= size_; k += kLanes) {
+        Lanes x;
+        std::memcpy(&x, v + k, sizeof x);
+        low = x < low ? x : low;
+        high = x > high ? x : high;
+        poison += 0.0 * x;
+      }
+      for (int l = 0; l < kLanes; ++l) {
+        lower = std::min(lower, low[l]);
+        upper = std::max(upper, high[l]);
+      }
+    }
+    for (; k < size_; ++k) {
+      lower = std::min(lower, v[k]);
+      upper = std::max(upper, v[k]);
+      poison[0] += 0.0 * v[k];
+    }
+    lower_[i] = lower;
+    upper_[i] = upper;
+  }
+  double sum = 0;
+  for (int l = 0; l < kLanes; ++l) sum += poison[l];
+  finite_ = sum == 0;
 }
 
 MonteCarloSet MonteCarloSet::FromSamples(const Eigen::Matrix<double, 6, Eigen::Dynamic>& samples_C) {

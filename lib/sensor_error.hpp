@@ -13,4 +13,9 @@ namespace cfid::internal {
 /// when the bounds were given in C.
 Wrench DrawSensorError(const SensorModel& sensor, const ForceTransform& T_f, RandomStream& random);
 
+/// `count` such errors into `errors` (6 x count, column-major: error k at errors + 6 k), the
+/// values of as many calls of DrawSensorError, with the uniforms drawn in bulk.
+void DrawSensorErrors(const SensorModel& sensor, const ForceTransform& T_f, RandomStream& random,
+                      double* errors, Eigen::Index count);
+
 }  // namespace cfid::internal

@@ -21,8 +21,11 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <optional>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -32,6 +35,8 @@
 #include "cfid/monte_carlo.hpp"
 #include "cfid/sensor.hpp"
 #include "cfid/wrench.hpp"
+#include "random.hpp"
+#include "sensor_error.hpp"
 
 namespace cfid {
 namespace {
@@ -128,6 +133,80 @@ TEST(MonteCarloSetTest, SameSeedGivesSameSamples) {
     a.Draw(model, Reading(), 1000, 7);
     a.Draw(model, Reading(), 1000, 42);
     EXPECT_TRUE(BitIdentical(a, b));
+  }
+}
+
+// The block-tempered engine is std::mt19937_64, output for output, whether read one at a time or
+// in blocks of any length (across the 312-word state's regenerations, at every offset).
+TEST(MersenneTwister64Test, IsTheStandardEngine) {
+  for (std::uint64_t seed : {0ULL, 1ULL, 5489ULL, 0x9e3779b97f4a7c15ULL, ~0ULL}) {
+    std::mt19937_64 standard(seed);
+    internal::MersenneTwister64 engine(seed);
+    std::vector<std::uint64_t> block;
+    for (std::size_t n = 1; n < 700; n = n * 3 + 1) {
+      EXPECT_EQ(engine(), standard()) << "seed " << seed;
+      block.resize(n);
+      engine.Fill(block.data(), n);
+      for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(block[k], standard()) << "seed " << seed << ", block " << n;
+    }
+  }
+  // The standard's own check: the 10000th output of the default-seeded engine.
+  internal::MersenneTwister64 engine(5489);
+  std::vector<std::uint64_t> outputs(10000);
+  engine.Fill(outputs.data(), outputs.size());
+  EXPECT_EQ(outputs.back(), 9981545732273789042ULL);
+}
+
+TEST(RandomStreamTest, BulkUniformsAreTheOneAtATimeStream) {
+  internal::RandomStream one(3), bulk(3);
+  std::vector<double> values(1000);
+  bulk.UniformSymmetric(values.data(), values.size());
+  for (double v : values) EXPECT_EQ(v, one.UniformSymmetric());
+  EXPECT_EQ(bulk.Uniform(), one.Uniform());  // and the streams go on together
+}
+
+// The Monte Carlo set's bulk draw is DrawSensorError called once per sample, bit for bit, for
+// each of the three error models.
+TEST(MonteCarloSetTest, BulkDrawIsTheOneAtATimeDraw) {
+  for (const SensorModel& model : {SensorBoundsModel(), CBoundsModel(), GaussianModel()}) {
+    const ForceTransform T_f = model.frame.force_transform();
+    internal::RandomStream one(11), bulk(11);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, 300);
+    internal::DrawSensorErrors(model, T_f, bulk, errors.data(), errors.cols());
+    for (Eigen::Index k = 0; k < errors.cols(); ++k) {
+      const Wrench expected = internal::DrawSensorError(model, T_f, one);
+      ASSERT_EQ(Wrench(errors.col(k)), expected) << "sample " << k;
+    }
+    MonteCarloSet set(1000);
+    set.Draw(model, Reading(), 1000, 42);
+    internal::RandomStream stream(42);
+    const Wrench g_C = model.frame.ToC(Reading());
+    for (Eigen::Index k = 0; k < set.size(); ++k) {
+      ASSERT_EQ(set.sample(k), Wrench(g_C + internal::DrawSensorError(model, T_f, stream))) << "sample " << k;
+    }
+  }
+}
+
+// The bounding box and the finiteness, against a plain scan, for sizes around the vector width
+// and a non-finite value at every position class (first, inside a vector block, in the tail).
+TEST(MonteCarloSetTest, BoundsAreTheSamplesSmallestAndLargest) {
+  for (Eigen::Index n : {1, 2, 3, 7, 8, 9, 15, 16, 17, 33, 100}) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      for (int i = 0; i < 6; ++i) samples(i, k) = std::sin(static_cast<double>(7 * k + 13 * i + 1)) * (i + 1);
+    }
+    const MonteCarloSet set = MonteCarloSet::FromSamples(samples);
+    EXPECT_TRUE(set.finite());
+    EXPECT_EQ(set.lower(), Wrench(samples.rowwise().minCoeff())) << n;
+    EXPECT_EQ(set.upper(), Wrench(samples.rowwise().maxCoeff())) << n;
+    for (Eigen::Index at : {Eigen::Index{0}, n / 2, n - 1}) {
+      for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                         -std::numeric_limits<double>::infinity()}) {
+        Eigen::Matrix<double, 6, Eigen::Dynamic> with_bad = samples;
+        with_bad(static_cast<int>(at % 6), at) = bad;
+        EXPECT_FALSE(MonteCarloSet::FromSamples(with_bad).finite()) << n << " " << at << " " << bad;
+      }
+    }
   }
 }
 

@@ -152,6 +152,10 @@ class BatchedFaceForm {
   // row . g + offset <= 0).
   std::vector<double> complement_;
   std::vector<double> inequalities_;
+  // The same rows as blocks of vector-width many, structure of arrays (coefficient by
+  // coefficient, then the offsets), for the decisions over a bounding box.
+  std::vector<double> complement_blocks_;
+  std::vector<double> inequality_blocks_;
   double squared_tolerance_ = 0;
 };
 
@@ -180,15 +184,16 @@ class HullSlice {
                                    const Wrench& reading, std::vector<double>& scratch) const;
 
   /// The doubles Count's scratch needs.
-  [[nodiscard]] std::size_t scratch_size() const { return rows_.size(); }
+  [[nodiscard]] std::size_t scratch_size() const { return row_count_ * kRowStride; }
 
  private:
   static constexpr std::size_t kRowStride = BatchedFaceForm::kRowStride;
   RowMatrix cone_;                                              // A
   Eigen::Matrix<double, 6, 6> box_ = Eigen::Matrix<double, 6, 6>::Zero();  // R
-  // The box's rows (each of R's rows, then its negation) then the cone's, kRowStride doubles
-  // each, their offsets before the reading's part.
-  std::vector<double> rows_;
+  // The box's rows (each of R's rows, then its negation) then the cone's, their offsets before
+  // the reading's part, as BatchedFaceForm's blocks of vector-width many rows.
+  std::vector<double> row_blocks_;
+  std::size_t row_count_ = 0;
 };
 
 }  // namespace cfid
