@@ -227,6 +227,12 @@ RowRanges RangesOverBox(const double* block, const Lanes& offsets, const Box& bo
   return RowRanges{middle - spread - margin, middle + spread + margin};
 }
 
+// A cone's rows as blocks, and how many.
+struct RowSet {
+  const std::vector<double>& blocks;
+  std::size_t rows;
+};
+
 // The count of CountPasses over the complement rows and the inequality rows (as blocks, with
 // `offsets(block)` the offsets of each block's rows), after deciding what F's
 // bounding box settles for the whole set (F finite): the hull distance when its squares' sum is
@@ -234,10 +240,6 @@ RowRanges RangesOverBox(const double* block, const Lanes& offsets, const Box& bo
 // ulps more), and each inequality row that every sample satisfies (dropped) or violates (the
 // count is 0, found a block at a time: most cones a reading cannot reach end in their first
 // block). The rows kept go to `scratch`, the complement rows first.
-struct RowSet {
-  const std::vector<double>& blocks;
-  std::size_t rows;
-};
 template <typename ComplementOffsets, typename InequalityOffsets>
 Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, ComplementOffsets complement_offsets,
                                RowSet inequalities, InequalityOffsets inequality_offsets, double squared_tolerance,

@@ -86,9 +86,10 @@ class RandomStream {
   double UniformSymmetric() { return Uniform() * 2.0 - 1.0; }
   /// The next `n` values of UniformSymmetric, at once.
   void UniformSymmetric(double* out, std::size_t n) {
-    std::uint64_t bits[256];
-    for (std::size_t start = 0; start < n; start += 256) {
-      const std::size_t m = std::min<std::size_t>(256, n - start);
+    constexpr std::size_t kChunk = 256;
+    std::uint64_t bits[kChunk];
+    for (std::size_t start = 0; start < n; start += kChunk) {
+      const std::size_t m = std::min(kChunk, n - start);
       engine_.Fill(bits, m);
       for (std::size_t k = 0; k < m; ++k) out[start + k] = ToUniform(bits[k]) * 2.0 - 1.0;
     }
