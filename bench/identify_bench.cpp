@@ -87,7 +87,7 @@ void BM_KernelPerSample(benchmark::State& state) {
   const GridCone& cone = Cone(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const cfid::WeightedHull hull(cone.span.generators, cfid::Weight::Identity(), cone.face.dimension());
   const cfid::BatchedFaceForm kernel(cone.face, hull, cfid::Wrench::Constant(1e-9), 1e-6);
-  std::vector<double> scratch;
+  cfid::KernelScratch scratch;
   for (auto _ : state) {
     benchmark::DoNotOptimize(kernel.CountContainedEveryRow(cone.readings, cfid::Wrench::Zero(), scratch));
   }
@@ -126,7 +126,7 @@ void BM_KernelOutsidePerSample(benchmark::State& state) {
   const cfid::WeightedHull hull(FaceFace().span.generators, PaperSensor().Q, 6);
   const cfid::BatchedFaceForm kernel(FaceFace().face, hull, kHalfWidths, 0.0);
   const bool prune = state.range(0) != 0;
-  std::vector<double> scratch;
+  cfid::KernelScratch scratch;
   Eigen::Index inside = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(inside = prune ? kernel.CountContained(F, cfid::Wrench::Zero(), scratch)

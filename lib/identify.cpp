@@ -303,18 +303,18 @@ Workspace::Workspace(const Identifier& identifier)
     : samples_(identifier.options().method == IdentifyMethod::kPaper ? identifier.options().samples : 0) {
   Eigen::Index max_generators = 0;
   Eigen::Index max_face_rows = 0;
-  std::size_t max_scratch = 0;
+  std::size_t max_kernel_rows = 0;
   std::size_t max_containers = 0;
   for (const Identifier::Hypothesis& h : identifier.hypotheses_) {
     max_generators = std::max(max_generators, h.cone.generator_count());
     max_face_rows = std::max(max_face_rows, h.cone.face_row_count());
-    max_scratch = std::max(max_scratch, h.face.scratch_size());
+    max_kernel_rows = std::max(max_kernel_rows, h.face.row_count());
     max_containers = std::max(max_containers, h.containers.size());
   }
   for (const Identifier::Component& c : identifier.components_) {
-    max_scratch = std::max({max_scratch, c.projected.scratch_size(), c.slice.scratch_size()});
+    max_kernel_rows = std::max({max_kernel_rows, c.projected.row_count(), c.slice.row_count()});
   }
-  scratch_.resize(max_scratch);
+  scratch_.Reserve(max_kernel_rows);
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
   feature_set_position_.resize(identifier.feature_set_count());
   component_log_likelihood_.resize(identifier.components_.size());

@@ -31,8 +31,10 @@ constexpr double kBoundAbsoluteMargin = 1e-6;
 constexpr double kRankThreshold = 1e-9;
 
 using internal::kLanes;
-using internal::LaneMask;
+using internal::kSingleLanes;
 using internal::Lanes;
+using internal::SingleLaneMask;
+using internal::SingleLanes;
 // Groups of kLanes samples tested together per pass over the rows: 6 kGroups sample registers
 // and kGroups running maxima must fit the register file, or the pass spills.
 constexpr int kGroups = internal::kVectorRegisters >= 32 ? 4 : 2;
@@ -41,15 +43,41 @@ constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 // By reference: returning a vector type by value changes the ABI on targets without AVX-512.
 void Load(const double* p, Lanes& v) { std::memcpy(&v, p, sizeof v); }
 
-// Whether some lane of some group is <= 0 (a NaN lane is not: it has failed).
-template <int G>
-bool AnyNonPositive(const Lanes (&w)[G]) {
-  LaneMask any = w[0] <= 0;
-  for (int g = 1; g < G; ++g) any |= w[g] <= 0;
-  for (int l = 0; l < kLanes; ++l) {
-    if (any[l] != 0) return true;
+// Whether some lane of a 16-, 32- or 64-byte mask is set, ORing its halves down to two words
+// (extracting 16 lanes one by one cost more than the rows between two checks).
+using Words2 = unsigned long long __attribute__((vector_size(16)));
+using Words4 = unsigned long long __attribute__((vector_size(32)));
+template <typename Mask>
+bool AnyLane(const Mask& mask) {
+  static_assert(sizeof(Mask) == 16 || sizeof(Mask) == 32 || sizeof(Mask) == 64);
+  const auto* bytes = reinterpret_cast<const unsigned char*>(&mask);
+  Words2 words;
+  if constexpr (sizeof(Mask) == 64) {
+    Words4 low, high;
+    std::memcpy(&low, bytes, sizeof low);
+    std::memcpy(&high, bytes + sizeof low, sizeof high);
+    const Words4 both = low | high;
+    Words2 a, b;
+    std::memcpy(&a, &both, sizeof a);
+    std::memcpy(&b, reinterpret_cast<const unsigned char*>(&both) + sizeof a, sizeof b);
+    words = a | b;
+  } else if constexpr (sizeof(Mask) == 32) {
+    Words2 a, b;
+    std::memcpy(&a, bytes, sizeof a);
+    std::memcpy(&b, bytes + sizeof a, sizeof b);
+    words = a | b;
+  } else {
+    std::memcpy(&words, bytes, sizeof words);
   }
-  return false;
+  return (words[0] | words[1]) != 0;
+}
+
+// Whether some lane of some group is <= bound (a NaN lane is not: it has failed).
+template <typename V, typename Scalar, int G>
+bool AnyAtMost(const V (&w)[G], Scalar bound) {
+  auto any = w[0] <= bound;
+  for (int g = 1; g < G; ++g) any |= w[g] <= bound;
+  return AnyLane(any);
 }
 
 // The rows one pass applies: kRowStride doubles each (6 coefficients, then the offset), first
@@ -93,7 +121,7 @@ __attribute__((noinline)) void Excess(const Rows& rows, const Lanes (&samples)[G
     const Lanes poison = 0.0 * (x[g][0] + x[g][1] + x[g][2] + x[g][3] + x[g][4] + x[g][5]);
     worst[g] = squared[g] - rows.squared_tolerance + poison;
   }
-  bool alive = AnyNonPositive(worst);
+  bool alive = AnyAtMost(worst, 0.0);
   for (std::size_t r = 0; alive && r < rows.inequality_rows; ++r) {
     const double* c = rows.inequalities + r * BatchedFaceForm::kRowStride;
     for (int g = 0; g < G; ++g) {
@@ -101,7 +129,7 @@ __attribute__((noinline)) void Excess(const Rows& rows, const Lanes (&samples)[G
                       c[4] * x[g][4] + c[5] * x[g][5];
       worst[g] = v > worst[g] ? v : worst[g];  // not std::max: a select GCC turns into vmaxpd
     }
-    if (r < kRowsCheckedEach || (r + 1) % kRowsPerExitCheck == 0) alive = AnyNonPositive(worst);
+    if (r < kRowsCheckedEach || (r + 1) % kRowsPerExitCheck == 0) alive = AnyAtMost(worst, 0.0);
   }
   for (int g = 0; g < G; ++g) result[g] = worst[g];
 }
@@ -140,6 +168,115 @@ Eigen::Index CountPasses(const MonteCarloSet& F, const Rows& rows) {
       for (int l = 0; l < kLanes && g * kLanes + l < n; ++l) count += worst[g][l] <= 0;
     }
   });
+  return count;
+}
+
+// The single-precision first pass. Each straddling row is also written rounded to float
+// (kRowStride floats: 6 coefficients, the offset, padding) and applied to F's single-precision
+// copy, twice as many samples per instruction. Its value v_f differs from the exact value of
+// the double row at the double sample by at most 9.02 u M for the row's magnitude
+// M = |offset| + Σ |row_i| |x_i| (u = 2^-24: a rounding of each of the 13 inputs, then at most 7
+// of the sum, fused or not), and the double kernel's by at most 7 2^-53 M, so with
+// m >= 16 u max M (plus an absolute term for float's subnormals and for flush-to-zero modes,
+// 2^-126 per operation, valid while every magnitude is below kSingleMagnitudeLimit): a sample
+// with every v_f <= -m passes in double too, one with some v_f > m fails in double too, and
+// only the others, within m of a facet, are applied in double, by the double kernel itself.
+constexpr double kSingleErrorUnits = 16;
+constexpr double kSingleMagnitudeLimit = 0x1p60;
+constexpr double kSingleAbsoluteError = 0x1p-60;
+constexpr Eigen::Index kSinglePassSamples = kSingleLanes * kGroups;
+
+// One single-precision pass over samples start..start+n-1 of F's single-precision copy
+// (`component`; lanes beyond n repeat the last sample): every row's largest value per lane, in
+// `worst`, stopping once every lane exceeds `margin` (has certainly failed). Returns how many of
+// the n samples certainly pass (every value <= -margin) and whether some are within the margin.
+struct SinglePassResult {
+  int passed;
+  bool undecided;
+};
+__attribute__((noinline)) SinglePassResult SinglePass(const float* const (&component)[6], Eigen::Index start,
+                                                      Eigen::Index n, const float* rows, std::size_t count,
+                                                      float margin, SingleLanes (&worst)[kGroups]) {
+  float partial[6][kSinglePassSamples];
+  const float* from[6];
+  for (int i = 0; i < 6; ++i) {
+    from[i] = component[i] + start;
+    if (n < kSinglePassSamples) {
+      for (Eigen::Index k = 0; k < kSinglePassSamples; ++k) partial[i][k] = from[i][std::min(k, n - 1)];
+      from[i] = partial[i];
+    }
+  }
+  // Local lanes: through `worst` the compiler would have to assume that the rows may change.
+  SingleLanes x[kGroups][6], largest[kGroups];
+  for (int g = 0; g < kGroups; ++g) {
+    for (int i = 0; i < 6; ++i) std::memcpy(&x[g][i], from[i] + g * kSingleLanes, sizeof x[g][i]);
+    largest[g] = SingleLanes{} - std::numeric_limits<float>::infinity();
+  }
+  bool alive = true;
+  for (std::size_t r = 0; alive && r < count; ++r) {
+    const float* c = rows + r * BatchedFaceForm::kRowStride;
+    for (int g = 0; g < kGroups; ++g) {
+      const SingleLanes v = c[6] + c[0] * x[g][0] + c[1] * x[g][1] + c[2] * x[g][2] + c[3] * x[g][3] +
+                            c[4] * x[g][4] + c[5] * x[g][5];
+      largest[g] = v > largest[g] ? v : largest[g];
+    }
+    if (r < kRowsCheckedEach || (r + 1) % kRowsPerExitCheck == 0) alive = AnyAtMost(largest, margin);
+  }
+  // Lanes as masks (-1 or 0): no branch per sample, though half of them pass, at random.
+  SingleLaneMask lane;
+  for (int l = 0; l < kSingleLanes; ++l) lane[l] = l;
+  SingleLaneMask passes = {}, near = {};
+  for (int g = 0; g < kGroups; ++g) {
+    const SingleLaneMask valid = lane + g * kSingleLanes < static_cast<int>(n);
+    passes += (largest[g] <= -margin) & valid;
+    near |= (largest[g] > -margin) & (largest[g] <= margin) & valid;
+    worst[g] = largest[g];
+  }
+  SinglePassResult result{0, AnyLane(near)};
+  for (int l = 0; l < kSingleLanes; ++l) result.passed -= passes[l];
+  return result;
+}
+
+// CountPasses for rows with no hull rows to apply (`rows.complement_rows` is 0) whose
+// single-precision copies are `single_rows`, through single-precision passes with margin
+// `margin`: the same count.
+Eigen::Index CountPassesSingleFirst(const MonteCarloSet& F, const Rows& rows, const float* single_rows,
+                                    float margin) {
+  Eigen::Index count = 0;
+  Eigen::Index undecided[kPassSamples];
+  int pending = 0;
+  // The samples within the margin, through the double kernel (lanes beyond repeat the last).
+  auto apply_in_double = [&] {
+    Lanes x[kGroups][6];
+    for (int g = 0; g < kGroups; ++g) {
+      for (int l = 0; l < kLanes; ++l) {
+        const Eigen::Index k = undecided[std::min(g * kLanes + l, pending - 1)];
+        for (int i = 0; i < 6; ++i) x[g][i][l] = F.component(i)[k];
+      }
+    }
+    Lanes worst[kGroups];
+    Excess<kGroups>(rows, x, worst);
+    for (int j = 0; j < pending; ++j) count += worst[j / kLanes][j % kLanes] <= 0;
+    pending = 0;
+  };
+  const float* component[6];
+  for (int i = 0; i < 6; ++i) component[i] = F.single_component(i);
+  for (Eigen::Index start = 0; start < F.size(); start += kSinglePassSamples) {
+    const Eigen::Index n = std::min(kSinglePassSamples, F.size() - start);
+    SingleLanes worst[kGroups];
+    const SinglePassResult pass = SinglePass(component, start, n, single_rows, rows.inequality_rows, margin, worst);
+    count += pass.passed;
+    if (!pass.undecided) continue;
+    for (int g = 0; g < kGroups; ++g) {
+      for (int l = 0; l < kSingleLanes && g * kSingleLanes + l < n; ++l) {
+        if (worst[g][l] > -margin && worst[g][l] <= margin) {
+          undecided[pending++] = start + g * kSingleLanes + l;
+          if (pending == kPassSamples) apply_in_double();
+        }
+      }
+    }
+  }
+  if (pending > 0) apply_in_double();
   return count;
 }
 
@@ -185,6 +322,22 @@ double* WriteRow(const double* block, std::size_t lane, double offset, double* t
   return to + BatchedFaceForm::kRowStride;
 }
 
+// Writes lane `lane` of `block` with `offset`, rounded to float, to `to` as a single-precision
+// kernel row; returns the end of what it wrote.
+float* WriteSingleRow(const double* block, std::size_t lane, double offset, float* to) {
+  for (std::size_t j = 0; j < 6; ++j) to[j] = static_cast<float>(block[j * kLanes + lane]);
+  to[6] = static_cast<float>(offset);
+  to[7] = 0;
+  return to + BatchedFaceForm::kRowStride;
+}
+
+// The single-precision pass's margin for rows of magnitude at most `magnitude`, rounded up.
+float SingleMargin(double magnitude) {
+  const double margin = kSingleErrorUnits * 0x1p-24 * magnitude + kSingleAbsoluteError;
+  const float rounded = static_cast<float>(margin);
+  return rounded >= margin ? rounded : std::nextafter(rounded, std::numeric_limits<float>::infinity());
+}
+
 // The `count` rows of `blocks`, shifted, to `to`; returns the end of what it wrote.
 double* ShiftedRows(const std::vector<double>& blocks, std::size_t count, const Wrench& shift, double* to) {
   for (std::size_t b = 0; b * kLanes < count; ++b) {
@@ -213,18 +366,21 @@ struct Box {
 struct RowRanges {
   Lanes low;
   Lanes high;
+  Lanes magnitude;     // |offset| + |row| . (|c| + h), a bound on each term of the row's sum
+  Lanes coefficients;  // Σ |row_i|
 };
 RowRanges RangesOverBox(const double* block, const Lanes& offsets, const Box& box) {
-  Lanes middle = offsets, spread = {}, magnitude = Abs(offsets);
+  Lanes middle = offsets, spread = {}, magnitude = Abs(offsets), coefficients = {};
   for (int i = 0; i < 6; ++i) {
     const Lanes a = LoadLanes(block + i * kLanes);
     const Lanes abs_a = Abs(a);
     middle += a * box.centre[i];
     spread += abs_a * box.half[i];
     magnitude += abs_a * box.magnitude[i];
+    coefficients += abs_a;
   }
   const Lanes margin = 32 * 0x1p-53 * magnitude + std::numeric_limits<double>::denorm_min();
-  return RowRanges{middle - spread - margin, middle + spread + margin};
+  return RowRanges{middle - spread - margin, middle + spread + margin, magnitude, coefficients};
 }
 
 // A cone's rows as blocks, and how many.
@@ -239,16 +395,17 @@ struct RowSet {
 // below τ² everywhere or above it everywhere (the kernel's sum of squares rounds by at most 7
 // ulps more), and each inequality row that every sample satisfies (dropped) or violates (the
 // count is 0, found a block at a time: most cones a reading cannot reach end in their first
-// block). The rows kept go to `scratch`, the complement rows first.
+// block). The rows kept go to `scratch`, the complement rows first, and the inequality rows kept
+// also in single precision, for the single-precision first pass when no hull rows are kept.
 template <typename ComplementOffsets, typename InequalityOffsets>
 Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, ComplementOffsets complement_offsets,
                                RowSet inequalities, InequalityOffsets inequality_offsets, double squared_tolerance,
-                               double* scratch) {
+                               KernelScratch& scratch) {
   constexpr std::size_t kStride = BatchedFaceForm::kRowStride;
   const Box box(F);
   const std::size_t complement_rows = complement.rows;
   double least = 0, most = 0;
-  double* to = scratch;
+  double* to = scratch.rows.data();
   for (std::size_t b = 0; b * kLanes < complement_rows; ++b) {
     const Lanes offsets = complement_offsets(b);
     const double* block = &complement.blocks[b * kBlockDoubles];
@@ -263,9 +420,12 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, Comple
   const double sum_rounding = 1 + 16 * 0x1p-53 * static_cast<double>(complement_rows + 1);
   if (least > squared_tolerance * sum_rounding) return 0;
   const std::size_t kept_complement = most * sum_rounding < squared_tolerance ? 0 : complement_rows;
-  double* const kept_inequalities = scratch + kept_complement * kStride;
+  double* const kept_inequalities = scratch.rows.data() + kept_complement * kStride;
   to = kept_inequalities;
   const std::size_t inequality_rows = inequalities.rows;
+  float* single_to = scratch.single_rows.data();
+  double largest_magnitude = 0;
+  bool single_in_range = box.magnitude.maxCoeff() <= kSingleMagnitudeLimit;
   for (std::size_t b = 0; b * kLanes < inequality_rows; ++b) {
     const Lanes offsets = inequality_offsets(b);
     const double* block = &inequalities.blocks[b * kBlockDoubles];
@@ -275,15 +435,32 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, Comple
       if (range.low[l] > 0) return 0;
     }
     for (std::size_t l = 0; l < n; ++l) {
-      if (range.high[l] > 0) to = WriteRow(block, l, offsets[l], to);
+      if (range.high[l] > 0) {
+        // (Beyond the limit a row has no float conversion, and the bound would not hold.)
+        single_in_range = single_in_range && range.magnitude[l] <= kSingleMagnitudeLimit &&
+                          range.coefficients[l] <= kSingleMagnitudeLimit;
+        if (single_in_range) {
+          single_to = WriteSingleRow(block, l, offsets[l], single_to);
+          largest_magnitude = std::max(largest_magnitude, range.magnitude[l]);
+        }
+        to = WriteRow(block, l, offsets[l], to);
+      }
     }
   }
   const std::size_t kept = static_cast<std::size_t>(to - kept_inequalities) / kStride;
   if (kept_complement == 0 && kept == 0) return F.size();
-  return CountPasses(F, Rows{scratch, kept_complement, kept_inequalities, kept, squared_tolerance});
+  const Rows rows{scratch.rows.data(), kept_complement, kept_inequalities, kept, squared_tolerance};
+  if (kept_complement > 0 || !single_in_range) return CountPasses(F, rows);
+  return CountPassesSingleFirst(F, rows, scratch.single_rows.data(), SingleMargin(largest_magnitude));
 }
 
 }  // namespace
+
+void KernelScratch::Reserve(std::size_t row_count) {
+  const std::size_t values = row_count * BatchedFaceForm::kRowStride;
+  if (rows.size() < values) rows.resize(values);
+  if (single_rows.size() < values) single_rows.resize(values);
+}
 
 WeightedHull::WeightedHull(const GeneratorMatrix& generators, const Weight& Q, int dimension) {
   const Eigen::LLT<Weight> llt(Q);
@@ -373,25 +550,25 @@ bool BatchedFaceForm::Contains(const Wrench& g) const {
 }
 
 Eigen::Index BatchedFaceForm::CountContainedEveryRow(const MonteCarloSet& F, const Wrench& shift,
-                                                     std::vector<double>& scratch) const {
+                                                     KernelScratch& scratch) const {
   if (!shift.allFinite()) return 0;  // its offsets would be NaN, which the maxima skip
-  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
-  double* inequalities = ShiftedRows(complement_blocks_, complement_.size() / kRowStride, shift, scratch.data());
+  scratch.Reserve(row_count());
+  double* inequalities = ShiftedRows(complement_blocks_, complement_.size() / kRowStride, shift, scratch.rows.data());
   ShiftedRows(inequality_blocks_, inequalities_.size() / kRowStride, shift, inequalities);
-  return CountPasses(F, Rows{scratch.data(), complement_.size() / kRowStride, inequalities,
+  return CountPasses(F, Rows{scratch.rows.data(), complement_.size() / kRowStride, inequalities,
                              inequalities_.size() / kRowStride, squared_tolerance_});
 }
 
 Eigen::Index BatchedFaceForm::CountContained(const MonteCarloSet& F, const Wrench& shift,
-                                             std::vector<double>& scratch) const {
+                                             KernelScratch& scratch) const {
   if (!F.finite() || !shift.allFinite()) return CountContainedEveryRow(F, shift, scratch);
-  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
+  scratch.Reserve(row_count());
   return CountDecidingRows(
       F, RowSet{complement_blocks_, complement_.size() / kRowStride},
       [&](std::size_t b) { return ShiftedOffsets(&complement_blocks_[b * kBlockDoubles], shift); },
       RowSet{inequality_blocks_, inequalities_.size() / kRowStride},
       [&](std::size_t b) { return ShiftedOffsets(&inequality_blocks_[b * kBlockDoubles], shift); },
-      squared_tolerance_, scratch.data());
+      squared_tolerance_, scratch);
 }
 
 HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen::Dynamic>& basis,
@@ -419,9 +596,9 @@ HullSlice::HullSlice(const FaceForm& face, const Eigen::Matrix<double, 6, Eigen:
 }
 
 Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& projection, const Wrench& reading,
-                              std::vector<double>& scratch) const {
+                              KernelScratch& scratch) const {
   if (!projection.allFinite() || !reading.allFinite()) return 0;
-  if (scratch.size() < scratch_size()) scratch.resize(scratch_size());
+  scratch.Reserve(row_count());
   // The offsets' reading parts: R (p - ĝ) for the box's rows (with each sign), -A p for the
   // cone's.
   const Wrench off = projection - reading;
@@ -441,7 +618,7 @@ Eigen::Index HullSlice::Count(const MonteCarloSet& points, const Wrench& project
         }
         return offsets;
       },
-      0.0, scratch.data());
+      0.0, scratch);
 }
 
 BatchedFaceForm::WeightedCount BatchedFaceForm::SumContained(const MonteCarloSet& F, const double* weights) const {

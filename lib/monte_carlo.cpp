@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "cfid/error.hpp"
 #include "random.hpp"
@@ -71,6 +72,20 @@ void MonteCarloSet::UpdateBounds() {
     }
     lower_[i] = lower;
     upper_[i] = upper;
+    // Clamped: a double beyond float's range has no conversion (NaN stays NaN).
+    using Singles = float __attribute__((vector_size(kLanes * sizeof(float))));
+    constexpr double kLargest = std::numeric_limits<float>::max();
+    const Lanes smallest_lanes = Lanes{} - kLargest, largest_lanes = Lanes{} + kLargest;
+    float* single = single_samples_.col(i).data();
+    for (k = 0; k + kLanes <= size_; k += kLanes) {
+      Lanes x;
+      std::memcpy(&x, v + k, sizeof x);
+      x = x < smallest_lanes ? smallest_lanes : x;
+      x = x > largest_lanes ? largest_lanes : x;
+      const Singles rounded = __builtin_convertvector(x, Singles);
+      std::memcpy(single + k, &rounded, sizeof rounded);
+    }
+    for (; k < size_; ++k) single[k] = static_cast<float>(std::min(std::max(v[k], -kLargest), kLargest));
   }
   double sum = 0;
   for (int l = 0; l < kLanes; ++l) sum += poison[l];

@@ -1,7 +1,8 @@
 #pragma once
-// The build target's widest vector of doubles, through GCC's vector extensions (portable C++ with
-// an explicit width: on a narrower target GCC splits it), and the size of its register file,
-// which bounds how much a kernel can keep in registers.
+// The build target's widest vector of doubles (and of floats, twice as many in the same register),
+// through GCC's vector extensions (portable C++ with an explicit width: on a narrower target GCC
+// splits it), and the size of its register file, which bounds how much a kernel can keep in
+// registers.
 
 namespace cfid::internal {
 
@@ -18,5 +19,8 @@ inline constexpr int kVectorRegisters = 16;
 
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long))));
+inline constexpr int kSingleLanes = 2 * kLanes;
+using SingleLanes = float __attribute__((vector_size(kSingleLanes * sizeof(float))));
+using SingleLaneMask = int __attribute__((vector_size(kSingleLanes * sizeof(int))));
 
 }  // namespace cfid::internal

@@ -75,7 +75,7 @@ TEST(BatchedFaceFormTest, BlockedCountMatchesDirectCountAndSingleTests) {
         F.Draw(sensor, g_hat, n, 99 + n);
         Eigen::Index single = 0;
         for (Eigen::Index k = 0; k < n; ++k) single += batched.Contains(F.sample(k));
-        std::vector<double> scratch;
+        KernelScratch scratch;
         const Eigen::Index blocked = batched.CountContained(F, Wrench::Zero(), scratch);
         EXPECT_EQ(blocked, single);
         EXPECT_EQ(batched.CountContainedEveryRow(F, Wrench::Zero(), scratch), single);
@@ -175,7 +175,7 @@ TEST(BatchedFaceFormTest, ContainsAndTheBatchedCountAgreeAtTheToleranceEdge) {
   }
   const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
   Eigen::Index single = 0;
-  std::vector<double> scratch;
+  KernelScratch scratch;
   for (Eigen::Index s = 0; s < n; ++s) {
     const bool in = batched.Contains(F.sample(s));
     single += in;
@@ -203,7 +203,7 @@ TEST(BatchedFaceFormTest, NonFiniteSamplesAreNeverContained) {
   for (Eigen::Index s = 0; s < outside.cols(); ++s) outside.col(s) = h0;  // g = h0: -g not in K
   ASSERT_FALSE(batched.Contains(h0));
   outside(2, 0) = std::numeric_limits<double>::quiet_NaN();
-  std::vector<double> scratch;
+  KernelScratch scratch;
   EXPECT_EQ(batched.CountContained(MonteCarloSet::FromSamples(outside), Wrench::Zero(), scratch), 0);
   Eigen::Matrix<double, 6, Eigen::Dynamic> inside(6, 64);
   for (Eigen::Index s = 0; s < inside.cols(); ++s) inside.col(s) = -h0;
@@ -227,7 +227,7 @@ TEST(BatchedFaceFormTest, PrunedCountIsTheEveryRowCount) {
   SensorModel gaussian = uniform;
   gaussian.sigma = kHalfWidths / 3;
   MonteCarloSet F(2048);
-  std::vector<double> scratch;
+  KernelScratch scratch;
   std::size_t decided_at_once = 0, straddled = 0;
   for (int contacts : {1, 2, 4}) {
     const RandomCone cone(contacts, rng);
@@ -257,6 +257,69 @@ TEST(BatchedFaceFormTest, PrunedCountIsTheEveryRowCount) {
   EXPECT_GT(straddled, 50u);
 }
 
+// Samples within 1e-9 of a facet, on both sides: the single-precision first pass cannot tell
+// them apart (its margin is about 1e-6 of their magnitude), so each goes to the double kernel,
+// and the count is still exactly Contains' (in sets of every size around the pass of 64).
+TEST(BatchedFaceFormTest, SamplesWithinRoundingOfAFacetAreDecidedInDouble) {
+  std::mt19937_64 rng(34);
+  const RandomCone cone(4, rng);
+  ASSERT_EQ(cone.face.dimension(), 6);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, 0.0);
+  // A point of the boundary, bisected between a reading inside (minus an interior point of K)
+  // and one outside (minus a point of -K).
+  const Wrench interior = cone.span.generators.rowwise().sum();
+  Wrench in = -interior, out = interior;
+  ASSERT_TRUE(batched.Contains(in));
+  ASSERT_FALSE(batched.Contains(out));
+  for (int step = 0; step < 200; ++step) {
+    const Wrench middle = 0.5 * (in + out);
+    (batched.Contains(middle) ? in : out) = middle;
+  }
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  KernelScratch scratch;
+  for (const Eigen::Index n : {1, 63, 64, 65, 200, 1000}) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, n);
+    for (Eigen::Index s = 0; s < n; ++s) {
+      const Wrench direction = Wrench::NullaryExpr([&](Eigen::Index) { return unit(rng); });
+      samples.col(s) = in + 1e-9 * in.norm() * direction;
+    }
+    const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
+    Eigen::Index single = 0;
+    for (Eigen::Index s = 0; s < n; ++s) single += batched.Contains(F.sample(s));
+    EXPECT_EQ(batched.CountContained(F, Wrench::Zero(), scratch), single) << "N " << n;
+    EXPECT_EQ(batched.CountContainedEveryRow(F, Wrench::Zero(), scratch), single) << "N " << n;
+    if (n >= 64) {  // both sides of the facet are really there
+      EXPECT_GT(single, 0) << "N " << n;
+      EXPECT_LT(single, n) << "N " << n;
+    }
+  }
+}
+
+// Readings far beyond float's range (or so small that floats would be subnormal) are counted
+// in double alone, with the same result as every row on every sample.
+TEST(BatchedFaceFormTest, SetsBeyondSinglePrecisionRangeAreCountedInDouble) {
+  std::mt19937_64 rng(35);
+  const RandomCone cone(4, rng);
+  const BatchedFaceForm batched(cone.face, cone.hull, kHalfWidths, 0.0);
+  const Wrench reading = -(cone.span.generators.col(0) + 0.5 * cone.span.generators.col(17));
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  KernelScratch scratch;
+  for (const double scale : {1e-40, 1.0, 1e20, 1e300}) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> samples(6, 500);
+    for (Eigen::Index s = 0; s < samples.cols(); ++s) {
+      const Wrench error = Wrench::NullaryExpr([&](Eigen::Index) { return unit(rng); });
+      samples.col(s) = scale * (reading + 0.3 * reading.norm() * error);
+    }
+    const MonteCarloSet F = MonteCarloSet::FromSamples(samples);
+    const Eigen::Index every = batched.CountContainedEveryRow(F, Wrench::Zero(), scratch);
+    EXPECT_EQ(batched.CountContained(F, Wrench::Zero(), scratch), every) << "scale " << scale;
+    if (scale >= 1) {  // (below, the facets' slack of 1e-9 error boxes takes in every sample)
+      EXPECT_GT(every, 0) << "scale " << scale;
+      EXPECT_LT(every, samples.cols()) << "scale " << scale;
+    }
+  }
+}
+
 // A shifted set counts as the set of the shifted samples (up to samples within rounding of a
 // row, which random draws do not hit).
 TEST(BatchedFaceFormTest, AShiftCountsAsTheShiftedSamples) {
@@ -268,7 +331,7 @@ TEST(BatchedFaceFormTest, AShiftCountsAsTheShiftedSamples) {
   noise.Draw(sensor, Wrench::Zero(), 4096, 5);
   const Wrench g_hat = -(cone.span.generators.col(0) * 2 + cone.span.generators.col(9) * 0.5);
   F.Draw(sensor, g_hat, 4096, 5);  // the same errors, around g_hat
-  std::vector<double> scratch;
+  KernelScratch scratch;
   const Eigen::Index shifted = batched.CountContained(noise, g_hat, scratch);
   EXPECT_EQ(shifted, batched.CountContained(F, Wrench::Zero(), scratch));
   EXPECT_GT(shifted, 0);

@@ -63,7 +63,7 @@ bool AnswersAgree(const BatchedFaceForm& kernel, const SpanForm& span, GlpkMembe
     for (Eigen::Index s = 0; s < F.size(); ++s) {
       const Wrench g = F.sample(s);
       const MonteCarloSet one = MonteCarloSet::FromSamples(readings.col(s));
-      std::vector<double> scratch;
+      KernelScratch scratch;
       if (kernel.Contains(g) != expected ||
           (kernel.CountContained(one, Wrench::Zero(), scratch) == 1) != expected ||
           (kernel.CountContainedEveryRow(one, Wrench::Zero(), scratch) == 1) != expected ||
@@ -91,7 +91,7 @@ ConeBench Measure(const ContactFormation& formation, int contacts, int sides, co
   b.rows = static_cast<int>(face.inequalities().rows() + face.equalities().rows());
 
   Eigen::Index kernel_count = 0;
-  std::vector<double> scratch;
+  KernelScratch scratch;
   b.kernel_ns = PerCall(t, [&] { kernel_count = kernel.CountContainedEveryRow(F, Wrench::Zero(), scratch); }) /
                 F.size() * 1e9;
   Eigen::Index plain_count = 0;

@@ -338,7 +338,7 @@ class Workspace {
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
   MonteCarloSet samples_;
-  std::vector<double> scratch_;  // the kernel's rows (BatchedFaceForm::CountContained)
+  KernelScratch scratch_;  // the kernel's rows (BatchedFaceForm::CountContained)
   DistanceWorkspace distance_;
   std::vector<std::size_t> feature_set_position_;  // a set's place in result_.feature_sets
   std::vector<double> component_log_likelihood_;

@@ -24,6 +24,16 @@
 
 namespace cfid {
 
+/// Where the batched kernel gathers the rows a count applies, in double precision and as
+/// single-precision copies (BatchedFaceForm::kRowStride values per row in each). One per thread:
+/// a Workspace holds one. Grows on first use only.
+struct KernelScratch {
+  /// Makes room for `rows` rows (allocates only if there is less).
+  void Reserve(std::size_t rows);
+  std::vector<double> rows;
+  std::vector<float> single_rows;
+};
+
 /// The linear hull of a cone and the Q-orthogonal split of a wrench against it.
 class WeightedHull {
  public:
@@ -120,17 +130,20 @@ class BatchedFaceForm {
   /// last place keep every decision identical to the sample-by-sample one
   /// (CountContainedEveryRow). Samples are taken into vector registers, 32 at a time with
   /// AVX-512 (4 groups of 8; 8 with AVX, 4 otherwise), each row is applied to all of them, and a
-  /// pass stops as soon as every sample in it has failed a row. A non-finite sample is never
-  /// contained.
-  /// @param scratch where the straddling rows are gathered; allocates only if it is smaller than
-  ///   scratch_size()
+  /// pass stops as soon as every sample in it has failed a row. When no hull rows are left, a
+  /// first pass applies the rows in single precision to twice as many samples at once, with a
+  /// proven bound on its rounding; the samples it cannot decide (within the bound of a facet)
+  /// are applied in double, so the count stays exactly the double one. A non-finite sample is
+  /// never contained.
+  /// @param scratch where the straddling rows are gathered; allocates only if it has room for
+  ///   fewer than row_count() rows
   [[nodiscard]] Eigen::Index CountContained(const MonteCarloSet& F, const Wrench& shift,
-                                            std::vector<double>& scratch) const;
+                                            KernelScratch& scratch) const;
 
   /// CountContained(F, shift, scratch) with every row applied to every sample: the same count,
   /// the reference it is tested and timed against.
   [[nodiscard]] Eigen::Index CountContainedEveryRow(const MonteCarloSet& F, const Wrench& shift,
-                                                    std::vector<double>& scratch) const;
+                                                    KernelScratch& scratch) const;
 
   /// The sums of `weights[k]` and of `weights[k]²` over the samples k of F that Contains holds
   /// (every row applied), in one pass.
@@ -141,10 +154,9 @@ class BatchedFaceForm {
   };
   [[nodiscard]] WeightedCount SumContained(const MonteCarloSet& F, const double* weights) const;
 
-  /// The doubles CountContained's scratch needs.
-  [[nodiscard]] std::size_t scratch_size() const { return complement_.size() + inequalities_.size(); }
-  /// The number of rows: the hull's complement rows and the inequality rows.
-  [[nodiscard]] std::size_t row_count() const { return scratch_size() / kRowStride; }
+  /// The number of rows (what CountContained's scratch needs room for): the hull's complement
+  /// rows and the inequality rows.
+  [[nodiscard]] std::size_t row_count() const { return (complement_.size() + inequalities_.size()) / kRowStride; }
 
  private:
   // Row r occupies [kRowStride r, kRowStride (r + 1)): the complement rows (offset 0), then the
@@ -179,12 +191,12 @@ class HullSlice {
   /// The number of points ξ of `points` (k coordinates, then zeros) whose `g = projection +
   /// basis ξ` lies in the cone (as `-g`) and in the box around `reading`. 0 for a non-finite
   /// projection or reading.
-  /// @param scratch allocates only if smaller than the rows (the box's 12 and the cone's)
+  /// @param scratch allocates only if it has room for fewer than row_count() rows
   [[nodiscard]] Eigen::Index Count(const MonteCarloSet& points, const Wrench& projection,
-                                   const Wrench& reading, std::vector<double>& scratch) const;
+                                   const Wrench& reading, KernelScratch& scratch) const;
 
-  /// The doubles Count's scratch needs.
-  [[nodiscard]] std::size_t scratch_size() const { return row_count_ * kRowStride; }
+  /// The number of rows (what Count's scratch needs room for): the box's 12 and the cone's.
+  [[nodiscard]] std::size_t row_count() const { return row_count_; }
 
  private:
   static constexpr std::size_t kRowStride = BatchedFaceForm::kRowStride;

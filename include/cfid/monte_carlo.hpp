@@ -19,7 +19,7 @@ class MonteCarloSet {
  public:
   MonteCarloSet() = default;
   /// Preallocates for `capacity` samples.
-  explicit MonteCarloSet(Eigen::Index capacity) : samples_(capacity, 6) {}
+  explicit MonteCarloSet(Eigen::Index capacity) : samples_(capacity, 6), single_samples_(capacity, 6) {}
 
   /// Draws `count` samples around the sensor-frame reading `g_hat_S` from the sensor's error
   /// statistics: errors `δg_S` in the sensor frame, uniform within `bounds` (or Gaussian with
@@ -38,6 +38,9 @@ class MonteCarloSet {
   [[nodiscard]] Eigen::Index size() const { return size_; }
   /// Component `i` (0..5) of every sample, contiguous.
   [[nodiscard]] const double* component(int i) const { return samples_.col(i).data(); }
+  /// Component `i` of every sample rounded to single precision (to nearest), contiguous: the
+  /// batched kernel's first pass, whose rounding it bounds.
+  [[nodiscard]] const float* single_component(int i) const { return single_samples_.col(i).data(); }
   /// Sample `k` as a wrench.
   [[nodiscard]] Wrench sample(Eigen::Index k) const { return samples_.row(k).transpose(); }
   /// The samples' bounding box: per component the smallest and the largest value (meaningful
@@ -48,9 +51,11 @@ class MonteCarloSet {
   [[nodiscard]] bool finite() const { return finite_; }
 
  private:
+  // The bounding box, finite() and the single-precision copy, after the samples changed.
   void UpdateBounds();
 
   Eigen::Matrix<double, Eigen::Dynamic, 6> samples_;  // column-major: one column per component
+  Eigen::Matrix<float, Eigen::Dynamic, 6> single_samples_;
   Eigen::Index size_ = 0;
   Wrench lower_ = Wrench::Zero();
   Wrench upper_ = Wrench::Zero();
