@@ -33,6 +33,7 @@ constexpr double kRankThreshold = 1e-9;
 using internal::kLanes;
 using internal::kSingleLanes;
 using internal::Lanes;
+using internal::Load;
 using internal::SingleLaneMask;
 using internal::SingleLanes;
 // Groups of kLanes samples tested together per pass over the rows: 6 kGroups sample registers
@@ -40,8 +41,6 @@ using internal::SingleLanes;
 constexpr int kGroups = internal::kVectorRegisters >= 32 ? 4 : 2;
 constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 
-// By reference: returning a vector type by value changes the ABI on targets without AVX-512.
-void Load(const double* p, Lanes& v) { std::memcpy(&v, p, sizeof v); }
 
 // Whether some lane of a 16-, 32- or 64-byte mask is set, ORing its halves down to two words
 // (extracting 16 lanes one by one cost more than the rows between two checks).
@@ -209,7 +208,7 @@ __attribute__((noinline)) SinglePassResult SinglePass(const float* const (&compo
   // Local lanes: through `worst` the compiler would have to assume that the rows may change.
   SingleLanes x[kGroups][6], largest[kGroups];
   for (int g = 0; g < kGroups; ++g) {
-    for (int i = 0; i < 6; ++i) std::memcpy(&x[g][i], from[i] + g * kSingleLanes, sizeof x[g][i]);
+    for (int i = 0; i < 6; ++i) Load(from[i] + g * kSingleLanes, x[g][i]);
     largest[g] = SingleLanes{} - std::numeric_limits<float>::infinity();
   }
   bool alive = true;

@@ -41,6 +41,7 @@ void MonteCarloSet::Draw(const SensorModel& sensor, const Wrench& g_hat_S, Eigen
 void MonteCarloSet::UpdateBounds() {
   using internal::kLanes;
   using internal::Lanes;
+  using internal::Load;
   if (size_ == 0) return;
   // One pass per component, kLanes samples at a time (Eigen's reductions took three, scalar).
   // 0 x v is NaN exactly for a non-finite v, and NaN stays NaN through the sum.
@@ -51,11 +52,11 @@ void MonteCarloSet::UpdateBounds() {
     Eigen::Index k = 0;
     if (size_ >= kLanes) {
       Lanes low, high;
-      std::memcpy(&low, v, sizeof low);
+      Load(v, low);
       high = low;
       for (; k + kLanes <= size_; k += kLanes) {
         Lanes x;
-        std::memcpy(&x, v + k, sizeof x);
+        Load(v + k, x);
         low = x < low ? x : low;
         high = x > high ? x : high;
         poison += 0.0 * x;
@@ -79,7 +80,7 @@ void MonteCarloSet::UpdateBounds() {
     float* single = single_samples_.col(i).data();
     for (k = 0; k + kLanes <= size_; k += kLanes) {
       Lanes x;
-      std::memcpy(&x, v + k, sizeof x);
+      Load(v + k, x);
       x = x < smallest_lanes ? smallest_lanes : x;
       x = x > largest_lanes ? largest_lanes : x;
       const Singles rounded = __builtin_convertvector(x, Singles);

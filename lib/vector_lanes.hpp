@@ -1,8 +1,10 @@
 #pragma once
 // The build target's widest vector of doubles (and of floats, twice as many in the same register),
 // through GCC's vector extensions (portable C++ with an explicit width: on a narrower target GCC
-// splits it), and the size of its register file, which bounds how much a kernel can keep in
-// registers.
+// splits it), the size of its register file, which bounds how much a kernel can keep in
+// registers, and the one way to load lanes from memory.
+
+#include <cstring>
 
 namespace cfid::internal {
 
@@ -22,5 +24,13 @@ using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long)
 inline constexpr int kSingleLanes = 2 * kLanes;
 using SingleLanes = float __attribute__((vector_size(kSingleLanes * sizeof(float))));
 using SingleLaneMask = int __attribute__((vector_size(kSingleLanes * sizeof(int))));
+
+// Lanes from memory of any alignment (a vector type's own loads assume its alignment). By
+// reference: returning a vector type by value changes the ABI on targets without AVX-512.
+template <typename V, typename Scalar>
+void Load(const Scalar* p, V& v) {
+  static_assert(sizeof(V) % sizeof(Scalar) == 0);
+  std::memcpy(&v, p, sizeof v);
+}
 
 }  // namespace cfid::internal
