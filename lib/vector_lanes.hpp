@@ -20,7 +20,6 @@ inline constexpr int kVectorRegisters = 16;
 #endif
 
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
-using LaneMask = long long __attribute__((vector_size(kLanes * sizeof(long long))));
 inline constexpr int kSingleLanes = 2 * kLanes;
 using SingleLanes = float __attribute__((vector_size(kSingleLanes * sizeof(float))));
 using SingleLaneMask = int __attribute__((vector_size(kSingleLanes * sizeof(int))));
