@@ -311,21 +311,13 @@ Lanes ShiftedOffsets(const double* block, const Wrench& shift) {
   return LoadLanes(block + 6 * kLanes) + sum;
 }
 
-// Writes the coefficients of lane `lane` of `block` with `offset` to `to` as a kernel row
-// (from the block, which the decisions have just read: the rows' own copy stays out of cache);
-// returns the end of what it wrote.
-double* WriteRow(const double* block, std::size_t lane, double offset, double* to) {
-  for (std::size_t j = 0; j < 6; ++j) to[j] = block[j * kLanes + lane];
-  to[6] = offset;
-  to[7] = 0;
-  return to + BatchedFaceForm::kRowStride;
-}
-
-// Writes lane `lane` of `block` with `offset`, rounded to float, to `to` as a single-precision
-// kernel row; returns the end of what it wrote.
-float* WriteSingleRow(const double* block, std::size_t lane, double offset, float* to) {
-  for (std::size_t j = 0; j < 6; ++j) to[j] = static_cast<float>(block[j * kLanes + lane]);
-  to[6] = static_cast<float>(offset);
+// Writes the coefficients of lane `lane` of `block` with `offset` to `to` as a kernel row, in
+// double or rounded to float (from the block, which the decisions have just read: the rows' own
+// copy stays out of cache); returns the end of what it wrote.
+template <typename Scalar>
+Scalar* WriteRow(const double* block, std::size_t lane, double offset, Scalar* to) {
+  for (std::size_t j = 0; j < 6; ++j) to[j] = static_cast<Scalar>(block[j * kLanes + lane]);
+  to[6] = static_cast<Scalar>(offset);
   to[7] = 0;
   return to + BatchedFaceForm::kRowStride;
 }
@@ -424,7 +416,8 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, Comple
   const std::size_t inequality_rows = inequalities.rows;
   float* single_to = scratch.single_rows.data();
   double largest_magnitude = 0;
-  bool single_in_range = box.magnitude.maxCoeff() <= kSingleMagnitudeLimit;
+  // (With hull rows kept the single-precision pass does not apply: no float rows then.)
+  bool single_in_range = kept_complement == 0 && box.magnitude.maxCoeff() <= kSingleMagnitudeLimit;
   for (std::size_t b = 0; b * kLanes < inequality_rows; ++b) {
     const Lanes offsets = inequality_offsets(b);
     const double* block = &inequalities.blocks[b * kBlockDoubles];
@@ -439,7 +432,7 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, Comple
         single_in_range = single_in_range && range.magnitude[l] <= kSingleMagnitudeLimit &&
                           range.coefficients[l] <= kSingleMagnitudeLimit;
         if (single_in_range) {
-          single_to = WriteSingleRow(block, l, offsets[l], single_to);
+          single_to = WriteRow(block, l, offsets[l], single_to);
           largest_magnitude = std::max(largest_magnitude, range.magnitude[l]);
         }
         to = WriteRow(block, l, offsets[l], to);
@@ -449,7 +442,7 @@ Eigen::Index CountDecidingRows(const MonteCarloSet& F, RowSet complement, Comple
   const std::size_t kept = static_cast<std::size_t>(to - kept_inequalities) / kStride;
   if (kept_complement == 0 && kept == 0) return F.size();
   const Rows rows{scratch.rows.data(), kept_complement, kept_inequalities, kept, squared_tolerance};
-  if (kept_complement > 0 || !single_in_range) return CountPasses(F, rows);
+  if (!single_in_range) return CountPasses(F, rows);
   return CountPassesSingleFirst(F, rows, scratch.single_rows.data(), SingleMargin(largest_magnitude));
 }
 
