@@ -97,6 +97,8 @@ namespace {
 
 using internal::Dot;
 using internal::DotSign;
+using internal::ExactDot;
+using internal::ExactDominantGenerators;
 using internal::ExactGenerators;
 using internal::IntegerNullVector;
 using internal::IntegerRank;
@@ -315,29 +317,264 @@ std::optional<std::vector<std::vector<int>>> RidgesByDoubleDescription(
   return ridges;
 }
 
-// The exact face form from a floating-point conversion and an exact certificate (SPEC §5: exact
-// answers near floating speed), or nullopt when the certificate does not apply or fails; then
-// the exact double description runs instead.
-//
-// The floating facets only guide. For each, take the generators tight on it (to 1e-7 on unit
-// vectors); its exact normal is the rational null space of those generators and of the exact
-// equalities, which must be one-dimensional; every generator must satisfy it exactly, and be
-// tight exactly when it was tight in floating point. That makes each row a genuine facet.
-// Completeness: each ridge (a face of dimension r - 2, r = rank H >= 3) of a pointed cone lies in
-// exactly two facets, and the facet-ridge graph of a pointed cone of dimension >= 3 is connected.
-// So if every ridge of every certified facet lies in exactly two certified facets, none is
-// missing and none is repeated. The cone is pointed when its facets are (a line would lie in
-// every facet), and each facet is checked to be pointed.
-std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
-    const ContactFormation& formation, const std::vector<RationalVector6>& generators) {
-  RationalFaceRows face;
-  face.equalities = NullSpace(generators);
-  const int rank = 6 - static_cast<int>(face.equalities.size());
-  if (rank < 3) return std::nullopt;
+// The first generator of each contact in a cone's generator list (MakeSpanForm's order, which
+// ExactGenerators and ExactDominantGenerators keep), then their number.
+std::vector<int> ContactStarts(const ContactFormation& formation) {
   std::vector<int> first = {0};
   for (const Contact& c : formation.contacts()) {
     first.push_back(first.back() + (c.mu == 0 ? 1 : c.pyramid_sides));
   }
+  return first;
+}
+
+// Facets of a pointed cone of rank >= 3, each certified exactly, with the count of certified
+// facets that hold each of their ridges. A facet is certified when every generator satisfies it
+// exactly and the generators tight on it span rank - 1 dimensions; its ridges come from the
+// pyramids' face structure (FacetRidges) or a small exact conversion (RidgesByDoubleDescription).
+//
+// Completeness: each ridge of a pointed cone lies in exactly two facets, and the facet-ridge
+// graph of a pointed cone of dimension >= 3 is connected. So a non-empty set of distinct facets
+// in which every ridge of every member is held by exactly two members is closed under adjacency,
+// hence all facets. Complete() gets there by gift wrapping (the exact neighbour across each
+// ridge held once), so the floating facets only need to seed it: one that does not certify (a
+// sliver facet merged with its neighbours, the generators tight on it of full rank) is dropped,
+// and its exact facets are found from the certified ones around it.
+class FacetCertificate {
+ public:
+  enum class Outcome { kAdded, kSkipped, kFailed };
+
+  FacetCertificate(const std::vector<RationalVector6>& generators, const std::vector<int>& first,
+                   const std::vector<RationalVector6>& equalities, int rank)
+      : generators_(generators),
+        first_(first),
+        rank_(rank),
+        equalities_(equalities),
+        integer_generators_(PrimitiveIntegers(generators)),
+        integer_equalities_(PrimitiveIntegers(equalities)) {}
+
+  // The facet whose hyperplane holds the generators `through` (tight on a floating facet):
+  // skipped when they do not determine one hyperplane or it is not a facet.
+  Outcome AddThrough(const std::vector<int>& through) {
+    std::vector<const IntegerVector6*> constraints = Pointers(integer_equalities_);
+    for (const int k : through) constraints.push_back(&integer_generators_[k]);
+    std::optional<IntegerVector6> normal = IntegerNullVector(constraints);
+    if (!normal.has_value()) return Outcome::kSkipped;
+    return Add(*normal);
+  }
+
+  // Gift wrapping across every ridge held by one facet; true when every ridge ends up held by
+  // exactly two, which proves the facets complete.
+  bool Complete() {
+    std::vector<std::vector<int>> pending;
+    for (const auto& [ridge, holders] : ridges_) {
+      if (holders.count == 1) pending.push_back(ridge);
+    }
+    while (!pending.empty()) {
+      const std::vector<int> ridge = std::move(pending.back());
+      pending.pop_back();
+      const Holders holders = ridges_.at(ridge);
+      if (holders.count != 1) continue;
+      const std::optional<IntegerVector6> neighbour = NeighbourAcross(facets_[holders.facet], ridge);
+      if (!neighbour.has_value() || Add(*neighbour) != Outcome::kAdded) return false;
+      if (ridges_.at(ridge).count != 2) return false;
+      for (const std::vector<int>& r : facets_.back().ridges) {
+        if (ridges_.at(r).count == 1) pending.push_back(r);
+      }
+    }
+    return std::all_of(ridges_.begin(), ridges_.end(),
+                       [](const auto& entry) { return entry.second.count == 2; });
+  }
+
+  // A facet found without a floating conversion: a hyperplane on which every generator is
+  // negative (a combination of the generators, so inside the linear hull, from a perceptron in
+  // floating point, checked exactly), turned about its tight generators until they span a facet.
+  // nullopt when the perceptron finds none (the cone may not be pointed).
+  std::optional<IntegerVector6> FirstFacet() const {
+    const std::size_t n = integer_generators_.size();
+    Eigen::MatrixXd unit(6, static_cast<Eigen::Index>(n));
+    std::vector<double> inverse_norms(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      for (int i = 0; i < 6; ++i) unit(i, k) = generators_[k][i].get_d();
+      inverse_norms[k] = 1 / unit.col(k).norm();
+      unit.col(k) *= inverse_norms[k];
+    }
+    std::vector<long> weights(n, 1);
+    Eigen::Matrix<double, 6, 1> w = -unit.rowwise().sum();
+    bool separated = false;
+    for (std::size_t step = 0; step < 100 * n && !separated; ++step) {
+      Eigen::Index worst = 0;
+      const double largest = (w.transpose() * unit).maxCoeff(&worst);
+      separated = largest < -1e-9 * w.norm();
+      if (!separated) {
+        w -= unit.col(worst);
+        ++weights[worst];
+      }
+    }
+    if (!separated) return std::nullopt;
+    RationalVector6 start;
+    for (mpq_class& x : start) x = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const mpq_class scale = -weights[k] * mpq_class(inverse_norms[k]);
+      for (int i = 0; i < 6; ++i) start[i] += scale * generators_[k][i];
+    }
+    IntegerVector6 a = PrimitiveInteger(std::move(start));
+    for (int turn = 0; turn < 6; ++turn) {
+      std::vector<int> tight;
+      std::vector<const IntegerVector6*> tight_generators;
+      for (std::size_t k = 0; k < n; ++k) {
+        const int sign = DotSign(a, integer_generators_[k]);
+        if (sign > 0) return std::nullopt;
+        if (sign == 0) {
+          tight.push_back(static_cast<int>(k));
+          tight_generators.push_back(&integer_generators_[k]);
+        }
+      }
+      if (IntegerRank(tight_generators) == rank_ - 1) return a;
+      std::optional<IntegerVector6> turned = Turn(a, tight);
+      if (!turned.has_value()) return std::nullopt;
+      a = std::move(*turned);
+    }
+    return std::nullopt;
+  }
+
+  // `normal` (of either sign) as a facet: added when every generator satisfies it (oriented
+  // outward) and those tight on it span rank - 1 dimensions, skipped when not or when it is
+  // already certified; kFailed only when its ridges cannot be listed (its cone is not pointed),
+  // which no face form by this route can get past.
+  Outcome Add(const IntegerVector6& normal) {
+    std::vector<int> signs(integer_generators_.size());
+    for (std::size_t k = 0; k < signs.size(); ++k) signs[k] = DotSign(normal, integer_generators_[k]);
+    const auto outside = std::find_if(signs.begin(), signs.end(), [](int sign) { return sign != 0; });
+    if (outside == signs.end()) return Outcome::kSkipped;
+    const int orientation = -*outside;
+    std::vector<int> tight;
+    std::vector<const IntegerVector6*> tight_generators;
+    for (std::size_t k = 0; k < signs.size(); ++k) {
+      const int sign = orientation * signs[k];
+      if (sign > 0) return Outcome::kSkipped;
+      if (sign == 0) {
+        tight.push_back(static_cast<int>(k));
+        tight_generators.push_back(&integer_generators_[k]);
+      }
+    }
+    if (!tight_sets_.insert(tight).second) return Outcome::kSkipped;  // already certified
+    if (IntegerRank(tight_generators) != rank_ - 1) return Outcome::kSkipped;
+    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first_, rank_);
+    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators_);
+    if (!ridges.has_value()) return Outcome::kFailed;
+    RationalVector6 oriented;
+    for (int i = 0; i < 6; ++i) oriented[i] = orientation * normal.exact()[i];
+    for (const std::vector<int>& ridge : *ridges) {
+      Holders& holders = ridges_[ridge];
+      if (holders.count++ == 0) holders.facet = static_cast<int>(facets_.size());
+    }
+    facets_.push_back(Facet{IntegerVector6(oriented), std::move(tight), std::move(*ridges)});
+    return Outcome::kAdded;
+  }
+
+  [[nodiscard]] bool empty() const { return facets_.empty(); }
+
+  // The certified facets' rows, outward (a . h <= 0), in the order they were found.
+  [[nodiscard]] std::vector<RationalVector6> Rows() const {
+    std::vector<RationalVector6> rows;
+    rows.reserve(facets_.size());
+    for (const Facet& f : facets_) {
+      RationalVector6 a;
+      for (int i = 0; i < 6; ++i) a[i] = f.normal.exact()[i];
+      rows.push_back(std::move(a));
+    }
+    return rows;
+  }
+
+ private:
+  struct Facet {
+    IntegerVector6 normal;           // outward
+    std::vector<int> tight;          // sorted
+    std::vector<std::vector<int>> ridges;
+  };
+  struct Holders {
+    int count = 0;
+    int facet = 0;  // the first facet holding the ridge
+  };
+
+  // The other facet through `ridge` of `facet`: `facet` turned about the ridge, away from its
+  // own generators.
+  std::optional<IntegerVector6> NeighbourAcross(const Facet& facet, const std::vector<int>& ridge) const {
+    return Turn(facet.normal, ridge);
+  }
+
+  // The hyperplane `a` (valid, a . g <= 0 for every generator) turned about the generators
+  // `fixed` (tight on it) until it meets another generator, exactly: valid again, and tight on
+  // `fixed` and on at least one generator outside their span. The normals of the hyperplanes
+  // through `fixed` (inside the linear hull) that matter here form the plane spanned by a and
+  // some c; in the coordinates (a . g, c . g) the generators not tight on a lie in the open half
+  // plane x < 0, and the result holds the most counter-clockwise of them. When generators off
+  // `fixed` are tight on a (a facet's, turned about one of its ridges), c is oriented so that
+  // they have c . g > 0: the turn leaves them, and the result is the neighbouring facet.
+  std::optional<IntegerVector6> Turn(const IntegerVector6& a, const std::vector<int>& fixed) const {
+    std::vector<RationalVector6> constraints = equalities_;
+    for (const int k : fixed) constraints.push_back(generators_[k]);
+    const std::vector<RationalVector6> plane = NullSpace(std::move(constraints));
+    std::optional<IntegerVector6> c;
+    for (const RationalVector6& v : plane) {
+      IntegerVector6 candidate = PrimitiveInteger(v);
+      if (IntegerRank({&a, &candidate}) == 2) {
+        c = std::move(candidate);
+        break;
+      }
+    }
+    if (!c.has_value()) return std::nullopt;
+    std::vector<int> a_signs(integer_generators_.size());
+    int c_sign = 0;
+    for (std::size_t k = 0; k < integer_generators_.size(); ++k) {
+      a_signs[k] = DotSign(a, integer_generators_[k]);
+      if (a_signs[k] != 0 || std::binary_search(fixed.begin(), fixed.end(), static_cast<int>(k))) continue;
+      const int sign = DotSign(*c, integer_generators_[k]);
+      if (sign == 0 || (c_sign != 0 && sign != c_sign)) return std::nullopt;  // `fixed` is no face of a's
+      c_sign = sign;
+    }
+    if (c_sign == 0) c_sign = 1;
+    std::optional<std::pair<mpz_class, mpz_class>> extreme;
+    for (std::size_t k = 0; k < integer_generators_.size(); ++k) {
+      if (a_signs[k] == 0) continue;
+      mpz_class x = ExactDot(a, integer_generators_[k]);
+      mpz_class y = c_sign * ExactDot(*c, integer_generators_[k]);
+      if (!extreme.has_value() || sgn(extreme->first * y - extreme->second * x) > 0) {
+        extreme.emplace(std::move(x), std::move(y));
+      }
+    }
+    if (!extreme.has_value()) return std::nullopt;
+    // b = -y* a + x* c (in the oriented c): b . g is the cross product of the extreme (x*, y*)
+    // with g's (x, y), zero on the extreme and negative on every other generator.
+    const mpz_class alpha = -extreme->second;
+    const mpz_class beta = c_sign * extreme->first;
+    RationalVector6 b;
+    for (int i = 0; i < 6; ++i) b[i] = alpha * a.exact()[i] + beta * c->exact()[i];
+    return PrimitiveInteger(std::move(b));
+  }
+
+  const std::vector<RationalVector6>& generators_;
+  const std::vector<int>& first_;
+  const int rank_;
+  const std::vector<RationalVector6>& equalities_;
+  const std::vector<IntegerVector6> integer_generators_;
+  const std::vector<IntegerVector6> integer_equalities_;
+  std::vector<Facet> facets_;
+  std::set<std::vector<int>> tight_sets_;
+  std::map<std::vector<int>, Holders> ridges_;
+};
+
+// The exact face form of the cone of `generators` (contacts starting at `first`) from a
+// floating-point conversion and an exact certificate (SPEC §5: exact answers near floating
+// speed), or nullopt when the certificate does not apply or fails; then the exact double
+// description runs instead. The floating facets only seed the FacetCertificate: the rows are the
+// exact facets it certifies and completes.
+std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<RationalVector6>& generators,
+                                                          const std::vector<int>& first) {
+  RationalFaceRows face;
+  face.equalities = NullSpace(generators);
+  const int rank = 6 - static_cast<int>(face.equalities.size());
+  if (rank < 3) return std::nullopt;
 
   GeneratorMatrix unit(6, static_cast<Eigen::Index>(generators.size()));
   for (std::size_t k = 0; k < generators.size(); ++k) {
@@ -349,54 +586,30 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(
   try {
     internal::FloatingDoubleDescription(unit, A, E);
   } catch (const Error&) {
-    return std::nullopt;
+    A.resize(0, 6);  // no seeds: the certificate starts from a facet of its own
   }
-  // No facet would make the ridge count vacuous: only the exact conversion may say so.
-  if (E.rows() != 6 - rank || A.rows() == 0) return std::nullopt;
-  A.rowwise().normalize();
-
-  const std::vector<IntegerVector6> integer_generators = PrimitiveIntegers(generators);
-  const std::vector<IntegerVector6> integer_equalities = PrimitiveIntegers(face.equalities);
-  const std::vector<const IntegerVector6*> equality_pointers = Pointers(integer_equalities);
-  std::map<std::vector<int>, int> ridge_count;
-  for (Eigen::Index f = 0; f < A.rows(); ++f) {
-    std::vector<int> tight;
-    for (Eigen::Index k = 0; k < unit.cols(); ++k) {
-      if (std::abs(A.row(f).dot(unit.col(k))) <= kFloatingTolerance) {
-        tight.push_back(static_cast<int>(k));
+  FacetCertificate certificate(generators, first, face.equalities, rank);
+  // Floating facets of another dimension than the exact hull's are not near facets of the cone.
+  if (E.rows() == 6 - rank) {
+    A.rowwise().normalize();
+    for (Eigen::Index f = 0; f < A.rows(); ++f) {
+      std::vector<int> tight;
+      for (Eigen::Index k = 0; k < unit.cols(); ++k) {
+        if (std::abs(A.row(f).dot(unit.col(k))) <= kFloatingTolerance) {
+          tight.push_back(static_cast<int>(k));
+        }
       }
+      if (certificate.AddThrough(tight) == FacetCertificate::Outcome::kFailed) return std::nullopt;
     }
-    // A facet's ridges: by the pyramids' face structure when it is a direct sum of their faces,
-    // else from a small exact conversion of the facet's own generators.
-    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first, rank);
-    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators);
-    if (!ridges.has_value()) return std::nullopt;
-    std::vector<const IntegerVector6*> constraints = equality_pointers;
-    for (const int k : tight) constraints.push_back(&integer_generators[k]);
-    std::optional<IntegerVector6> normal = IntegerNullVector(constraints);
-    if (!normal.has_value()) return std::nullopt;
-    // Orient the normal outward (a . h <= 0), then check every generator exactly.
-    std::vector<int> signs(integer_generators.size());
-    for (std::size_t k = 0; k < integer_generators.size(); ++k) signs[k] = DotSign(*normal, integer_generators[k]);
-    const auto outside = std::find_if(signs.begin(), signs.end(), [](int sign) { return sign != 0; });
-    if (outside == signs.end()) return std::nullopt;
-    const int orientation = -*outside;
-    RationalVector6 a;
-    for (int i = 0; i < 6; ++i) a[i] = orientation * normal->exact()[i];
-    for (std::size_t k = 0; k < signs.size(); ++k) {
-      const int sign = orientation * signs[k];
-      const bool is_tight = std::binary_search(tight.begin(), tight.end(), static_cast<int>(k));
-      if (sign > 0 || is_tight != (sign == 0)) return std::nullopt;
-    }
-    for (const std::vector<int>& ridge : *ridges) ++ridge_count[ridge];
-    face.inequalities.push_back(std::move(a));
   }
-  for (const auto& [ridge, count] : ridge_count) {
-    if (count != 2) return std::nullopt;
+  if (certificate.empty()) {
+    const std::optional<IntegerVector6> facet = certificate.FirstFacet();
+    if (!facet.has_value() || certificate.Add(*facet) != FacetCertificate::Outcome::kAdded) return std::nullopt;
   }
+  if (!certificate.Complete()) return std::nullopt;
+  face.inequalities = certificate.Rows();
   return face;
 }
-
 
 // The floating-point face form of the cone of `generators`, checked (VerifyFloating) and made
 // canonical as Orthogonalise does exactly.
@@ -419,7 +632,10 @@ FaceForm FloatingFaceForm(const std::string& name, const GeneratorMatrix& genera
   return FaceForm(std::move(A), std::move(E));
 }
 
-// The dominant-contact cone's generators (MakeDominantSpanForm) in exact arithmetic.
+}  // namespace
+
+namespace internal {
+
 std::vector<RationalVector6> ExactDominantGenerators(const ContactFormation& formation,
                                                      std::size_t dominant, double share) {
   auto exact = [](const Vector3& v) {
@@ -448,15 +664,11 @@ std::vector<RationalVector6> ExactDominantGenerators(const ContactFormation& for
   return generators;
 }
 
-}  // namespace
-
-namespace internal {
-
 std::optional<RationalFaceRows> ExactFaceRows(const ContactFormation& formation, ExactMethod method) {
   const std::vector<RationalVector6> generators = ExactGenerators(formation);
   std::optional<RationalFaceRows> certified;
   if (method != ExactMethod::kDoubleDescription) {
-    certified = CertifiedFloatingFaceRows(formation, generators);
+    certified = CertifiedFloatingFaceRows(generators, ContactStarts(formation));
     if (!certified.has_value() && method == ExactMethod::kCertifiedFloating) return std::nullopt;
   }
   RationalFaceRows face;
@@ -504,12 +716,15 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
     FaceForm face = FloatingFaceForm(name, span.generators);
     if (face.dimension() == ExactRank(generators)) return face;
   } catch (const Error&) {
-    // The floating result failed its check: the exact double description decides.
+    // The floating result failed its check: the exact face form decides.
   }
-  RationalFaceRows face = internal::ExactDoubleDescription(generators);
-  VerifyExact(name, generators, face);
-  Orthogonalise(face);
-  return internal::ToFaceForm(face);
+  std::optional<RationalFaceRows> face = CertifiedFloatingFaceRows(generators, ContactStarts(formation));
+  if (!face.has_value()) {
+    face = internal::ExactDoubleDescription(generators);
+    VerifyExact(name, generators, *face);
+  }
+  Orthogonalise(*face);
+  return internal::ToFaceForm(*face);
 }
 
 }  // namespace cfid

@@ -19,6 +19,12 @@ namespace cfid::internal {
 /// same rays as MakeSpanForm's columns, in the same order).
 [[nodiscard]] std::vector<RationalVector6> ExactGenerators(const ContactFormation& formation);
 
+/// The generators of `formation`'s dominant-contact cone (MakeDominantSpanForm) in exact
+/// arithmetic, from the exact points, normals and pyramid edges, each made a primitive integer
+/// vector (the same order as MakeDominantSpanForm's columns).
+[[nodiscard]] std::vector<RationalVector6> ExactDominantGenerators(const ContactFormation& formation,
+                                                                   std::size_t dominant, double share);
+
 /// Scales `v` by a positive rational to a primitive integer vector (the same ray).
 void MakePrimitive(RationalVector6& v);
 

@@ -91,13 +91,17 @@ IntegerVector6::IntegerVector6(const RationalVector6& v) {
   }
 }
 
+mpz_class ExactDot(const IntegerVector6& a, const IntegerVector6& b) {
+  mpz_class sum = 0;
+  for (int i = 0; i < 6; ++i) mpz_addmul(sum.get_mpz_t(), a.exact()[i].get_mpz_t(), b.exact()[i].get_mpz_t());
+  return sum;
+}
+
 int DotSign(const IntegerVector6& a, const IntegerVector6& b) {
   const std::optional<int> filtered =
       FilteredDotSign(a.approx().data(), b.approx().data(), 6, kIntegerToDoubleError);
   if (filtered.has_value()) return *filtered;
-  mpz_class sum = 0;
-  for (int i = 0; i < 6; ++i) mpz_addmul(sum.get_mpz_t(), a.exact()[i].get_mpz_t(), b.exact()[i].get_mpz_t());
-  return sgn(sum);
+  return sgn(ExactDot(a, b));
 }
 
 IntegerVector6 PrimitiveInteger(RationalVector6 v) {

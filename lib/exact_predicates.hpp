@@ -36,6 +36,9 @@ class IntegerVector6 {
   std::array<double, 6> approx_;  // mpz_get_d truncates: relative error below 2^-52
 };
 
+/// `a . b` in integer arithmetic.
+[[nodiscard]] mpz_class ExactDot(const IntegerVector6& a, const IntegerVector6& b);
+
 /// The exact sign of `a . b`: FilteredDotSign first, integer (mpz) arithmetic when it cannot
 /// decide.
 [[nodiscard]] int DotSign(const IntegerVector6& a, const IntegerVector6& b);

@@ -1,7 +1,9 @@
 // Span form to face form: known answers, exact against floating, and face form against LP.
 
 #include <algorithm>
+#include <array>
 #include <random>
+#include <set>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -198,6 +200,59 @@ TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
   return ::testing::AssertionSuccess();
 }
 
+// The same half-spaces exactly: as many rows, every inequality of `a` a positive multiple of one
+// of `b`'s, and the same linear hull.
+::testing::AssertionResult SameHalfSpaces(const internal::RationalFaceRows& a, const internal::RationalFaceRows& b) {
+  if (a.inequalities.size() != b.inequalities.size() || a.equalities.size() != b.equalities.size()) {
+    return ::testing::AssertionFailure() << a.inequalities.size() << " + " << a.equalities.size()
+                                         << " rows against " << b.inequalities.size() << " + "
+                                         << b.equalities.size();
+  }
+  for (std::size_t r = 0; r < a.inequalities.size(); ++r) {
+    const internal::RationalVector6& row = a.inequalities[r];
+    const bool found = std::any_of(b.inequalities.begin(), b.inequalities.end(),
+                                   [&](const internal::RationalVector6& other) {
+                                     int pivot = 0;
+                                     while (sgn(other[pivot]) == 0) ++pivot;
+                                     const mpq_class ratio = row[pivot] / other[pivot];
+                                     if (sgn(ratio) <= 0) return false;
+                                     for (int i = 0; i < 6; ++i) {
+                                       if (row[i] != ratio * other[i]) return false;
+                                     }
+                                     return true;
+                                   });
+    if (!found) return ::testing::AssertionFailure() << "inequality " << r << " has no counterpart";
+  }
+  if (!CompareMatrices(RowSpaceProjector(internal::ToFaceForm(a).equalities()),
+                       RowSpaceProjector(internal::ToFaceForm(b).equalities()), 1e-12)) {
+    return ::testing::AssertionFailure() << "the linear hulls differ";
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// The rows of `rows` as a set of exact doubles, to compare face forms regardless of row order.
+std::set<std::array<double, 6>> UnitRowSet(const RowMatrix& rows) {
+  std::set<std::array<double, 6>> out;
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    out.insert({rows(i, 0), rows(i, 1), rows(i, 2), rows(i, 3), rows(i, 4), rows(i, 5)});
+  }
+  return out;
+}
+
+// The floor-and-wall contacts of DegenerateConesGiveTheExactDoubleDescriptionsRows (four on the
+// floor, then four on the wall), turned by `angle` about a skew axis in double precision.
+std::vector<Contact> RotatedFloorAndWall(double angle) {
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(angle, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+  std::vector<Contact> contacts;
+  for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
+    contacts.push_back(PointContact(turn * Vector3(x, y, -5), (turn * Vector3::UnitZ()).normalized(), 0.3));
+  }
+  for (const auto& [y, z] : {std::pair{4.12, -5.0}, {-4.12, -5.0}, {-4.12, 5.0}, {4.12, 5.0}}) {
+    contacts.push_back(PointContact(turn * Vector3(1.25, y, z), (turn * -Vector3::UnitX()).normalized(), 0.3));
+  }
+  return contacts;
+}
+
 // The certified floating conversion (exact facets rebuilt from floating ones, completeness shown
 // by ridges) gives exactly the double description's face form, or declines.
 TEST(DoubleDescriptionTest, CertifiedFloatingMatchesExactDoubleDescription) {
@@ -233,9 +288,9 @@ TEST(DoubleDescriptionTest, CertifiedFloatingMatchesExactDoubleDescription) {
 
 // Degenerate cones, as generated scenes are full of: four coplanar contacts per face (the peg
 // on the floor against a wall, the corners shared), a symmetric four-sided pyramid at each
-// corner, and repeated contacts. Whichever exact route a cone takes (the filtered certificate of
-// the floating result, or the exact double description when cddlib's floating conversion fails
-// or its result does not certify), the rows are the exact double description's.
+// corner, and repeated contacts. Whichever exact route a cone takes (the certificate seeded by the
+// floating result, or the exact double description when the certificate declines), the rows are
+// the exact double description's.
 TEST(DoubleDescriptionTest, DegenerateConesGiveTheExactDoubleDescriptionsRows) {
   using internal::ExactFaceRows;
   using internal::ExactMethod;
@@ -261,27 +316,44 @@ TEST(DoubleDescriptionTest, DegenerateConesGiveTheExactDoubleDescriptionsRows) {
     SCOPED_TRACE(formation.name());
     const internal::RationalFaceRows by_dd = *ExactFaceRows(formation, ExactMethod::kDoubleDescription);
     const internal::RationalFaceRows by_auto = *ExactFaceRows(formation, ExactMethod::kAuto);
-    ASSERT_EQ(by_auto.inequalities.size(), by_dd.inequalities.size());
-    ASSERT_EQ(by_auto.equalities.size(), by_dd.equalities.size());
-    // The same hyperplanes exactly: every row of one is a positive multiple of a row of the other.
-    const FaceForm dd_unit = internal::ToFaceForm(by_dd);
-    const FaceForm auto_unit = internal::ToFaceForm(by_auto);
-    for (const internal::RationalVector6& a : by_auto.inequalities) {
-      const bool found = std::any_of(by_dd.inequalities.begin(), by_dd.inequalities.end(),
-                                     [&](const internal::RationalVector6& b) {
-                                       int pivot = 0;
-                                       while (sgn(b[pivot]) == 0) ++pivot;
-                                       const mpq_class ratio = a[pivot] / b[pivot];
-                                       if (sgn(ratio) <= 0) return false;
-                                       for (int i = 0; i < 6; ++i) {
-                                         if (a[i] != ratio * b[i]) return false;
-                                       }
-                                       return true;
-                                     });
-      EXPECT_TRUE(found);
+    EXPECT_TRUE(SameHalfSpaces(by_auto, by_dd));
+  }
+}
+
+// Contacts that share a plane, rotated in double precision as hypothesize rotates a part to each
+// orientation: coplanar only to rounding, so the exact cone has sliver facets that cddlib's
+// floating conversion merges, leaves out or doubles. The certificate drops what does not certify,
+// finds the rest by turning certified facets about their ridges, and gives exactly the double
+// description's face form (the version before gift wrapping declined on all of these).
+TEST(DoubleDescriptionTest, CertificateCompletesConesOfContactsCoplanarToRounding) {
+  using internal::ExactFaceRows;
+  using internal::ExactMethod;
+  for (const double angle : {0.1, 0.7}) {
+    const std::vector<Contact> contacts = RotatedFloorAndWall(angle);
+    for (const std::size_t count : {std::size_t{4}, std::size_t{8}}) {
+      SCOPED_TRACE(::testing::Message() << "angle " << angle << ", " << count << " contacts");
+      const ContactFormation formation("rotated", std::vector<Contact>(contacts.begin(), contacts.begin() + count));
+      const std::optional<internal::RationalFaceRows> certified =
+          ExactFaceRows(formation, ExactMethod::kCertifiedFloating);
+      ASSERT_TRUE(certified.has_value());
+      EXPECT_TRUE(SameHalfSpaces(*certified, *ExactFaceRows(formation, ExactMethod::kDoubleDescription)));
     }
-    EXPECT_TRUE(CompareMatrices(RowSpaceProjector(dd_unit.equalities()),
-                                RowSpaceProjector(auto_unit.equalities()), 1e-12));
+  }
+}
+
+// Dominant-contact cones of the same rotated contacts on which cddlib's floating conversion fails
+// outright: the certificate then finds a first facet itself (a separating hyperplane turned about
+// its tight generators) and wraps from it; the face form is the exact double description's.
+TEST(DoubleDescriptionTest, DominantContactConesCddlibCannotConvertInFloatingPointAreExact) {
+  const std::vector<Contact> contacts = RotatedFloorAndWall(0.1);
+  const ContactFormation formation("rotated", contacts);
+  for (const std::size_t dominant : {std::size_t{0}, std::size_t{7}}) {
+    SCOPED_TRACE(::testing::Message() << "dominant contact " << dominant);
+    const FaceForm face = ComputeDominantFaceForm(formation, dominant, kDefaultDominantShare);
+    const internal::RationalFaceRows exact = internal::ExactDoubleDescription(
+        internal::ExactDominantGenerators(formation, dominant, kDefaultDominantShare));
+    ASSERT_TRUE(exact.equalities.empty());  // full-dimensional: the rows need no orthogonalising
+    EXPECT_EQ(UnitRowSet(face.inequalities()), UnitRowSet(internal::ToFaceForm(exact).inequalities()));
   }
 }
 
