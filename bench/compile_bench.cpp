@@ -2,11 +2,13 @@
 /// Offline-compile benchmark (SPEC §5): the cost of one hypothesis's span-to-face conversion,
 /// cfid::ComputeFaceForm, in exact (GMP) and floating (double) arithmetic, side by side.
 ///
-/// Formations: 1 to 8 random contacts (m = 8, mu = 0.3), the paper's face-face cone, and two
+/// Formations: 1 to 8 random contacts (m = 8, mu = 0.3), the paper's face-face cone, and
 /// degenerate cones as generated scenes produce them: the peg on the floor against a wall (eight
-/// contacts, four coplanar per face, two points shared) and four symmetric four-sided pyramids,
-/// whose facets are mostly not direct sums of pyramid faces (the certificate then lists their
-/// ridges by small exact conversions). Speed is reported here and never asserted in a unit test.
+/// contacts, four coplanar per face, two points shared), the same turned in double precision as
+/// hypothesize turns a part to each orientation (coplanar only to rounding: sliver facets that
+/// the floating conversion merges, which the certificate finds by gift wrapping), and four
+/// symmetric four-sided pyramids, whose facets are mostly not direct sums of pyramid faces (the
+/// certificate then lists their ridges by small exact conversions). Speed is reported here and never asserted in a unit test.
 
 #include <exception>
 #include <functional>
@@ -15,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 
 #include "bench_cones.hpp"
@@ -102,14 +105,16 @@ cfid::Contact PointContact(const cfid::Vector3& point, const cfid::Vector3& norm
 }
 
 /// The paper's peg (2.5 x 8.24 x 10 cm) on the floor at its bottom corners and against the wall
-/// x = 1.25 at that face's corners.
-cfid::ContactFormation FloorAndWall() {
+/// x = 1.25 at that face's corners, all turned by `turn` (in double precision).
+cfid::ContactFormation FloorAndWall(const Eigen::Matrix3d& turn) {
   std::vector<cfid::Contact> contacts;
   for (const auto& [x, y] : {std::pair{1.25, 4.12}, {1.25, -4.12}, {-1.25, -4.12}, {-1.25, 4.12}}) {
-    contacts.push_back(PointContact(cfid::Vector3(x, y, -5), cfid::Vector3::UnitZ(), kPyramidSides));
+    contacts.push_back(PointContact(turn * cfid::Vector3(x, y, -5),
+                                    (turn * cfid::Vector3::UnitZ()).normalized(), kPyramidSides));
   }
   for (const auto& [y, z] : {std::pair{4.12, -5.0}, {-4.12, -5.0}, {-4.12, 5.0}, {4.12, 5.0}}) {
-    contacts.push_back(PointContact(cfid::Vector3(1.25, y, z), -cfid::Vector3::UnitX(), kPyramidSides));
+    contacts.push_back(PointContact(turn * cfid::Vector3(1.25, y, z),
+                                    (turn * -cfid::Vector3::UnitX()).normalized(), kPyramidSides));
   }
   return cfid::ContactFormation("floor-and-wall", std::move(contacts));
 }
@@ -132,8 +137,11 @@ void RegisterAll() {
   }
   const cfid::ContactFormation face_face = cfid::bench::PaperFaceFace();
   for (const Method& m : Methods()) Register("/paper_face_face", face_face, m, 0);
-  const cfid::ContactFormation floor_and_wall = FloorAndWall();
+  const cfid::ContactFormation floor_and_wall = FloorAndWall(Eigen::Matrix3d::Identity());
   for (const Method& m : Methods()) Register("/floor_and_wall", floor_and_wall, m, 0);
+  const cfid::ContactFormation turned = FloorAndWall(
+      Eigen::AngleAxisd(0.1, cfid::Vector3(1, 2, 3).normalized()).toRotationMatrix());
+  for (const Method& m : Methods()) Register("/floor_and_wall_turned", turned, m, 0);
   const cfid::ContactFormation pyramids = SymmetricPyramids();
   for (const Method& m : Methods()) Register("/symmetric_pyramids", pyramids, m, 0);
 }

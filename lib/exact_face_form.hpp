@@ -35,7 +35,8 @@ enum class ExactMethod {
   /// cddlib's double description in GMP rationals, then the exact check.
   kDoubleDescription,
   /// cddlib in double precision, each facet then rebuilt and certified in exact arithmetic, the
-  /// facet set proved complete by its ridges (see double_description.cpp).
+  /// facets it misses found by exact gift wrapping, the set proved complete by its ridges (see
+  /// double_description.cpp). Gives the double description's rows, in another order.
   kCertifiedFloating,
   /// kCertifiedFloating, falling back to kDoubleDescription when the certificate fails.
   /// Measured (bench/compile_bench.cpp, CPU time on one core) with the filtered predicates

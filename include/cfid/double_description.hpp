@@ -38,7 +38,7 @@ enum class Arithmetic {
 
 /// The face form of a dominant-contact cone (MakeDominantSpanForm): cddlib's floating conversion
 /// checked as Arithmetic::kFloating's is and of its generators' exact rank, or, when either check
-/// fails, the exact double description.
+/// fails, the exact face form (as Arithmetic::kExact computes it for a formation).
 /// These cones shape the identifier's prior (docs/identification.md) rather than decide what is
 /// consistent, so the floating result is kept when it passes.
 /// @throws cfid::Error as MakeDominantSpanForm does.
