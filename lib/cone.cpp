@@ -48,7 +48,7 @@ SpanForm MakeDominantSpanForm(const ContactFormation& formation, std::size_t dom
   SpanForm span{GeneratorMatrix(6, all.generators.cols())};
   Eigen::Index column = 0, first = 0;
   for (std::size_t j = 0; j < contacts.size(); ++j) {
-    const Eigen::Index edges = contacts[j].mu == 0 ? 1 : contacts[j].pyramid_sides;
+    const Eigen::Index edges = PyramidEdgeCount(contacts[j]);
     for (Eigen::Index k = first; k < first + edges; ++k, ++column) {
       span.generators.col(column) = j == dominant ? Wrench(all.generators.col(k))
                                                   : Wrench(normal + share * all.generators.col(k));

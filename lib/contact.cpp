@@ -110,9 +110,11 @@ std::string FeatureSetName(const std::string& formation_name) {
   return formation_name.substr(0, formation_name.rfind('@'));
 }
 
+int PyramidEdgeCount(const Contact& contact) { return contact.mu == 0 ? 1 : contact.pyramid_sides; }
+
 int ContactFormation::generator_count() const {
   int count = 0;
-  for (const Contact& c : contacts_) count += c.mu == 0 ? 1 : c.pyramid_sides;
+  for (const Contact& c : contacts_) count += PyramidEdgeCount(c);
   return count;
 }
 

@@ -253,9 +253,14 @@ void VerifyFloating(const std::string& name, const GeneratorMatrix& unit_generat
 // m-sided pyramid is {0}, one edge, two adjacent edges or the whole pyramid (of dimension 0 to
 // 3); the facets of a direct sum replace one summand by one of its own facets.
 // `first[j]` is the index of contact j's first generator, `first.back()` their number.
+// The dimensions counted are upper bounds of the true ones only if a whole group spans 3
+// dimensions, a cone over a convex polygon with its edges in cyclic order: a pyramid does, a
+// dominant-contact cone's group (n + kappa g for rounded edges g, not quite coplanar) may span
+// 4, and `polygonal[j]` says whether group j does (then the count equal to rank - 1 proves the
+// direct sum). Other groups are never taken whole.
 std::optional<std::vector<std::vector<int>>> FacetRidges(const std::vector<int>& tight,
                                                          const std::vector<int>& first,
-                                                         int rank) {
+                                                         const std::vector<bool>& polygonal, int rank) {
   std::vector<std::vector<int>> ridges;
   int dimension = 0;
   for (std::size_t j = 0; j + 1 < first.size(); ++j) {
@@ -275,7 +280,7 @@ std::optional<std::vector<std::vector<int>>> FacetRidges(const std::vector<int>&
                (mine[1] == mine[0] + 1 || (mine[0] == 0 && mine[1] == m - 1))) {
       dimension += 2;
       facets_of_mine = {{mine[0]}, {mine[1]}};
-    } else if (static_cast<int>(mine.size()) == m && m >= 3) {
+    } else if (static_cast<int>(mine.size()) == m && m >= 3 && polygonal[j]) {
       dimension += 3;
       for (int k = 0; k < m; ++k) facets_of_mine.push_back({k, (k + 1) % m});
     } else {
@@ -322,7 +327,7 @@ std::optional<std::vector<std::vector<int>>> RidgesByDoubleDescription(
 std::vector<int> ContactStarts(const ContactFormation& formation) {
   std::vector<int> first = {0};
   for (const Contact& c : formation.contacts()) {
-    first.push_back(first.back() + (c.mu == 0 ? 1 : c.pyramid_sides));
+    first.push_back(first.back() + PyramidEdgeCount(c));
   }
   return first;
 }
@@ -338,7 +343,8 @@ std::vector<int> ContactStarts(const ContactFormation& formation) {
 // hence all facets. Complete() gets there by gift wrapping (the exact neighbour across each
 // ridge held once), so the floating facets only need to seed it: one that does not certify (a
 // sliver facet merged with its neighbours, the generators tight on it of full rank) is dropped,
-// and its exact facets are found from the certified ones around it.
+// and its exact facets are found from the certified ones around it. It borrows its inputs: it
+// lives inside one CertifiedFloatingFaceRows call.
 class FacetCertificate {
  public:
   enum class Outcome { kAdded, kSkipped, kFailed };
@@ -350,7 +356,13 @@ class FacetCertificate {
         rank_(rank),
         equalities_(equalities),
         integer_generators_(PrimitiveIntegers(generators)),
-        integer_equalities_(PrimitiveIntegers(equalities)) {}
+        integer_equalities_(PrimitiveIntegers(equalities)) {
+    for (std::size_t j = 0; j + 1 < first.size(); ++j) {
+      std::vector<const IntegerVector6*> group;
+      for (int k = first[j]; k < first[j + 1]; ++k) group.push_back(&integer_generators_[k]);
+      polygonal_.push_back(IntegerRank(group) == 3);
+    }
+  }
 
   // The facet whose hyperplane holds the generators `through` (tight on a floating facet):
   // skipped when they do not determine one hyperplane or it is not a facet.
@@ -374,7 +386,9 @@ class FacetCertificate {
       pending.pop_back();
       const Holders holders = ridges_.at(ridge);
       if (holders.count != 1) continue;
-      const std::optional<IntegerVector6> neighbour = NeighbourAcross(facets_[holders.facet], ridge);
+      // The facet turned about the ridge, away from its own generators, is its neighbour; one
+      // that is not new (kSkipped) means the ridges were not what they seemed.
+      const std::optional<IntegerVector6> neighbour = Turn(facets_[holders.facet].normal, ridge);
       if (!neighbour.has_value() || Add(*neighbour) != Outcome::kAdded) return false;
       if (ridges_.at(ridge).count != 2) return false;
       for (const std::vector<int>& r : facets_.back().ridges) {
@@ -387,24 +401,20 @@ class FacetCertificate {
 
   // A facet found without a floating conversion: a hyperplane on which every generator is
   // negative (a combination of the generators, so inside the linear hull, from a perceptron in
-  // floating point, checked exactly), turned about its tight generators until they span a facet.
-  // nullopt when the perceptron finds none (the cone may not be pointed).
-  std::optional<IntegerVector6> FirstFacet() const {
+  // floating point, checked exactly), turned about its tight generators until they span a facet
+  // (each turn adds a generator outside their span, so at most rank - 1 turns). nullopt when the
+  // perceptron finds none: for a pointed cone it stops after about 1 / margin^2 steps, and the
+  // cap of 100 steps per generator gives up on cones that are not pointed, or nearly not.
+  // `unit` holds the generators scaled to unit norm, `inverse_norms` the scales.
+  std::optional<IntegerVector6> FirstFacet(const GeneratorMatrix& unit, const std::vector<double>& inverse_norms) const {
     const std::size_t n = integer_generators_.size();
-    Eigen::MatrixXd unit(6, static_cast<Eigen::Index>(n));
-    std::vector<double> inverse_norms(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      for (int i = 0; i < 6; ++i) unit(i, k) = generators_[k][i].get_d();
-      inverse_norms[k] = 1 / unit.col(k).norm();
-      unit.col(k) *= inverse_norms[k];
-    }
     std::vector<long> weights(n, 1);
     Eigen::Matrix<double, 6, 1> w = -unit.rowwise().sum();
     bool separated = false;
     for (std::size_t step = 0; step < 100 * n && !separated; ++step) {
       Eigen::Index worst = 0;
       const double largest = (w.transpose() * unit).maxCoeff(&worst);
-      separated = largest < -1e-9 * w.norm();
+      separated = largest < -1e-9 * w.norm();  // a margin the exact check below will not undo
       if (!separated) {
         w -= unit.col(worst);
         ++weights[worst];
@@ -418,7 +428,7 @@ class FacetCertificate {
       for (int i = 0; i < 6; ++i) start[i] += scale * generators_[k][i];
     }
     IntegerVector6 a = PrimitiveInteger(std::move(start));
-    for (int turn = 0; turn < 6; ++turn) {
+    for (int turns = 0;; ++turns) {
       std::vector<int> tight;
       std::vector<const IntegerVector6*> tight_generators;
       for (std::size_t k = 0; k < n; ++k) {
@@ -430,11 +440,11 @@ class FacetCertificate {
         }
       }
       if (IntegerRank(tight_generators) == rank_ - 1) return a;
+      if (turns == rank_ - 1) return std::nullopt;
       std::optional<IntegerVector6> turned = Turn(a, tight);
       if (!turned.has_value()) return std::nullopt;
       a = std::move(*turned);
     }
-    return std::nullopt;
   }
 
   // `normal` (of either sign) as a facet: added when every generator satisfies it (oriented
@@ -457,11 +467,16 @@ class FacetCertificate {
         tight_generators.push_back(&integer_generators_[k]);
       }
     }
-    if (!tight_sets_.insert(tight).second) return Outcome::kSkipped;  // already certified
+    if (tight_sets_.count(tight) > 0) return Outcome::kSkipped;  // already certified
     if (IntegerRank(tight_generators) != rank_ - 1) return Outcome::kSkipped;
-    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first_, rank_);
+    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first_, polygonal_, rank_);
     if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators_);
     if (!ridges.has_value()) return Outcome::kFailed;
+    // A ridge listed twice would pass for one held by two facets.
+    std::vector<std::vector<int>> sorted = *ridges;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return Outcome::kFailed;
+    tight_sets_.insert(tight);
     RationalVector6 oriented;
     for (int i = 0; i < 6; ++i) oriented[i] = orientation * normal.exact()[i];
     for (const std::vector<int>& ridge : *ridges) {
@@ -496,12 +511,6 @@ class FacetCertificate {
     int count = 0;
     int facet = 0;  // the first facet holding the ridge
   };
-
-  // The other facet through `ridge` of `facet`: `facet` turned about the ridge, away from its
-  // own generators.
-  std::optional<IntegerVector6> NeighbourAcross(const Facet& facet, const std::vector<int>& ridge) const {
-    return Turn(facet.normal, ridge);
-  }
 
   // The hyperplane `a` (valid, a . g <= 0 for every generator) turned about the generators
   // `fixed` (tight on it) until it meets another generator, exactly: valid again, and tight on
@@ -559,6 +568,7 @@ class FacetCertificate {
   const std::vector<RationalVector6>& equalities_;
   const std::vector<IntegerVector6> integer_generators_;
   const std::vector<IntegerVector6> integer_equalities_;
+  std::vector<bool> polygonal_;  // per contact: its generators span 3 dimensions (FacetRidges)
   std::vector<Facet> facets_;
   std::set<std::vector<int>> tight_sets_;
   std::map<std::vector<int>, Holders> ridges_;
@@ -577,10 +587,12 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
   if (rank < 3) return std::nullopt;
 
   GeneratorMatrix unit(6, static_cast<Eigen::Index>(generators.size()));
+  std::vector<double> inverse_norms(generators.size());
   for (std::size_t k = 0; k < generators.size(); ++k) {
     for (int i = 0; i < 6; ++i) unit(i, k) = generators[k][i].get_d();
+    inverse_norms[k] = 1 / unit.col(static_cast<Eigen::Index>(k)).norm();
+    unit.col(static_cast<Eigen::Index>(k)) *= inverse_norms[k];
   }
-  unit.colwise().normalize();
   RowMatrix A;
   RowMatrix E;
   try {
@@ -603,7 +615,7 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
     }
   }
   if (certificate.empty()) {
-    const std::optional<IntegerVector6> facet = certificate.FirstFacet();
+    const std::optional<IntegerVector6> facet = certificate.FirstFacet(unit, inverse_norms);
     if (!facet.has_value() || certificate.Add(*facet) != FacetCertificate::Outcome::kAdded) return std::nullopt;
   }
   if (!certificate.Complete()) return std::nullopt;

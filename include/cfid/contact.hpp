@@ -75,6 +75,10 @@ inline constexpr int kDirectionGridBits = 30;
 /// @pre ContactProblem(contact) is empty.
 [[nodiscard]] Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& contact);
 
+/// The number of columns of FrictionPyramidEdges(contact): 1 when frictionless, else the side
+/// count.
+[[nodiscard]] int PyramidEdgeCount(const Contact& contact);
+
 /// A hypothesised contact formation: a named set of point contacts that act together.
 ///
 /// Invariant: the name is non-empty, every contact is valid (ContactProblem is empty), and the
