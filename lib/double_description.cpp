@@ -429,19 +429,11 @@ class FacetCertificate {
     }
     IntegerVector6 a = PrimitiveInteger(std::move(start));
     for (int turns = 0;; ++turns) {
-      std::vector<int> tight;
-      std::vector<const IntegerVector6*> tight_generators;
-      for (std::size_t k = 0; k < n; ++k) {
-        const int sign = DotSign(a, integer_generators_[k]);
-        if (sign > 0) return std::nullopt;
-        if (sign == 0) {
-          tight.push_back(static_cast<int>(k));
-          tight_generators.push_back(&integer_generators_[k]);
-        }
-      }
-      if (IntegerRank(tight_generators) == rank_ - 1) return a;
+      const std::optional<std::vector<int>> tight = TightOn(a);
+      if (!tight.has_value()) return std::nullopt;
+      if (SpansFacet(*tight)) return a;
       if (turns == rank_ - 1) return std::nullopt;
-      std::optional<IntegerVector6> turned = Turn(a, tight);
+      std::optional<IntegerVector6> turned = Turn(a, *tight);
       if (!turned.has_value()) return std::nullopt;
       a = std::move(*turned);
     }
@@ -452,39 +444,51 @@ class FacetCertificate {
   // already certified; kFailed only when its ridges cannot be listed (its cone is not pointed),
   // which no face form by this route can get past.
   Outcome Add(const IntegerVector6& normal) {
-    std::vector<int> signs(integer_generators_.size());
-    for (std::size_t k = 0; k < signs.size(); ++k) signs[k] = DotSign(normal, integer_generators_[k]);
-    const auto outside = std::find_if(signs.begin(), signs.end(), [](int sign) { return sign != 0; });
-    if (outside == signs.end()) return Outcome::kSkipped;
-    const int orientation = -*outside;
-    std::vector<int> tight;
-    std::vector<const IntegerVector6*> tight_generators;
-    for (std::size_t k = 0; k < signs.size(); ++k) {
-      const int sign = orientation * signs[k];
-      if (sign > 0) return Outcome::kSkipped;
-      if (sign == 0) {
-        tight.push_back(static_cast<int>(k));
-        tight_generators.push_back(&integer_generators_[k]);
-      }
+    int orientation = 0;
+    for (std::size_t k = 0; k < integer_generators_.size() && orientation == 0; ++k) {
+      orientation = -DotSign(normal, integer_generators_[k]);
     }
-    if (tight_sets_.count(tight) > 0) return Outcome::kSkipped;  // already certified
-    if (IntegerRank(tight_generators) != rank_ - 1) return Outcome::kSkipped;
-    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(tight, first_, polygonal_, rank_);
-    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(tight, generators_);
+    if (orientation == 0) return Outcome::kSkipped;
+    RationalVector6 outward;
+    for (int i = 0; i < 6; ++i) outward[i] = orientation * normal.exact()[i];
+    IntegerVector6 a(outward);
+    std::optional<std::vector<int>> tight = TightOn(a);
+    if (!tight.has_value()) return Outcome::kSkipped;
+    if (tight_sets_.count(*tight) > 0) return Outcome::kSkipped;  // already certified
+    if (!SpansFacet(*tight)) return Outcome::kSkipped;
+    std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(*tight, first_, polygonal_, rank_);
+    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(*tight, generators_);
     if (!ridges.has_value()) return Outcome::kFailed;
     // A ridge listed twice would pass for one held by two facets.
-    std::vector<std::vector<int>> sorted = *ridges;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return Outcome::kFailed;
-    tight_sets_.insert(tight);
-    RationalVector6 oriented;
-    for (int i = 0; i < 6; ++i) oriented[i] = orientation * normal.exact()[i];
+    std::sort(ridges->begin(), ridges->end());
+    if (std::adjacent_find(ridges->begin(), ridges->end()) != ridges->end()) return Outcome::kFailed;
+    tight_sets_.insert(*tight);
     for (const std::vector<int>& ridge : *ridges) {
       Holders& holders = ridges_[ridge];
       if (holders.count++ == 0) holders.facet = static_cast<int>(facets_.size());
     }
-    facets_.push_back(Facet{IntegerVector6(oriented), std::move(tight), std::move(*ridges)});
+    facets_.push_back(Facet{std::move(a), std::move(*tight), std::move(*ridges)});
     return Outcome::kAdded;
+  }
+
+  // The generators tight on the outward hyperplane `a` (sorted), or nullopt when one lies
+  // outside it.
+  [[nodiscard]] std::optional<std::vector<int>> TightOn(const IntegerVector6& a) const {
+    std::vector<int> tight;
+    for (std::size_t k = 0; k < integer_generators_.size(); ++k) {
+      const int sign = DotSign(a, integer_generators_[k]);
+      if (sign > 0) return std::nullopt;
+      if (sign == 0) tight.push_back(static_cast<int>(k));
+    }
+    return tight;
+  }
+
+  // Whether the generators `tight` span rank - 1 dimensions (a facet's).
+  [[nodiscard]] bool SpansFacet(const std::vector<int>& tight) const {
+    std::vector<const IntegerVector6*> vectors;
+    vectors.reserve(tight.size());
+    for (const int k : tight) vectors.push_back(&integer_generators_[k]);
+    return IntegerRank(vectors) == rank_ - 1;
   }
 
   [[nodiscard]] bool empty() const { return facets_.empty(); }

@@ -41,7 +41,6 @@ using internal::SingleLanes;
 constexpr int kGroups = internal::kVectorRegisters >= 32 ? 4 : 2;
 constexpr Eigen::Index kPassSamples = kLanes * kGroups;
 
-
 // Whether some lane of a 16-, 32- or 64-byte mask is set, ORing its halves down to two words
 // (extracting 16 lanes one by one cost more than the rows between two checks).
 using Words2 = unsigned long long __attribute__((vector_size(16)));
