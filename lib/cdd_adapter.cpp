@@ -1,5 +1,6 @@
 #include "cdd_adapter.hpp"
 
+#include <cmath>
 #include <mutex>
 
 #include "cdd_handles.hpp"
@@ -27,6 +28,24 @@ class CddLock {
   }
   std::lock_guard<std::mutex> lock_;
 };
+
+// Whether cddlib's floating solution `x` (its variables from x[1]) satisfies every row
+// `b - a . x >= 0` up to kLpRowSlack of the row's magnitude |b| + |a| . |x|: a thousand times
+// the rounding of evaluating the row, far below the 1e-7 by which cddlib's own zero lets it
+// miss one.
+constexpr double kLpRowSlack = 1e-12;
+bool SatisfiesEveryRow(const Eigen::MatrixXd& constraints, const ddf_Arow x) {
+  for (Eigen::Index i = 0; i < constraints.rows(); ++i) {
+    double value = constraints(i, 0), magnitude = std::abs(value);
+    for (Eigen::Index j = 1; j < constraints.cols(); ++j) {
+      const double term = constraints(i, j) * ddf_get_d(x[j]);
+      value += term;
+      magnitude += std::abs(term);
+    }
+    if (!(value >= -kLpRowSlack * magnitude)) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -130,11 +149,15 @@ double LpMaximum(const Eigen::MatrixXd& constraints, const Eigen::VectorXd& obje
   DdfLpHandle lp(ddf_Matrix2LP(problem.get(), &error));
   CFID_DEMAND(error == ddf_NoError && lp != nullptr);
   ddf_LPSolve(lp.get(), ddf_DualSimplex, &error);
-  if (error == ddf_NoError && lp->LPS == ddf_Optimal) return ddf_get_d(lp->optvalue);
+  if (error == ddf_NoError && lp->LPS == ddf_Optimal && SatisfiesEveryRow(constraints, lp->sol)) {
+    return ddf_get_d(lp->optvalue);
+  }
   // The problems posed here are feasible and bounded, so any other outcome is a numerical
   // breakdown of the double precision simplex, as on nearly parallel generators (a friction
-  // pyramid of mu near 1e-6). The same problem in GMP rationals (every double converts exactly)
-  // has the answer, at a few times the cost, on these rare problems only.
+  // pyramid of mu near 1e-6): it stops, or it ends at a point that misses a row by more than
+  // rounding, because its zero is an absolute 1e-7 (its optimum then says nothing). The same
+  // problem in GMP rationals (every double converts exactly) has the answer, at a few times the
+  // cost, on these rare problems only.
   DdMatrixHandle exact(dd_CreateMatrix(rows, cols));
   CFID_DEMAND(exact != nullptr);
   exact->representation = dd_Inequality;

@@ -131,6 +131,33 @@ TEST(LpTest, NearlyParallelGeneratorsAreSolvedWhenTheFloatingSimplexBreaksDown) 
   EXPECT_GE(LpSeparation(span, w), face.Violation(w) - kTolerance);
 }
 
+// The membership campaign's reading 2,341,637 (bench/agreement.cpp, seed 1): on two pyramids of
+// mu ~ 5e-6 cddlib's double simplex ended "optimal" at a y that misses a generator's row by
+// 1.6e-9, with a separation of 6e-9 that is only that miss; the reading is 7.5e-7 inside the
+// exact face form's facet. Such a solution is solved again in rationals.
+TEST(LpTest, ASolutionThatMissesARowIsSolvedAgainExactly) {
+  Contact a;
+  a.point = Vector3(-4.4997206460573, 2.8323533694217451, 3.4598492758140456);
+  a.normal = Vector3(-0.39925011325804877, -0.2689397852831501, 0.87651054697321718);
+  a.mu = 4.7022944369444515e-06;
+  Contact b;
+  b.point = Vector3(3.183765042274028, -1.3634581563621195, -2.2291016053254262);
+  b.normal = Vector3(0.36513003226658253, 0.70564014097436567, 0.60724957882462272);
+  b.mu = 4.479221377329845e-06;
+  const ContactFormation formation("tiny-mu-inside", {a, b});
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  const Wrench g = (Wrench() << -0.099678035476977039, -0.60375380682042601, -1.3644077471938159,
+                    -3.5148543165086528, 1.4559396526729074, -4.944909042575703).finished();
+  const Wrench half_widths = (Wrench() << 0.19738500750205165, 0.04316518238576416, 0.18444371643007945,
+                              0.051395425936031511, 0.63865148792314752, 0.19326043093084727).finished();
+  const Weight Q = half_widths.cwiseInverse().cwiseAbs2().asDiagonal();
+  const Wrench w = -WeightedHull(span.generators, Q, face.dimension()).Project(g);
+  const double scale = g.cwiseAbs().maxCoeff() + half_widths.maxCoeff();
+  ASSERT_LT((face.inequalities() * w).maxCoeff(), -1e-7 * scale);
+  EXPECT_LE(LpSeparation(span, w), 1e-9 * scale);
+}
+
 TEST(LpTest, RejectsNonFiniteWrench) {
   const SpanForm span = MakeSpanForm(PaperVertexFace(0.3));
   Wrench w = Wrench::Zero();
