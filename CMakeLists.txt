@@ -83,3 +83,28 @@ endif()
 if(CFID_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# `cmake --install build [--prefix P]`: the headers, libcfid, the cfid command, a CMake package
+# (find_package(cfid CONFIG) then cfid::cfid) and a pkg-config file, all relocatable.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CFID_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cfid)
+install(DIRECTORY include/cfid DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cfid EXPORT cfidTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS cfid_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT cfidTargets NAMESPACE cfid:: DESTINATION ${CFID_CMAKE_DIR})
+configure_package_config_file(cmake/cfidConfig.cmake.in ${PROJECT_BINARY_DIR}/cfidConfig.cmake
+                              INSTALL_DESTINATION ${CFID_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/cfidConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/cfidConfig.cmake ${PROJECT_BINARY_DIR}/cfidConfigVersion.cmake
+              cmake/FindCddgmp.cmake
+        DESTINATION ${CFID_CMAKE_DIR})
+set(CFID_PC_CFLAGS "")
+if(CFID_NATIVE)
+  set(CFID_PC_CFLAGS " -march=native")  # as cfid::cfid's users get it (see CFID_NATIVE)
+endif()
+configure_file(cmake/cfid.pc.in ${PROJECT_BINARY_DIR}/cfid.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/cfid.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

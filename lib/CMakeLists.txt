@@ -35,6 +35,7 @@ add_library(cfid
   wrench.cpp
 )
 add_library(cfid::cfid ALIAS cfid)
+target_compile_features(cfid PUBLIC cxx_std_17)
 target_include_directories(cfid PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

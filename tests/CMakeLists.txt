@@ -54,6 +54,14 @@ add_dependencies(identify_cli_test cfid_app)
 add_test(NAME ExampleIdentifyPaper
          COMMAND identify_paper ${PROJECT_SOURCE_DIR}/examples/paper)
 set_tests_properties(ExampleIdentifyPaper PROPERTIES PASS_REGULAR_EXPRESSION "^several vertex-face-x\\+y-\n  also consistent: edge-face-y- edge-face-x\\+ face-face\n")
+# The installed package, used by another project (tests/install_test.cmake). Not in the
+# sanitizer builds: their libcfid.a needs the sanitizer runtimes, which cfid::cfid does not carry.
+if(NOT CFID_SANITIZE AND NOT CFID_BUILD_FUZZERS)
+  add_test(NAME InstallAndUseThePackage
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp/install -DCXX=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+endif()
 cfid_add_test(evaluate_cli_test)
 target_link_libraries(evaluate_cli_test PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(evaluate_cli_test cfid_app)
