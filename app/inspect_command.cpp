@@ -1,4 +1,4 @@
-// cfid inspect LIBRARY [--json]
+// cfid inspect LIBRARY [--json | --format text|json|cdd] [--hypothesis NAME] [-o PREFIX]
 
 #include <iomanip>
 #include <iostream>
@@ -8,8 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cfid/cdd_format.hpp"
+#include "cfid/error.hpp"
 #include "cfid/library.hpp"
 #include "commands.hpp"
+#include "file_io.hpp"
 
 namespace cfid::app {
 namespace {
@@ -17,6 +20,9 @@ namespace {
 struct InspectArgs {
   std::string library;
   bool json = false;
+  std::string format = "text";
+  std::string hypothesis;
+  std::string output;
 };
 
 template <typename Rows>
@@ -47,9 +53,9 @@ std::vector<std::string> Names(const Library& library, const std::vector<std::ui
   return names;
 }
 
-void PrintJson(const Library& library) {
+void PrintJson(const Library& library, const std::vector<std::size_t>& shown) {
   nlohmann::ordered_json hypotheses = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < library.size(); ++i) {
+  for (std::size_t i : shown) {
     const CompiledFormation& f = library.formations()[i];
     nlohmann::ordered_json contacts = nlohmann::ordered_json::array();
     for (const Contact& c : f.formation.contacts()) contacts.push_back(ContactJson(c));
@@ -87,11 +93,11 @@ void PrintNames(const char* title, const std::vector<std::string>& names) {
   for (const std::string& name : names) std::cout << "    " << name << "\n";
 }
 
-void PrintText(const Library& library) {
+void PrintText(const Library& library, const std::vector<std::size_t>& shown) {
   std::cout << std::setprecision(5);
   std::cout << library.size() << " hypotheses; face form A w <= 0, E w = 0 for contact wrenches w"
             << " = [fx fy fz mx my mz]\n";
-  for (std::size_t i = 0; i < library.size(); ++i) {
+  for (std::size_t i : shown) {
     const CompiledFormation& f = library.formations()[i];
     std::cout << "\n" << f.formation.name() << ": " << f.formation.contacts().size()
               << " contacts, dimension " << f.face.dimension() << ", "
@@ -107,16 +113,53 @@ void PrintText(const Library& library) {
   }
 }
 
+// The hypotheses to show: every one, or the one named `name`.
+std::vector<std::size_t> Shown(const Library& library, const InspectArgs& args) {
+  std::vector<std::size_t> shown;
+  for (std::size_t i = 0; i < library.size(); ++i) {
+    if (args.hypothesis.empty() || library.formations()[i].formation.name() == args.hypothesis) shown.push_back(i);
+  }
+  CFID_THROW_UNLESS(!shown.empty(), args.library + ": --hypothesis: no hypothesis named '" + args.hypothesis + "'");
+  return shown;
+}
+
+// cddlib's formats: PREFIX.ine (the face form) and PREFIX.ext (the generators), both or neither.
+void WriteCdd(const ContactFormation& f, const std::string& prefix) {
+  internal::WriteFilesAtomically({{prefix + ".ine", CddInequalities(f), "H-representation"},
+                                  {prefix + ".ext", CddGenerators(f), "V-representation"}});
+}
+
 }  // namespace
 
 void AddInspectCommand(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   CLI::App* cmd = app.add_subcommand("inspect", "Print the hypotheses of a compiled library");
   cmd->add_option("library", args->library, "Compiled library file")->required();
-  cmd->add_flag("--json", args->json, "Print JSON (rows of unit norm) instead of text");
+  CLI::Option* json = cmd->add_flag("--json", args->json, "Print JSON (rows of unit norm): --format json");
+  cmd->add_option("--format", args->format,
+                  "text (default), json, or cdd: one hypothesis's exact face form and generators in "
+                  "cddlib's formats, to PREFIX.ine and PREFIX.ext (needs --hypothesis and -o)")
+      ->check(CLI::IsMember({"text", "json", "cdd"}))
+      ->excludes(json);
+  cmd->add_option("--hypothesis", args->hypothesis, "Show only the hypothesis of this name");
+  cmd->add_option("-o,--output", args->output, "With --format cdd: the files' path without .ine and .ext");
   cmd->callback([args] {
+    if (args->json) args->format = "json";
+    if (args->format == "cdd") {
+      CFID_THROW_UNLESS(!args->hypothesis.empty(), "--format cdd: needs --hypothesis NAME (one cone per file)");
+      CFID_THROW_UNLESS(!args->output.empty(), "--format cdd: needs -o PREFIX (writes PREFIX.ine and PREFIX.ext)");
+    } else {
+      CFID_THROW_UNLESS(args->output.empty(), "-o: only with --format cdd (text and JSON go to standard output)");
+    }
     const Library library = Library::Load(args->library);
-    args->json ? PrintJson(library) : PrintText(library);
+    const std::vector<std::size_t> shown = Shown(library, *args);
+    if (args->format == "cdd") {
+      WriteCdd(library.formations()[shown.front()].formation, args->output);
+    } else if (args->format == "json") {
+      PrintJson(library, shown);
+    } else {
+      PrintText(library, shown);
+    }
   });
 }
 

@@ -1,5 +1,6 @@
 add_library(cfid
   cdd_adapter.cpp
+  cdd_format.cpp
   cone.cpp
   csv.cpp
   contact.cpp

@@ -1,6 +1,6 @@
 #pragma once
 // Owning handles for cddlib's C objects, exact (dd_*) and floating (ddf_*). Private to lib/:
-// only cdd_adapter.cpp includes this header.
+// cdd_adapter.cpp includes it, and tests/cdd_format_test.cpp, which reads files with cddlib.
 
 #include <memory>
 #include <type_traits>

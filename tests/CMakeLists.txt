@@ -22,6 +22,8 @@ cfid_add_test(cone_test)
 cfid_add_test(double_description_test)
 cfid_add_test(exact_predicates_test)
 cfid_add_test(lp_test)
+cfid_add_test(cdd_format_test)
+target_link_libraries(cdd_format_test PRIVATE Cddgmp::Cddgmp)  # cddlib's reader checks the files
 cfid_add_test(nnls_test)
 cfid_add_test(distance_test)
 cfid_add_test(polyhedron_test)

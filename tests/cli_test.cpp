@@ -128,6 +128,42 @@ TEST(CliTest, InspectJsonPrintsNineHypothesesWithUnitRows) {
   EXPECT_EQ(hypotheses[0]["neighbours"].size(), 8u);
 }
 
+TEST(CliTest, InspectWritesOneConeInCddlibsFormats) {
+  const std::string library = CompilePaper();
+  const std::string prefix = TestPath("edge-face");
+  const std::vector<std::string> args = {"inspect", library, "--hypothesis", "edge-face-x+", "--format", "cdd",
+                                         "-o", prefix};
+  const Outcome o = RunCfid(args);
+  ASSERT_TRUE(o.exited && o.status == 0) << Describe(args, o);
+  EXPECT_EQ(o.out, "");
+  const std::string ine = ReadTestFile(prefix + ".ine"), ext = ReadTestFile(prefix + ".ext");
+  // A 5-dimensional cone: 36 facets and one equality, the 37th row (tests/cdd_format_test.cpp
+  // reads such files back with cddlib).
+  EXPECT_EQ(ine.rfind("* cfid: face form", 0), 0u) << ine;
+  EXPECT_NE(ine.find("\nH-representation\nlinearity 1 37\nbegin\n 37 7 rational\n"), std::string::npos) << ine;
+  EXPECT_NE(ext.find("\nV-representation\nbegin\n 16 7 rational\n"), std::string::npos) << ext;
+  EXPECT_EQ(ine.substr(ine.size() - 4), "end\n");
+  EXPECT_EQ(ext.substr(ext.size() - 4), "end\n");
+}
+
+TEST(CliTest, InspectRefusesABadHypothesisOrFormat) {
+  const std::string library = CompilePaper();
+  const std::string prefix = TestPath("cone");
+  EXPECT_TRUE(FailsWith({"inspect", library, "--hypothesis", "nope"}, {library, "--hypothesis", "nope"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--hypothesis", "nope", "--format", "cdd", "-o", prefix},
+                        {"--hypothesis", "nope"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--format", "cdd", "-o", prefix}, {"--format cdd", "--hypothesis"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--format", "cdd", "--hypothesis", "face-face"}, {"--format cdd", "-o"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--format", "xml"}, {"--format", "xml"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--json", "--format", "cdd"}, {"--json", "--format"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "-o", prefix}, {"-o", "--format cdd"}));
+  EXPECT_TRUE(FailsWith({"inspect", library, "--hypothesis", "face-face", "--format", "cdd", "-o",
+                         TestPath("missing-folder/cone")},
+                        {"missing-folder/cone.ine"}));
+  EXPECT_EQ(testing::ListDir(testing::TestDir()),
+            (std::vector<std::string>{"paper.cfidlib", "stderr.txt", "stdout.txt"}));
+}
+
 TEST(CliTest, InspectTextSucceeds) {
   const std::string library = CompilePaper();
   const Outcome o = RunCfid({"inspect", library});

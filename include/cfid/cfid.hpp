@@ -5,6 +5,7 @@
 /// identification and tracking, the file formats, and the evaluation. Each header below also
 /// stands alone.
 
+#include "cfid/cdd_format.hpp"
 #include "cfid/cone.hpp"
 #include "cfid/contact.hpp"
 #include "cfid/distance.hpp"

@@ -1,0 +1,54 @@
+#include "cfid/cdd_format.hpp"
+
+#include <sstream>
+
+#include "exact_face_form.hpp"
+
+namespace cfid {
+namespace {
+
+// The comment line: the name with control characters (a newline would end the comment) as spaces.
+std::string Comment(const std::string& name, const char* what) {
+  std::string line = "* cfid: " + std::string(what) + " of hypothesis ";
+  for (char c : name) line += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
+  return line + "\n";
+}
+
+// One row `[0, sign * v]`.
+void WriteRow(std::ostringstream& out, const internal::RationalVector6& v, int sign) {
+  out << " 0";
+  for (const mpq_class& x : v) out << " " << mpq_class(sign * x).get_str();
+  out << "\n";
+}
+
+}  // namespace
+
+std::string CddInequalities(const ContactFormation& formation) {
+  const internal::RationalFaceRows rows =
+      *internal::ExactFaceRows(formation, internal::ExactMethod::kAuto);  // kAuto always answers
+  const std::size_t a = rows.inequalities.size(), e = rows.equalities.size();
+  std::ostringstream out;
+  out << Comment(formation.name(), "face form A w <= 0, E w = 0 (E as linearity rows)") << "H-representation\n";
+  if (e > 0) {
+    out << "linearity " << e;
+    for (std::size_t i = 0; i < e; ++i) out << " " << a + i + 1;  // 1-based
+    out << "\n";
+  }
+  out << "begin\n " << a + e << " 7 rational\n";
+  for (const internal::RationalVector6& row : rows.inequalities) WriteRow(out, row, -1);
+  for (const internal::RationalVector6& row : rows.equalities) WriteRow(out, row, -1);
+  out << "end\n";
+  return out.str();
+}
+
+std::string CddGenerators(const ContactFormation& formation) {
+  const std::vector<internal::RationalVector6> generators = internal::ExactGenerators(formation);
+  std::ostringstream out;
+  out << Comment(formation.name(), "generators h = [d ; r x d] as rays") << "V-representation\nbegin\n "
+      << generators.size() << " 7 rational\n";
+  for (const internal::RationalVector6& h : generators) WriteRow(out, h, 1);
+  out << "end\n";
+  return out.str();
+}
+
+}  // namespace cfid
