@@ -166,6 +166,10 @@ void WriteFormation(ByteWriter& out, const CompiledFormation& compiled) {
 }
 
 constexpr std::size_t kContactBytes = 1 + 3 * 8 + 3 * 8 + 8 + 4 + 1 + 3 * 8;
+// How far a stored generator may be from the one its contacts give, relative to their size: the
+// pyramid edges' cos and sin may round differently in another machine's libm (an ulp or two),
+// far below this; a corrupt value is far above it.
+constexpr double kGeneratorTolerance = 1e-9;
 constexpr std::size_t kRowBytes = 6 * 8;
 
 CompiledFormation ReadFormation(ByteReader& in) {
@@ -203,22 +207,28 @@ CompiledFormation ReadFormation(ByteReader& in) {
     E.resize(in.Count(kRowBytes), 6);
     in.Doubles(E);
   }
+  std::optional<ContactFormation> formation;
+  std::vector<FaceForm> dominant_faces;
+  std::optional<FaceForm> face;
   try {
-    ContactFormation formation(name, std::move(contacts),
-                               has_offset != 0 ? std::optional<Vector3>(offset) : std::nullopt);
-    if (generators.cols() != formation.generator_count()) {
-      in.Fail("hypothesis " + Printable(name) +
-              " has a generator count that does not match its contacts");
-    }
-    std::vector<FaceForm> dominant_faces;
+    formation.emplace(name, std::move(contacts), has_offset != 0 ? std::optional<Vector3>(offset) : std::nullopt);
     for (auto& [A, E] : dominant) dominant_faces.emplace_back(std::move(A), std::move(E));
-    return CompiledFormation{std::move(formation), SpanForm{std::move(generators)},
-                             FaceForm(std::move(inequalities), std::move(equalities)),
-                             arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating,
-                             std::move(dominant_faces)};
+    face.emplace(std::move(inequalities), std::move(equalities));
   } catch (const Error& e) {
     in.Fail("hypothesis " + Printable(name) + ": " + e.what());
   }
+  if (generators.cols() != formation->generator_count()) {
+    in.Fail("hypothesis " + Printable(name) + " has a generator count that does not match its contacts");
+  }
+  // The generators are its contacts' friction pyramids, computed again here: a checksummed
+  // file whose generators are not (rewritten with a matching CRC) would otherwise reach the
+  // identifier's geometry with wrenches of any size.
+  const GeneratorMatrix expected = MakeSpanForm(*formation).generators;
+  if (!((generators - expected).cwiseAbs().maxCoeff() <= kGeneratorTolerance * (1 + expected.cwiseAbs().maxCoeff()))) {
+    in.Fail("hypothesis " + Printable(name) + " has generators that are not its contacts' friction pyramids");
+  }
+  return CompiledFormation{std::move(*formation), SpanForm{std::move(generators)}, std::move(*face),
+                           arithmetic == 0 ? Arithmetic::kExact : Arithmetic::kFloating, std::move(dominant_faces)};
 }
 
 

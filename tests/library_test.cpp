@@ -375,6 +375,31 @@ TEST(LibraryTest, RefusesDominantConesThatDoNotMatchTheContacts) {
       {"edge-face", "dominant-contact cone of dimension 0", "dimension 5"}));
 }
 
+// The library fuzzer's finding (fuzz/corpus/library/generator-not-its-contacts): a file with a
+// valid checksum whose generator held 3.8e307 loaded, and the specific method's solid angle of
+// that cone came out 0, an internal error. The loader now computes the generators again from the
+// contacts; a file whose generators are not those is refused.
+TEST(LibraryTest, RefusesGeneratorsThatAreNotTheContactsPyramids) {
+  for (const double factor : {1e300, 1 + 1e-6}) {
+    std::vector<CompiledFormation> formations = SmallLibrary().formations();
+    formations[1].span.generators(3, 2) *= factor;
+    const Library doctored(formations, SmallLibrary().nesting(), SmallLibrary().neighbours(),
+                           SmallLibrary().dominant_share());
+    const std::string path = TestPath("doctored.cfidlib");
+    doctored.Save(path);
+    EXPECT_TRUE(ThrowsErrorWith([&] { (void)Library::Load(path); },
+                                {path, formations[1].formation.name(), "not its contacts' friction pyramids"}))
+        << "factor " << factor;
+  }
+  // Rounding far below the tolerance (a last-bit difference of another machine's cos and sin)
+  // is not corruption.
+  std::vector<CompiledFormation> formations = SmallLibrary().formations();
+  formations[1].span.generators(3, 2) *= 1 + 1e-15;
+  const std::string path = TestPath("rounded.cfidlib");
+  Library(formations, SmallLibrary().nesting(), SmallLibrary().neighbours(), SmallLibrary().dominant_share()).Save(path);
+  EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
+}
+
 TEST(LibraryTest, RejectsMissingFile) {
   const std::string path = TestPath("no-such-library.cfidlib");
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)Library::Load(path); }, {path, "cannot open"}));
