@@ -15,6 +15,9 @@ option(CFID_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # (any report aborts), so it is a build of its own: scripts/build-asan.sh's build-asan, where the
 # fuzz targets and the whole suite under the sanitizers share one compile of the library.
 option(CFID_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+# The Python module (python/, pybind11). Not in the sanitizer and fuzzer builds: a module built
+# with the sanitizers loads into python3 only with their runtimes preloaded.
+option(CFID_BUILD_PYTHON "Build the Python module cfid (pybind11)" ON)
 # The batched face-form kernel is written for the compiler to vectorise; -march=native lets it
 # use the machine's widest vectors (AVX2, AVX-512). It is a PUBLIC option of the cfid target
 # (lib/CMakeLists.txt): Eigen's fixed-size types change alignment with the instruction set, so
@@ -42,6 +45,10 @@ set(CFID_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefi
 if(CFID_SANITIZE)
   add_compile_options(-fsanitize=${CFID_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${CFID_SANITIZE})
+endif()
+set(CFID_PYTHON_MODULE OFF)
+if(CFID_BUILD_PYTHON AND NOT CFID_SANITIZE AND NOT CFID_BUILD_FUZZERS)
+  set(CFID_PYTHON_MODULE ON)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -75,6 +82,12 @@ add_subdirectory(examples)
 
 if(CFID_BUILD_TESTS)
   enable_testing()
+endif()
+# Before tests/: the package test installs the module too and imports it from the prefix.
+if(CFID_PYTHON_MODULE)
+  add_subdirectory(python)
+endif()
+if(CFID_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(CFID_BUILD_BENCH)

@@ -46,3 +46,10 @@ target_link_libraries(cfid
 if(CFID_NATIVE)
   target_compile_options(cfid PUBLIC -march=native)
 endif()
+# The Python module (a shared object) links this static library: position-independent code then,
+# without semantic interposition, so that calls inside the library are still bound (and inlined)
+# as in an executable.
+if(CFID_PYTHON_MODULE)
+  set_target_properties(cfid PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(cfid PRIVATE -fno-semantic-interposition)
+endif()

@@ -10,6 +10,7 @@ packages=(
   gnuplot-nox libglpk-dev python3
   libopenmpi-dev openmpi-bin
   clang-14 libclang-rt-14-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
 )
 
 missing=()

@@ -62,6 +62,8 @@ if(NOT CFID_SANITIZE AND NOT CFID_BUILD_FUZZERS)
   add_test(NAME InstallAndUseThePackage
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp/install -DCXX=${CMAKE_CXX_COMPILER}
+                   -DPYTHON=${CFID_PYTHON_EXECUTABLE}
+                   -DPYTHON_DIR=${CFID_PYTHON_INSTALL_DIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 endif()
 cfid_add_test(evaluate_cli_test)

@@ -1,8 +1,10 @@
 # The installed package from another project's side (ctest's InstallAndUseThePackage): installs
 # the build into a fresh prefix, then builds examples/cpp against it with find_package(cfid) and,
-# separately, with pkg-config's flags and the umbrella header, runs both programs and the
-# installed cfid command on the bundled example, and checks their answers.
-# Usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... -P install_test.cmake
+# separately, with pkg-config's flags and the umbrella header, runs both programs, the installed
+# cfid command and (when built) the installed Python module on the bundled example, and checks
+# their answers.
+# Usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DPYTHON=python3
+#        -DPYTHON_DIR=lib/python3.X/dist-packages] -P install_test.cmake
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "install_test.cmake: ${var} is not set")
@@ -53,4 +55,18 @@ run(${prefix}/bin/cfid compile ${SOURCE_DIR}/examples/paper/hypotheses.json -o $
 run(${prefix}/bin/cfid inspect ${WORK_DIR}/paper.cfidlib --json)
 if(NOT run_output MATCHES "\"name\": *\"face-face\"")
   message(FATAL_ERROR "the installed cfid inspect printed:\n${run_output}")
+endif()
+
+# The installed Python module, from the prefix alone.
+if(PYTHON)
+  set(ENV{PYTHONPATH} ${prefix}/${PYTHON_DIR})
+  # Lines, not semicolons: run() passes its arguments on as a CMake list.
+  run(${PYTHON} -c "import cfid, numpy
+library = cfid.Library.load('${WORK_DIR}/paper.cfidlib')
+identifier = cfid.Identifier(library, cfid.load_sensor('${SOURCE_DIR}/examples/paper/sensor-vertex-face.json'))
+record = identifier.identify(numpy.array([0.2225, 0.5607, -17.1993, 73.5517, 20.3376, 3.1301]))[0]
+print(cfid.__file__, record['case'], record['best'])")
+  if(NOT run_output MATCHES "^${prefix}/${PYTHON_DIR}/cfid[^ ]*\\.so several vertex-face-x\\+y-")
+    message(FATAL_ERROR "the installed Python module answered:\n${run_output}")
+  endif()
 endif()
