@@ -1,4 +1,4 @@
-// cfid inspect LIBRARY [--json | --format text|json|cdd] [--hypothesis NAME] [-o PREFIX]
+// cfid inspect LIBRARY [--json | --format text|summary|json|cdd] [--hypothesis NAME] [-o PREFIX]
 
 #include <iomanip>
 #include <iostream>
@@ -113,6 +113,20 @@ void PrintText(const Library& library, const std::vector<std::size_t>& shown) {
   }
 }
 
+// A line per formation: its sizes in aligned columns, then its name (last: generated names run
+// to 200 characters).
+void PrintSummary(const Library& library, const std::vector<std::size_t>& shown) {
+  std::cout << library.size() << " hypotheses; face form A w <= 0, E w = 0\n"
+            << "contacts  dimension  generators  inequalities  equalities  arithmetic  name\n";
+  for (std::size_t i : shown) {
+    const CompiledFormation& f = library.formations()[i];
+    std::cout << std::setw(8) << f.formation.contacts().size() << "  " << std::setw(9) << f.face.dimension() << "  "
+              << std::setw(10) << f.span.generators.cols() << "  " << std::setw(12) << f.face.inequalities().rows()
+              << "  " << std::setw(10) << f.face.equalities().rows() << "  " << std::left << std::setw(10)
+              << to_string(f.arithmetic) << std::right << "  " << f.formation.name() << "\n";
+  }
+}
+
 // The hypotheses to show: every one, or the one named `name`.
 std::vector<std::size_t> Shown(const Library& library, const InspectArgs& args) {
   std::vector<std::size_t> shown;
@@ -137,9 +151,10 @@ void AddInspectCommand(CLI::App& app) {
   cmd->add_option("library", args->library, "Compiled library file")->required();
   CLI::Option* json = cmd->add_flag("--json", args->json, "Print JSON (rows of unit norm): --format json");
   cmd->add_option("--format", args->format,
-                  "text (default), json, or cdd: one hypothesis's exact face form and generators in "
-                  "cddlib's formats, to PREFIX.ine and PREFIX.ext (needs --hypothesis and -o)")
-      ->check(CLI::IsMember({"text", "json", "cdd"}))
+                  "text (default: every row), summary (a line per hypothesis), json, or cdd: one "
+                  "hypothesis's exact face form and generators in cddlib's formats, to PREFIX.ine and "
+                  "PREFIX.ext (needs --hypothesis and -o)")
+      ->check(CLI::IsMember({"text", "summary", "json", "cdd"}))
       ->excludes(json);
   cmd->add_option("--hypothesis", args->hypothesis, "Show only the hypothesis of this name");
   cmd->add_option("-o,--output", args->output, "With --format cdd: the files' path without .ine and .ext");
@@ -149,7 +164,7 @@ void AddInspectCommand(CLI::App& app) {
       CFID_THROW_UNLESS(!args->hypothesis.empty(), "--format cdd: needs --hypothesis NAME (one cone per file)");
       CFID_THROW_UNLESS(!args->output.empty(), "--format cdd: needs -o PREFIX (writes PREFIX.ine and PREFIX.ext)");
     } else {
-      CFID_THROW_UNLESS(args->output.empty(), "-o: only with --format cdd (text and JSON go to standard output)");
+      CFID_THROW_UNLESS(args->output.empty(), "-o: only with --format cdd (the other formats go to standard output)");
     }
     const Library library = Library::Load(args->library);
     const std::vector<std::size_t> shown = Shown(library, *args);
@@ -157,6 +172,8 @@ void AddInspectCommand(CLI::App& app) {
       WriteCdd(library.formations()[shown.front()].formation, args->output);
     } else if (args->format == "json") {
       PrintJson(library, shown);
+    } else if (args->format == "summary") {
+      PrintSummary(library, shown);
     } else {
       PrintText(library, shown);
     }

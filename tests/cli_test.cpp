@@ -128,6 +128,24 @@ TEST(CliTest, InspectJsonPrintsNineHypothesesWithUnitRows) {
   EXPECT_EQ(hypotheses[0]["neighbours"].size(), 8u);
 }
 
+TEST(CliTest, InspectSummaryPrintsALinePerHypothesis) {
+  const std::string library = CompilePaper();
+  const Outcome o = RunCfid({"inspect", library, "--format", "summary"});
+  ASSERT_TRUE(o.exited && o.status == 0) << Describe({"inspect", library, "--format", "summary"}, o);
+  std::vector<std::string> lines;
+  for (std::size_t start = 0, end; (end = o.out.find('\n', start)) != std::string::npos; start = end + 1) {
+    lines.push_back(o.out.substr(start, end - start));
+  }
+  ASSERT_EQ(lines.size(), 11u) << o.out;  // a title, the column names, nine hypotheses
+  EXPECT_EQ(lines[1], "contacts  dimension  generators  inequalities  equalities  arithmetic  name");
+  EXPECT_EQ(lines[2], "       4          6          32           132           0  exact       face-face");
+  EXPECT_EQ(lines[10], "       1          3           8             8           3  exact       vertex-face-x-y-");
+  const Outcome one = RunCfid({"inspect", library, "--format", "summary", "--hypothesis", "edge-face-x+"});
+  EXPECT_NE(one.out.find("       2          5          16            36           1  exact       edge-face-x+\n"),
+            std::string::npos)
+      << one.out;
+}
+
 TEST(CliTest, InspectWritesOneConeInCddlibsFormats) {
   const std::string library = CompilePaper();
   const std::string prefix = TestPath("edge-face");
