@@ -86,7 +86,7 @@ IdentifyOptions MakeIdentifyOptions(const std::string& method, int samples, std:
   return options;
 }
 
-// The Identifier with the Library it was built from, kept alive as long as the Identifier.
+// An Identifier (it copies what it needs of the Library, which may go).
 struct PyIdentifier {
   PyIdentifier(const Library& library, const SensorModel& sensor, const IdentifyOptions& options,
                const std::vector<ContactFormation>& uncompiled)
