@@ -97,6 +97,8 @@ nlohmann::ordered_json ToJson(const Evaluation& e, const EvaluationOptions& opti
   for (std::size_t t = 0; t < e.names.size(); ++t) {
     const FormationScore& f = e.formations[t];
     nlohmann::ordered_json item = {{"name", e.names[t]},
+                                   {"label", e.labels[t].empty() ? nlohmann::ordered_json(nullptr)
+                                                                 : nlohmann::ordered_json(e.labels[t])},
                                    {"readings", f.readings},
                                    {"correct", f.correct},
                                    {"accuracy", Share(f.correct, f.readings)}};
@@ -158,14 +160,18 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
               "equal-width bins of the answer's confidence; log loss -ln P(true); precision of the "
               "answers of case unique)\n",
               e.feature_sets.size(), kCalibrationBins);
+  // Each formation by its label when it has one (generated names run to 200 characters; the
+  // JSON output has both).
+  std::vector<std::string> shown;
+  for (std::size_t t = 0; t < e.names.size(); ++t) shown.push_back(e.labels[t].empty() ? e.names[t] : e.labels[t]);
   std::size_t width = 4;
-  for (const std::string& name : e.names) width = std::max(width, name.size());
+  for (const std::string& name : shown) width = std::max(width, name.size());
   const int w = static_cast<int>(width);
   std::printf("\n%-*s  %8s  %8s  %9s  %8s\n", w + 4, "true formation", "readings", "accuracy",
               "ambiguous", "the rest");
   for (std::size_t t = 0; t < e.names.size(); ++t) {
     const FormationScore& f = e.formations[t];
-    std::printf("%2zu  %-*s  %8zu  %8.4f", t, w, e.names[t].c_str(), f.readings,
+    std::printf("%2zu  %-*s  %8zu  %8.4f", t, w, shown[t].c_str(), f.readings,
                 Share(f.correct, f.readings));
     if (has_ambiguity && f.readings > f.ambiguous) {
       std::printf("  %9zu  %8.4f", f.ambiguous, Share(f.unambiguous_correct, f.readings - f.ambiguous));

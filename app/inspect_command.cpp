@@ -1,5 +1,6 @@
 // cfid inspect LIBRARY [--json | --format text|summary|json|cdd] [--hypothesis NAME] [-o PREFIX]
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -60,6 +61,8 @@ void PrintJson(const Library& library, const std::vector<std::size_t>& shown) {
     nlohmann::ordered_json contacts = nlohmann::ordered_json::array();
     for (const Contact& c : f.formation.contacts()) contacts.push_back(ContactJson(c));
     hypotheses.push_back({{"name", f.formation.name()},
+                          {"label", f.formation.label().empty() ? nlohmann::ordered_json(nullptr)
+                                                                : nlohmann::ordered_json(f.formation.label())},
                           {"dimension", f.face.dimension()},
                           {"arithmetic", to_string(f.arithmetic)},
                           {"contacts", std::move(contacts)},
@@ -99,7 +102,8 @@ void PrintText(const Library& library, const std::vector<std::size_t>& shown) {
             << " = [fx fy fz mx my mz]\n";
   for (std::size_t i : shown) {
     const CompiledFormation& f = library.formations()[i];
-    std::cout << "\n" << f.formation.name() << ": " << f.formation.contacts().size()
+    std::cout << "\n" << f.formation.name() << (f.formation.label().empty() ? "" : " [" + f.formation.label() + "]")
+              << ": " << f.formation.contacts().size()
               << " contacts, dimension " << f.face.dimension() << ", "
               << f.span.generators.cols() << " generators, " << f.face.inequalities().rows()
               << " inequalities, " << f.face.equalities().rows() << " equalities ("
@@ -113,17 +117,25 @@ void PrintText(const Library& library, const std::vector<std::size_t>& shown) {
   }
 }
 
-// A line per formation: its sizes in aligned columns, then its name (last: generated names run
-// to 200 characters).
+// A line per formation: its sizes in aligned columns, its label (when some formation shown has
+// one; padded to the longest) and its name (last: generated names run to 200 characters).
 void PrintSummary(const Library& library, const std::vector<std::size_t>& shown) {
+  std::size_t label_width = 0;
+  for (std::size_t i : shown) label_width = std::max(label_width, library.formations()[i].formation.label().size());
+  if (label_width > 0) label_width = std::max<std::size_t>(label_width, 5);
+  const int width = static_cast<int>(label_width);
   std::cout << library.size() << " hypotheses; face form A w <= 0, E w = 0\n"
-            << "contacts  dimension  generators  inequalities  equalities  arithmetic  name\n";
+            << "contacts  dimension  generators  inequalities  equalities  arithmetic  ";
+  if (width > 0) std::cout << std::left << std::setw(width) << "label" << std::right << "  ";
+  std::cout << "name\n";
   for (std::size_t i : shown) {
     const CompiledFormation& f = library.formations()[i];
     std::cout << std::setw(8) << f.formation.contacts().size() << "  " << std::setw(9) << f.face.dimension() << "  "
               << std::setw(10) << f.span.generators.cols() << "  " << std::setw(12) << f.face.inequalities().rows()
               << "  " << std::setw(10) << f.face.equalities().rows() << "  " << std::left << std::setw(10)
-              << to_string(f.arithmetic) << std::right << "  " << f.formation.name() << "\n";
+              << to_string(f.arithmetic) << "  ";
+    if (width > 0) std::cout << std::setw(width) << f.formation.label() << "  ";
+    std::cout << std::right << f.formation.name() << "\n";
   }
 }
 

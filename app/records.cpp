@@ -20,6 +20,11 @@ nlohmann::ordered_json FiniteOrNull(const std::optional<double>& value) {
                                                     : nlohmann::ordered_json(nullptr);
 }
 
+// A formation's label, or null when it has none.
+nlohmann::ordered_json LabelOrNull(const std::string& label) {
+  return label.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(label);
+}
+
 // How many of `size` items a record lists: the `top` first (all for 0). With hundreds of
 // formations, writing every one costs more than identifying the reading.
 std::size_t Listed(std::size_t size, int top) {
@@ -30,6 +35,7 @@ std::size_t Listed(std::size_t size, int top) {
 nlohmann::ordered_json HypothesisJson(const Identifier& identifier, const HypothesisResult& h,
                                       const std::optional<double>& confidence) {
   return {{"name", identifier.name(h.hypothesis)},
+          {"label", LabelOrNull(identifier.label(h.hypothesis))},
           {"dimension", h.dimension},
           {"nominal_in_cone", h.nominal_in_cone},
           {"box_feasible", OrNull(h.box_feasible)},

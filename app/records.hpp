@@ -13,10 +13,11 @@ namespace cfid::app {
 
 /// The record of reading `index`: `index`, `case`, `best`, `also_consistent`,
 /// `best_feature_set`, `feature_sets` and `hypotheses` (ranked best first; per hypothesis
-/// `name`, `dimension`, `nominal_in_cone`, `box_feasible`, `d_min`, `d_min_box`, `d_noise`,
-/// `fit`, `log_likelihood`, `confidence`, null where the case did not compute it). The SPEC's
+/// `name`, `label` (null for a formation without one), `dimension`, `nominal_in_cone`,
+/// `box_feasible`, `d_min`, `d_min_box`, `d_noise`, `fit`, `log_likelihood`, `confidence`, null
+/// where the case did not compute it). The SPEC's
 /// fields, and cfid's additions: also_consistent, best_feature_set, feature_sets, and per
-/// hypothesis dimension, d_min_box, d_noise, fit and log_likelihood.
+/// hypothesis label, dimension, d_min_box, d_noise, fit and log_likelihood.
 /// @param top list only the `top` best hypotheses and feature sets; 0 lists all (with hundreds
 ///   of formations, writing every one costs more than identifying the reading)
 [[nodiscard]] std::string ResultRecord(const Identifier& identifier, const IdentifyResult& result,

@@ -1,5 +1,6 @@
 #include "cfid/contact.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -94,9 +95,14 @@ Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& c) {
 }
 
 ContactFormation::ContactFormation(std::string name, std::vector<Contact> contacts,
-                                   std::optional<Vector3> orientation_offset)
-    : name_(std::move(name)), contacts_(std::move(contacts)), orientation_offset_(std::move(orientation_offset)) {
+                                   std::optional<Vector3> orientation_offset, std::string label)
+    : name_(std::move(name)),
+      contacts_(std::move(contacts)),
+      orientation_offset_(std::move(orientation_offset)),
+      label_(std::move(label)) {
   CFID_THROW_UNLESS(!name_.empty(), "name: must be a non-empty string");
+  const std::string label_problem = LabelProblem(label_);
+  CFID_THROW_UNLESS(label_problem.empty(), "label: " + label_problem);
   CFID_THROW_UNLESS(!orientation_offset_ || orientation_offset_->allFinite(),
                     "pose.rotation_offset: must be finite");
   CFID_THROW_UNLESS(!contacts_.empty(), "contacts: a contact formation needs at least one contact");
@@ -104,6 +110,14 @@ ContactFormation::ContactFormation(std::string name, std::vector<Contact> contac
     const std::string problem = ContactProblem(contacts_[j]);
     CFID_THROW_UNLESS(problem.empty(), "contacts[" + std::to_string(j) + "]." + problem);
   }
+}
+
+std::string LabelProblem(const std::string& label) {
+  if (label.size() > kMaxLabelLength) return "longer than " + std::to_string(kMaxLabelLength) + " bytes";
+  if (std::any_of(label.begin(), label.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+    return "must not contain control characters";
+  }
+  return "";
 }
 
 std::string FeatureSetName(const std::string& formation_name) {

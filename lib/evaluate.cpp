@@ -233,7 +233,10 @@ Evaluation Evaluate(const Library& library, const SensorModel& sensor,
   }
   const Identifier identifier(library, {}, sensor, options.identify);
   Evaluation result;
-  for (std::size_t i = 0; i < identifier.size(); ++i) result.names.push_back(identifier.name(i));
+  for (std::size_t i = 0; i < identifier.size(); ++i) {
+    result.names.push_back(identifier.name(i));
+    result.labels.push_back(identifier.label(i));
+  }
   const std::size_t n = identifier.size();
   result.confusion.assign(n, std::vector<std::size_t>(n, 0));
   result.formations.assign(n, FormationScore{});

@@ -92,7 +92,7 @@ std::vector<ContactFormation> ParseHypotheses(const std::string& text, const std
   std::map<std::string, std::size_t> first_index;
   for (std::size_t i = 0; i < count; ++i) {
     const JsonField item = list[i];
-    item.RequireObject({"name", "pose", "contacts"});
+    item.RequireObject({"name", "label", "pose", "contacts"});
     std::optional<Vector3> orientation_offset;
     if (const auto pose = item.Optional("pose")) orientation_offset = ReadOrientationOffset(*pose);
     const std::string name = item["name"].String();
@@ -112,7 +112,13 @@ std::vector<ContactFormation> ParseHypotheses(const std::string& text, const std
     std::vector<Contact> parsed;
     parsed.reserve(n);
     for (std::size_t j = 0; j < n; ++j) parsed.push_back(ReadContact(contacts[j], defaults));
-    formations.emplace_back(name, std::move(parsed), orientation_offset);
+    std::string label;
+    if (const auto field = item.Optional("label")) {
+      label = field->String();
+      const std::string problem = LabelProblem(label);
+      if (!problem.empty()) field->Fail(problem);
+    }
+    formations.emplace_back(name, std::move(parsed), orientation_offset, std::move(label));
   }
   return formations;
 }

@@ -524,6 +524,28 @@ std::vector<long long> ShapeKey(const std::vector<Contact>& contacts) {
 
 nlohmann::json Json(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
+// A formation's short label: the environment parts it touches, each with its number of contacts,
+// in the scene's order, then its orientation: `floor(4) + wall_xm(4) @o0`. A part name's control
+// characters become '?'; a label beyond kMaxLabelLength is cut (at a UTF-8 character) with "...".
+std::string ShortLabel(const Scene& scene, const std::vector<ContactFeatures>& features, std::size_t orientation) {
+  std::vector<int> count(scene.environment.size(), 0);
+  for (const ContactFeatures& f : features) ++count[static_cast<std::size_t>(f.part)];
+  std::string label;
+  for (std::size_t p = 0; p < count.size(); ++p) {
+    if (count[p] == 0) continue;
+    if (!label.empty()) label += " + ";
+    for (char c : scene.environment[p].name) label += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
+    label += "(" + std::to_string(count[p]) + ")";
+  }
+  const std::string pose = " @o" + std::to_string(orientation);
+  if (label.size() + pose.size() > kMaxLabelLength) {
+    std::size_t cut = kMaxLabelLength - pose.size() - 3;
+    while (cut > 0 && (static_cast<unsigned char>(label[cut]) & 0xC0) == 0x80) --cut;  // not inside a character
+    label = label.substr(0, cut) + "...";
+  }
+  return label + pose;
+}
+
 }  // namespace
 
 std::string FeatureLabel(const Scene& scene, const ContactFeatures& features) {
@@ -647,9 +669,10 @@ HypothesisSet Hypothesize(const Scene& scene, std::size_t max_hypotheses) {
                             " of " + std::to_string(grid.size()) +
                             " (the limit; --max-hypotheses raises it, a lower resolution gives fewer)");
       bucket.push_back(set.formations.size());
-      set.formations.push_back(
-          {ContactFormation(key + "@o" + std::to_string(o), std::move(contacts), pose.rotation_offset),
-           std::move(features), pose});
+      std::string label = ShortLabel(scene, features, o);
+      set.formations.push_back({ContactFormation(key + "@o" + std::to_string(o), std::move(contacts),
+                                                 pose.rotation_offset, std::move(label)),
+                                std::move(features), pose});
     }
   }
   CFID_THROW_UNLESS(!set.formations.empty(),
@@ -673,7 +696,7 @@ void SaveHypotheses(const std::string& path, const Scene& scene, const Hypothesi
         {"rotation", {Json(r.row(0)), Json(r.row(1)), Json(r.row(2))}},
         {"translation", Json(g.pose.pose.translation)}};
     out << (i == 0 ? "\n" : ",\n") << "    {\n      \"name\": " << nlohmann::json(g.formation.name()).dump()
-        << ",\n      \"pose\": " << pose.dump() << ",\n      \"contacts\": [";
+        << ",\n      \"label\": " << nlohmann::json(g.formation.label()).dump() << ",\n      \"pose\": " << pose.dump() << ",\n      \"contacts\": [";
     const std::vector<Contact>& contacts = g.formation.contacts();
     for (std::size_t j = 0; j < contacts.size(); ++j) {
       const nlohmann::json contact = {{"type", to_string(contacts[j].type)},

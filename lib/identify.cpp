@@ -169,7 +169,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     EnclosingCircularCone bound(span.generators, hull);
     const auto [set, is_new] = feature_sets.emplace(FeatureSetName(formation.name()), feature_sets.size());
     if (is_new) feature_set_names_.push_back(set->first);
-    hypotheses_.push_back(Hypothesis{formation.name(), set->second, compiled != nullptr,
+    hypotheses_.push_back(Hypothesis{formation.name(), formation.label(), set->second, compiled != nullptr,
                                      face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
                                      std::move(dominant), std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull),

@@ -23,10 +23,12 @@ namespace {
 
 // File layout (docs/library-format.md): a 32-byte header, then the payload.
 constexpr char kMagic[8] = {'C', 'F', 'I', 'D', 'L', 'I', 'B', '\0'};
-constexpr std::uint32_t kFormatVersion = 3;
+constexpr std::uint32_t kFormatVersion = 4;
 // Version 1 had no nesting relation, version 2 no neighbour graph.
 constexpr std::uint32_t kVersionBeforeNesting = 1;
 constexpr std::uint32_t kVersionBeforeNeighbours = 2;
+// Version 3 is version 4 without the labels: read as formations without one.
+constexpr std::uint32_t kVersionBeforeLabels = 3;
 constexpr std::size_t kHeaderSize = 32;
 
 // A hypothesis name as messages quote it: control characters (possible in a damaged file) become
@@ -136,6 +138,7 @@ class ByteReader {
 
 void WriteFormation(ByteWriter& out, const CompiledFormation& compiled) {
   out.String(compiled.formation.name());
+  out.String(compiled.formation.label());
   out.U8(compiled.arithmetic == Arithmetic::kExact ? 0 : 1);
   out.U32(static_cast<std::uint32_t>(compiled.formation.contacts().size()));
   for (const Contact& c : compiled.formation.contacts()) {
@@ -172,8 +175,10 @@ constexpr std::size_t kContactBytes = 1 + 3 * 8 + 3 * 8 + 8 + 4 + 1 + 3 * 8;
 constexpr double kGeneratorTolerance = 1e-9;
 constexpr std::size_t kRowBytes = 6 * 8;
 
-CompiledFormation ReadFormation(ByteReader& in) {
+// A formation's record in a file of format `version` (3 or 4).
+CompiledFormation ReadFormation(ByteReader& in, std::uint32_t version) {
   std::string name = in.String();
+  std::string label = version > kVersionBeforeLabels ? in.String() : std::string();
   const std::uint8_t arithmetic = in.U8();
   if (arithmetic > 1) in.Fail("unknown arithmetic code");
   std::vector<Contact> contacts(in.Count(kContactBytes));
@@ -211,7 +216,8 @@ CompiledFormation ReadFormation(ByteReader& in) {
   std::vector<FaceForm> dominant_faces;
   std::optional<FaceForm> face;
   try {
-    formation.emplace(name, std::move(contacts), has_offset != 0 ? std::optional<Vector3>(offset) : std::nullopt);
+    formation.emplace(name, std::move(contacts), has_offset != 0 ? std::optional<Vector3>(offset) : std::nullopt,
+                      std::move(label));
     for (auto& [A, E] : dominant) dominant_faces.emplace_back(std::move(A), std::move(E));
     face.emplace(std::move(inequalities), std::move(equalities));
   } catch (const Error& e) {
@@ -322,7 +328,7 @@ Library ParseLibrary(const std::string& bytes, const std::string& path) {
                 "needs (it reads version " + std::to_string(kFormatVersion) +
                 "); recompile the hypotheses with cfid compile");
   }
-  if (version != kFormatVersion) {
+  if (version != kFormatVersion && version != kVersionBeforeLabels) {
     throw Error(path + ": library format version " + std::to_string(version) +
                 " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
                 "); recompile the hypotheses");
@@ -349,7 +355,7 @@ Library ParseLibrary(const std::string& bytes, const std::string& path) {
   std::vector<CompiledFormation> formations;
   const std::uint32_t count = in.Count(1);
   formations.reserve(count);
-  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
+  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in, version));
   auto read_lists = [&] {
     std::vector<std::vector<std::uint32_t>> lists(count);
     for (std::vector<std::uint32_t>& list : lists) {
@@ -462,7 +468,7 @@ std::vector<CompiledFormation> ParseFormations(const std::string& bytes, const s
   std::vector<CompiledFormation> formations;
   const std::uint32_t count = in.Count(1);
   formations.reserve(count);
-  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in));
+  for (std::uint32_t i = 0; i < count; ++i) formations.push_back(ReadFormation(in, kFormatVersion));
   if (!in.AtEnd()) in.Fail("trailing bytes after the formations");
   return formations;
 }

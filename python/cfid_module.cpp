@@ -167,6 +167,7 @@ PYBIND11_MODULE(cfid, m) {
 
   py::class_<ContactFormation>(m, "ContactFormation", "A hypothesis: a named set of contacts.")
       .def_property_readonly("name", &ContactFormation::name)
+      .def_property_readonly("label", &ContactFormation::label, "The short label ('' when none).")
       .def_property_readonly("contacts", &ContactFormation::contacts)
       .def("__repr__", [](const ContactFormation& f) {
         return "<cfid.ContactFormation '" + f.name() + "', " + std::to_string(f.contacts().size()) + " contacts>";
@@ -235,6 +236,14 @@ PYBIND11_MODULE(cfid, m) {
            "method 'specific' (default) or 'paper'; samples 0 takes the method's default; uncompiled: "
            "hypotheses without a face form, tested by LP.")
       .def_property_readonly("names", &PyIdentifier::Names, "The hypotheses, in the library's order.")
+      .def_property_readonly(
+          "labels",
+          [](const PyIdentifier& p) {
+            std::vector<std::string> labels;
+            for (std::size_t i = 0; i < p.identifier.size(); ++i) labels.push_back(p.identifier.label(i));
+            return labels;
+          },
+          "Their short labels, in the same order ('' for a formation without one).")
       .def("__len__", [](const PyIdentifier& p) { return p.identifier.size(); })
       .def(
           "identify",

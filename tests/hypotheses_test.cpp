@@ -186,6 +186,23 @@ TEST(HypothesesTest, RejectsNameWithControlCharacter) {
                       {"hypotheses[1].name", "control characters", R"("edge\nface")"}));
 }
 
+TEST(HypothesesTest, ReadsAnOptionalLabel) {
+  const std::vector<ContactFormation> h =
+      LoadHypotheses(File(Edited(R"("name": "edge-face",)", R"("name": "edge-face", "label": "plate(2) @o0",)")));
+  EXPECT_EQ(h[1].label(), "plate(2) @o0");
+  EXPECT_EQ(h[0].label(), "");
+}
+
+TEST(HypothesesTest, RejectsABadLabel) {
+  auto with_label = [](const std::string& label) {
+    return Edited(R"("name": "edge-face",)", R"("name": "edge-face", "label": )" + label + ",");
+  };
+  EXPECT_TRUE(Refused(with_label(R"("plate\n2")"), {"hypotheses[1].label", "control characters"}));
+  EXPECT_TRUE(Refused(with_label("\"" + std::string(kMaxLabelLength + 1, 'x') + "\""),
+                      {"hypotheses[1].label", "longer than 80"}));
+  EXPECT_TRUE(Refused(with_label("7"), {"hypotheses[1].label", "string"}));
+}
+
 TEST(HypothesesTest, RejectsDuplicateName) {
   EXPECT_TRUE(Refused(Edited(R"("edge-face")", R"("vertex-face")"),
                       {"hypotheses[1].name", "duplicate name \"vertex-face\"", "hypotheses[0]"}));

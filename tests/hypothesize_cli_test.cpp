@@ -56,6 +56,14 @@ TEST(HypothesizeCli, BlockOnPlateThroughThePipeline) {
   const json face = IdentifyBest(library, kExamples + "paper/sensor-face-face.json",
                                  kExamples + "paper/reading-face-face.csv");
   EXPECT_EQ(face["best"], "W.v0~plate.f5+W.v1~plate.f5+W.v2~plate.f5+W.v3~plate.f5@o0") << face.dump();
+  // Each formation's short label travels from the hypotheses file through the library into the
+  // records and inspect's summary.
+  EXPECT_EQ(face["hypotheses"][0]["label"], "plate(4) @o0") << face.dump();
+  const std::string summary = RunOk({"inspect", library, "--format", "summary"});
+  EXPECT_NE(summary.find("arithmetic  label         name\n"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("exact       plate(4) @o0  W.v0~plate.f5+W.v1~plate.f5+W.v2~plate.f5+W.v3~plate.f5@o0\n"),
+            std::string::npos)
+      << summary;
   const json vertex = IdentifyBest(library, kExamples + "paper/sensor-vertex-face.json",
                                    kExamples + "paper/reading-vertex-face.csv");
   EXPECT_EQ(vertex["case"], "several") << vertex.dump();  // the corner, or a larger formation on it

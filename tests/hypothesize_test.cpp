@@ -288,6 +288,36 @@ TEST(Hypothesize, NamesAreUniqueAndSayTheFeatures) {
   }
 }
 
+// The short label: the parts touched, with their contact counts, in the scene's order, and the
+// orientation. On the peg in the hole: the first formation at the nominal orientation touches
+// the floor and two walls with four contacts each (its name has 12 features).
+TEST(Hypothesize, LabelsSayThePartsInContactAndThePose) {
+  const Scene scene = LoadScene(kScenes + "peg-in-hole.json");
+  const HypothesisSet set = Hypothesize(scene);
+  EXPECT_EQ(set.formations.front().formation.label(), "floor(4) + wall_xm(4) + wall_ym(4) @o0");
+  for (const GeneratedFormation& g : set.formations) {
+    std::vector<int> count(scene.environment.size(), 0);
+    for (const ContactFeatures& f : g.features) ++count[static_cast<std::size_t>(f.part)];
+    std::string expected;
+    for (std::size_t p = 0; p < count.size(); ++p) {
+      if (count[p] > 0) expected += (expected.empty() ? "" : " + ") + scene.environment[p].name + "(" + std::to_string(count[p]) + ")";
+    }
+    EXPECT_EQ(g.formation.label(), expected + " @o" + std::to_string(g.pose.orientation)) << g.formation.name();
+  }
+}
+
+// A label is cut to kMaxLabelLength: parts with long names.
+TEST(Hypothesize, LongPartNamesAreCutInTheLabel) {
+  Scene scene = LoadScene(kScenes + "peg-in-hole.json");
+  for (std::size_t p = 0; p < scene.environment.size(); ++p) {
+    scene.environment[p].name = std::string(30, 'a' + static_cast<char>(p));
+  }
+  const HypothesisSet set = Hypothesize(scene);
+  const std::string& label = set.formations.front().formation.label();
+  EXPECT_EQ(label.size(), kMaxLabelLength);
+  EXPECT_EQ(label.substr(label.size() - 7), "... @o0");
+}
+
 TEST(Hypothesize, OrientationGridGrowsAsLevelsToTheUncertainAxes) {
   Scene scene = BlockOnPlate(Vector3(0.01, 0.02, 0), Vector3::Zero());
   for (int levels : {1, 3, 5, 7}) {
@@ -423,6 +453,7 @@ TEST(Hypothesize, SavedFileLoadsAsHypotheses) {
   for (std::size_t i = 0; i < loaded.size(); ++i) {
     const ContactFormation& g = set.formations[i].formation;
     EXPECT_EQ(loaded[i].name(), g.name());
+    EXPECT_EQ(loaded[i].label(), g.label());
     ASSERT_EQ(loaded[i].contacts().size(), g.contacts().size());
     for (std::size_t j = 0; j < g.contacts().size(); ++j) {
       EXPECT_EQ(loaded[i].contacts()[j].point, g.contacts()[j].point);  // 17 digits round-trip

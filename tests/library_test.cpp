@@ -27,6 +27,7 @@
 #include "cfid/hypothesize.hpp"
 #include "cfid/library.hpp"
 #include "cfid/scene.hpp"
+#include "parsers.hpp"
 #include "test_files.hpp"
 
 namespace cfid {
@@ -196,9 +197,9 @@ TEST(LibraryTest, RejectsCorruptChecksum) {
 TEST(LibraryTest, RejectsInconsistentPayloadWithValidChecksum) {
   // A damaged file can still carry a matching checksum: its content is validated too. The first
   // contact's type code sits after the dominant share (8), the count (4), the name (4 + 9), the
-  // arithmetic code (1) and the contact count (4).
+  // empty label (4), the arithmetic code (1) and the contact count (4).
   std::string bytes = SavedBytes();
-  const std::size_t type_offset = kHeaderSize + 8 + 4 + 4 + std::string("edge-face").size() + 1 + 4;
+  const std::size_t type_offset = kHeaderSize + 8 + 4 + 4 + std::string("edge-face").size() + 4 + 1 + 4;
   ASSERT_EQ(bytes[type_offset], static_cast<char>(ContactType::kB));
   bytes[type_offset] = 9;
   PutU32(bytes, kChecksumOffset, Crc32(bytes.substr(kHeaderSize)));
@@ -270,8 +271,8 @@ TEST(LibraryTest, RejectsForeignFile) {
 
 TEST(LibraryTest, RejectsOtherFormatVersion) {
   std::string bytes = SavedBytes();
-  PutU32(bytes, kVersionOffset, 4);
-  EXPECT_TRUE(Refused(bytes, {"version 4", "not supported", "version 3"}));
+  PutU32(bytes, kVersionOffset, 5);
+  EXPECT_TRUE(Refused(bytes, {"version 5", "not supported", "version 4"}));
 }
 
 // The small library's nesting: vertex-face's corner is edge-face's second contact.
@@ -398,6 +399,37 @@ TEST(LibraryTest, RefusesGeneratorsThatAreNotTheContactsPyramids) {
   const std::string path = TestPath("rounded.cfidlib");
   Library(formations, SmallLibrary().nesting(), SmallLibrary().neighbours(), SmallLibrary().dominant_share()).Save(path);
   EXPECT_EQ(Library::Load(path).size(), SmallLibrary().size());
+}
+
+TEST(LibraryTest, LabelsRoundTrip) {
+  std::vector<CompiledFormation> formations = SmallLibrary().formations();
+  formations[0].formation = ContactFormation(formations[0].formation.name(), formations[0].formation.contacts(),
+                                             std::nullopt, "table(2) @o0");
+  const std::string path = TestPath("labelled.cfidlib");
+  Library(formations, SmallLibrary().nesting(), SmallLibrary().neighbours(), SmallLibrary().dominant_share()).Save(path);
+  const Library loaded = Library::Load(path);
+  EXPECT_EQ(loaded.formations()[0].formation.label(), "table(2) @o0");
+  EXPECT_EQ(loaded.formations()[1].formation.label(), "");
+}
+
+// Version 3 is version 4 without the labels, and is still read: the library fuzzer's seed of the
+// paper's nine formations, written by the version before labels (fuzz/corpus/library, after its
+// steering byte 0: as is).
+TEST(LibraryTest, ReadsVersion3WithoutLabels) {
+  const std::string seed = ReadTestFile(std::string(CFID_SOURCE_DIR) + "/fuzz/corpus/library/paper-nine-exact-as-is");
+  ASSERT_EQ(seed[0], '\0');
+  const std::string bytes = seed.substr(1);
+  ASSERT_EQ(bytes[kVersionOffset], 3);
+  const Library old = internal::ParseLibrary(bytes, "version-3.cfidlib");
+  ASSERT_EQ(old.size(), 9u);
+  const Library now = CompileLibrary(LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json"));
+  for (std::size_t i = 0; i < old.size(); ++i) {
+    EXPECT_EQ(old.formations()[i].formation.name(), now.formations()[i].formation.name());
+    EXPECT_EQ(old.formations()[i].formation.label(), "");
+    // (Its rows in the double description's order, which the certificate has changed since.)
+    EXPECT_EQ(old.formations()[i].face.inequalities().rows(), now.formations()[i].face.inequalities().rows());
+    EXPECT_EQ(old.formations()[i].span.generators, now.formations()[i].span.generators);
+  }
 }
 
 TEST(LibraryTest, RejectsMissingFile) {

@@ -79,21 +79,33 @@ inline constexpr int kDirectionGridBits = 30;
 /// count.
 [[nodiscard]] int PyramidEdgeCount(const Contact& contact);
 
+/// The longest label a formation may have: a label is for tables and plots.
+inline constexpr std::size_t kMaxLabelLength = 80;
+
+/// Why `label` cannot be a formation's label (longer than kMaxLabelLength bytes, or a control
+/// character, which would break the one-line outputs), or an empty string when it can.
+[[nodiscard]] std::string LabelProblem(const std::string& label);
+
 /// A hypothesised contact formation: a named set of point contacts that act together.
 ///
-/// Invariant: the name is non-empty, every contact is valid (ContactProblem is empty), and the
-/// orientation offset, when present, is finite.
+/// Invariant: the name is non-empty, every contact is valid (ContactProblem is empty), the
+/// orientation offset, when present, is finite, and the label has no control character.
 class ContactFormation {
  public:
   /// @param orientation_offset where the hypothesis phase found the formation: the XYZ Euler
   ///   angles (radians) of its orientation relative to the nominal one (docs/hypothesis.md), or
   ///   empty for a formation not from a pose grid. Only the neighbour graph uses it.
+  /// @param label a short name for people, not necessarily unique (`hypothesize` writes the
+  ///   parts in contact and the pose: `floor(4) + wall_xm(4) @o0`), or empty
   /// @throws cfid::Error naming `contacts[j].field` if a contact is invalid, if `name` is
-  ///   empty or `contacts` is empty, or if the offset is not finite.
+  ///   empty or `contacts` is empty, if the offset is not finite, or if the label holds a
+  ///   control character or is longer than kMaxLabelLength.
   ContactFormation(std::string name, std::vector<Contact> contacts,
-                   std::optional<Vector3> orientation_offset = std::nullopt);
+                   std::optional<Vector3> orientation_offset = std::nullopt, std::string label = {});
 
   const std::string& name() const { return name_; }
+  /// The short label; empty when the formation has none.
+  const std::string& label() const { return label_; }
   const std::vector<Contact>& contacts() const { return contacts_; }
   const std::optional<Vector3>& orientation_offset() const { return orientation_offset_; }
   /// The number of wrench generators, the sum over contacts of m_j (1 for a frictionless one).
@@ -103,6 +115,7 @@ class ContactFormation {
   std::string name_;
   std::vector<Contact> contacts_;
   std::optional<Vector3> orientation_offset_;
+  std::string label_;
 };
 
 /// The name of a formation without its pose: the part of `formation_name` before its last '@'

@@ -95,6 +95,8 @@ struct LevelScores {
 struct Evaluation {
   /// The formations, in library order.
   std::vector<std::string> names;
+  /// Their short labels (ContactFormation::label), empty for those without one.
+  std::vector<std::string> labels;
   /// confusion[t][p]: readings of true formation t identified as p.
   std::vector<std::vector<std::size_t>> confusion;
   /// Per true formation, in library order.

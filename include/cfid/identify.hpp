@@ -209,6 +209,8 @@ class Identifier {
 
   [[nodiscard]] std::size_t size() const { return hypotheses_.size(); }
   [[nodiscard]] const std::string& name(std::size_t i) const { return hypotheses_[i].name; }
+  /// Hypothesis i's short label (ContactFormation::label), empty when it has none.
+  [[nodiscard]] const std::string& label(std::size_t i) const { return hypotheses_[i].label; }
   [[nodiscard]] bool compiled(std::size_t i) const { return hypotheses_[i].compiled; }
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
   /// The dimension of hypothesis i's cone.
@@ -288,6 +290,7 @@ class Identifier {
   };
   struct Hypothesis {
     std::string name;
+    std::string label;  // the formation's short label, or empty
     std::size_t feature_set;
     bool compiled;
     std::optional<FaceForm> face_form;  // the library's, or (method specific) converted when built

@@ -159,9 +159,11 @@ def test_evaluate_scores_as_the_command_line(paper_library, plate_readings):
 def test_hypothesize_finds_the_command_lines_formations(work):
     scene = SOURCE / "examples" / "scenes" / "peg-in-hole.json"
     run("hypothesize", scene, "-o", work / "peg.json")
-    expected = [h["name"] for h in json.loads((work / "peg.json").read_text())["hypotheses"]]
+    written = json.loads((work / "peg.json").read_text())["hypotheses"]
     formations = cfid.hypothesize(str(scene))
-    assert [f.name for f in formations] == expected
+    assert [f.name for f in formations] == [h["name"] for h in written]
+    assert [f.label for f in formations] == [h["label"] for h in written]
+    assert formations[0].label == "floor(4) + wall_xm(4) + wall_ym(4) @o0"
     assert len(formations) == 61
     assert all(len(f.contacts) > 0 for f in formations)
     assert len(cfid.hypothesize(str(scene), resolution=1)) < 61
