@@ -119,5 +119,9 @@ set(CFID_PC_CFLAGS "")
 if(CFID_NATIVE)
   set(CFID_PC_CFLAGS " -march=native")  # as cfid::cfid's users get it (see CFID_NATIVE)
 endif()
+# The prefix relative to the pkg-config folder (LIBDIR/pkgconfig: `../..` for lib, `../../..`
+# for Debian's lib/x86_64-linux-gnu under /usr).
+file(RELATIVE_PATH CFID_PC_PREFIX_FROM_PCFILEDIR /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" CFID_PC_PREFIX_FROM_PCFILEDIR "${CFID_PC_PREFIX_FROM_PCFILEDIR}")
 configure_file(cmake/cfid.pc.in ${PROJECT_BINARY_DIR}/cfid.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/cfid.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -145,7 +145,9 @@ std::vector<std::size_t> Shown(const Library& library, const InspectArgs& args) 
   for (std::size_t i = 0; i < library.size(); ++i) {
     if (args.hypothesis.empty() || library.formations()[i].formation.name() == args.hypothesis) shown.push_back(i);
   }
-  CFID_THROW_UNLESS(!shown.empty(), args.library + ": --hypothesis: no hypothesis named '" + args.hypothesis + "'");
+  std::string quoted;  // one line whatever was typed
+  for (char c : args.hypothesis) quoted += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
+  CFID_THROW_UNLESS(!shown.empty(), args.library + ": --hypothesis: no hypothesis named '" + quoted + "'");
   return shown;
 }
 
@@ -164,8 +166,8 @@ void AddInspectCommand(CLI::App& app) {
   CLI::Option* json = cmd->add_flag("--json", args->json, "Print JSON (rows of unit norm): --format json");
   cmd->add_option("--format", args->format,
                   "text (default: every row), summary (a line per hypothesis), json, or cdd: one "
-                  "hypothesis's exact face form and generators in cddlib's formats, to PREFIX.ine and "
-                  "PREFIX.ext (needs --hypothesis and -o)")
+                  "hypothesis's exact face form (computed again, also for a floating library) and "
+                  "generators in cddlib's formats, to PREFIX.ine and PREFIX.ext (needs --hypothesis and -o)")
       ->check(CLI::IsMember({"text", "summary", "json", "cdd"}))
       ->excludes(json);
   cmd->add_option("--hypothesis", args->hypothesis, "Show only the hypothesis of this name");

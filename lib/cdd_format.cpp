@@ -7,11 +7,9 @@
 namespace cfid {
 namespace {
 
-// The comment line: the name with control characters (a newline would end the comment) as spaces.
+// The comment line (a name has no control character, so no line break: ContactFormation).
 std::string Comment(const std::string& name, const char* what) {
-  std::string line = "* cfid: " + std::string(what) + " of hypothesis ";
-  for (char c : name) line += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? ' ' : c;
-  return line + "\n";
+  return "* cfid: " + std::string(what) + " of hypothesis " + name + "\n";
 }
 
 // One row `[0, sign * v]`.

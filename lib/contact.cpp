@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -100,7 +101,8 @@ ContactFormation::ContactFormation(std::string name, std::vector<Contact> contac
       contacts_(std::move(contacts)),
       orientation_offset_(std::move(orientation_offset)),
       label_(std::move(label)) {
-  CFID_THROW_UNLESS(!name_.empty(), "name: must be a non-empty string");
+  const std::string name_problem = NameProblem(name_);
+  CFID_THROW_UNLESS(name_problem.empty(), "name: " + name_problem);
   const std::string label_problem = LabelProblem(label_);
   CFID_THROW_UNLESS(label_problem.empty(), "label: " + label_problem);
   CFID_THROW_UNLESS(!orientation_offset_ || orientation_offset_->allFinite(),
@@ -112,12 +114,46 @@ ContactFormation::ContactFormation(std::string name, std::vector<Contact> contac
   }
 }
 
+namespace {
+
+bool IsControl(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
+// Whether `text` is well-formed UTF-8 (RFC 3629: shortest forms, no surrogates, at most U+10FFFF).
+bool IsUtf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char lead = byte(i);
+    const std::size_t length = lead < 0x80 ? 1 : (lead >> 5) == 0x6 ? 2 : (lead >> 4) == 0xE ? 3 : (lead >> 3) == 0x1E ? 4 : 0;
+    if (length == 0 || i + length > text.size()) return false;
+    std::uint32_t code = length == 1 ? lead : lead & (0x7F >> length);
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((byte(i + k) & 0xC0) != 0x80) return false;
+      code = (code << 6) | (byte(i + k) & 0x3F);
+    }
+    static constexpr std::uint32_t kLeast[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < kLeast[length] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    i += length;
+  }
+  return true;
+}
+
+// What names and labels have in common: no control character, UTF-8.
+std::string TextProblem(const std::string& text) {
+  if (std::any_of(text.begin(), text.end(), IsControl)) return "must not contain control characters";
+  if (!IsUtf8(text)) return "must be UTF-8";
+  return "";
+}
+
+}  // namespace
+
 std::string LabelProblem(const std::string& label) {
   if (label.size() > kMaxLabelLength) return "longer than " + std::to_string(kMaxLabelLength) + " bytes";
-  if (std::any_of(label.begin(), label.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
-    return "must not contain control characters";
-  }
-  return "";
+  return TextProblem(label);
+}
+
+std::string NameProblem(const std::string& name) {
+  if (name.empty()) return "must be a non-empty string";
+  return TextProblem(name);
 }
 
 std::string FeatureSetName(const std::string& formation_name) {

@@ -96,11 +96,9 @@ std::vector<ContactFormation> ParseHypotheses(const std::string& text, const std
     std::optional<Vector3> orientation_offset;
     if (const auto pose = item.Optional("pose")) orientation_offset = ReadOrientationOffset(*pose);
     const std::string name = item["name"].String();
-    if (name.empty()) item["name"].Fail("must not be empty");
     // Names appear in messages and in the one-line-per-hypothesis text output.
-    if (std::any_of(name.begin(), name.end(),
-                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
-      item["name"].Fail("must not contain control characters (got " + Quoted(name) + ")");
+    if (const std::string problem = NameProblem(name); !problem.empty()) {
+      item["name"].Fail(problem + (name.empty() ? "" : " (got " + Quoted(name) + ")"));
     }
     const auto [it, inserted] = first_index.emplace(name, i);
     if (!inserted) {

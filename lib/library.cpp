@@ -330,7 +330,8 @@ Library ParseLibrary(const std::string& bytes, const std::string& path) {
   }
   if (version != kFormatVersion && version != kVersionBeforeLabels) {
     throw Error(path + ": library format version " + std::to_string(version) +
-                " is not supported (this cfid reads version " + std::to_string(kFormatVersion) +
+                " is not supported (this cfid reads versions " + std::to_string(kFormatVersion) + " and " +
+                std::to_string(kVersionBeforeLabels) +
                 "); recompile the hypotheses");
   }
   const std::uint32_t flags = head.U32();

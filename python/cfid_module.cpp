@@ -3,6 +3,7 @@
 // fields; batch calls release the GIL; every cfid::Error is raised as cfid.Error with the
 // command line's one-line message.
 
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -100,11 +101,25 @@ struct PyIdentifier {
   }
 };
 
-// One stream's tracker, over an identifier that the Python object keeps alive.
+// One stream's tracker, over an identifier that the Python object keeps alive. A Tracker is one
+// stream's state: its calls (some with the GIL released) take `busy`, and a second thread calling
+// meanwhile gets an error instead of a data race.
 struct PyTracker {
   PyTracker(const PyIdentifier& owner, const TrackOptions& options) : identifier(owner.identifier), tracker(identifier, options) {}
   const Identifier& identifier;
   Tracker tracker;
+  std::mutex busy;
+};
+
+// Holds a tracker's `busy` for one call.
+class TrackerCall {
+ public:
+  explicit TrackerCall(PyTracker& t) : lock_(t.busy, std::try_to_lock) {
+    CFID_THROW_UNLESS(lock_.owns_lock(), "Tracker: in use by another thread (a tracker follows one stream)");
+  }
+
+ private:
+  std::unique_lock<std::mutex> lock_;
 };
 
 py::object OneRecord(const Identifier& identifier, const TrackResult* tracked, int top) {
@@ -304,10 +319,17 @@ PYBIND11_MODULE(cfid, m) {
            py::arg("identifier"), py::arg("switch_rate") = kDefaultSwitchRate,
            py::arg("jump_share") = kDefaultJumpShare, py::arg("outlier_probability") = kDefaultOutlierProbability,
            py::arg("lag") = 0, py::keep_alive<1, 2>())
-      .def("reset", [](PyTracker& t) { t.tracker.Reset(); }, "Starts a new sequence.")
+      .def(
+          "reset",
+          [](PyTracker& t) {
+            const TrackerCall call(t);
+            t.tracker.Reset();
+          },
+          "Starts a new sequence.")
       .def(
           "update",
           [](PyTracker& t, const Readings& reading) {
+            const TrackerCall call(t);
             const std::vector<Wrench> wrenches = ToWrenches(reading, "reading");
             CFID_THROW_UNLESS(wrenches.size() == 1, "reading: expected one reading of 6 components");
             return OneRecord(t.identifier, t.tracker.Update(wrenches.front()), 0);
@@ -316,11 +338,16 @@ PYBIND11_MODULE(cfid, m) {
           "The next reading: the record of reading t - lag (the fields of `cfid identify --track`), "
           "or None while the lag fills.")
       .def(
-          "flush", [](PyTracker& t) { return OneRecord(t.identifier, t.tracker.Flush(), 0); },
+          "flush",
+          [](PyTracker& t) {
+            const TrackerCall call(t);
+            return OneRecord(t.identifier, t.tracker.Flush(), 0);
+          },
           "At the end of a sequence: the next record the lag still holds, or None.")
       .def(
           "track",
           [](PyTracker& t, const Readings& readings) {
+            const TrackerCall call(t);
             const std::vector<Wrench> wrenches = ToWrenches(readings, "readings");
             const Identifier& identifier = t.identifier;
             std::vector<std::string> lines;
@@ -335,10 +362,16 @@ PYBIND11_MODULE(cfid, m) {
             return ParseRecords(lines);
           },
           py::arg("readings"),
-          "A whole sequence, (n, 6): a record per reading, the lag's included, as `cfid identify "
-          "--input FILE --track` writes them.")
-      .def_property_readonly("filtered", [](const PyTracker& t) { return Eigen::VectorXd(t.tracker.filtered()); },
-                             "P(formation at t | readings 0..t) after the last update.");
+          "The readings (n, 6) as the continuation of the tracker's sequence, then its end: a record "
+          "per reading, the lag's included; after reset() (or on a new Tracker) the records `cfid "
+          "identify --input FILE --track` writes.")
+      .def_property_readonly(
+          "filtered",
+          [](PyTracker& t) {
+            const TrackerCall call(t);
+            return Eigen::VectorXd(t.tracker.filtered());
+          },
+          "P(formation at t | readings 0..t) after the last update.");
 
   m.def(
       "simulate",
@@ -393,6 +426,7 @@ PYBIND11_MODULE(cfid, m) {
         }
         py::dict out;
         out["names"] = e.names;
+        out["labels"] = e.labels;
         out["confusion"] = e.confusion;
         out["predicted"] = e.predicted;
         std::vector<double> confidence, true_confidence;
@@ -419,6 +453,8 @@ PYBIND11_MODULE(cfid, m) {
       "hypothesize",
       [](const std::string& scene_path, std::optional<int> resolution, std::optional<int> translation_samples,
          std::size_t max_hypotheses) {
+        CFID_THROW_UNLESS(max_hypotheses >= 1 && max_hypotheses <= (std::size_t{1} << 32),
+                          "max_hypotheses: must be from 1 to 2^32");
         Scene scene = LoadScene(scene_path);
         if (resolution) {
           CFID_THROW_UNLESS(*resolution >= 1 && *resolution <= kMaxResolution && *resolution % 2 == 1,

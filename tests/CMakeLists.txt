@@ -63,7 +63,7 @@ if(NOT CFID_SANITIZE AND NOT CFID_BUILD_FUZZERS)
            COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp/install -DCXX=${CMAKE_CXX_COMPILER}
                    -DPYTHON=${CFID_PYTHON_EXECUTABLE}
-                   -DPYTHON_DIR=${CFID_PYTHON_INSTALL_DIR}
+                   -DPYTHON_DIR=${CFID_PYTHON_MODULE_DIR} -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 endif()
 cfid_add_test(evaluate_cli_test)

@@ -127,11 +127,13 @@ TEST(CddFormatTest, CddlibConvertsTheGeneratorsToTheSameFacets) {
   }
 }
 
-TEST(CddFormatTest, TheCommentLineKeepsTheFileReadableWhateverTheName) {
-  const ContactFormation odd("two\nlines\r*", PaperLibrary().formations().front().formation.contacts());
-  const std::string text = CddInequalities(odd);
-  EXPECT_EQ(text.substr(0, text.find('\n')), "* cfid: face form A w <= 0, E w = 0 (E as linearity rows) of hypothesis two lines *");
-  EXPECT_NE(Read(text), nullptr);
+TEST(CddFormatTest, TheCommentLineNamesTheHypothesis) {
+  const ContactFormation& f = PaperLibrary().formations().front().formation;
+  const std::string text = CddInequalities(f);
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "* cfid: face form A w <= 0, E w = 0 (E as linearity rows) of hypothesis face-face");
+  const std::string rays = CddGenerators(f);
+  EXPECT_EQ(rays.substr(0, rays.find('\n')), "* cfid: generators h = [d ; r x d] as rays of hypothesis face-face");
 }
 
 }  // namespace

@@ -120,5 +120,27 @@ TEST(ContactFormationTest, CountsGeneratorsAndRejectsBadContacts) {
   }
 }
 
+// Names and labels are one line of UTF-8: a library file (which no JSON parser has checked) with
+// other bytes is refused when its formations are built.
+TEST(ContactFormationTest, NamesAndLabelsAreOneLineOfUtf8) {
+  EXPECT_EQ(NameProblem("face-face"), "");
+  EXPECT_EQ(NameProblem("Fläche \xe2\x80\x93 Ecke \xf0\x9f\x94\xa9"), "");  // 2-, 3- and 4-byte characters
+  EXPECT_EQ(NameProblem(""), "must be a non-empty string");
+  EXPECT_EQ(NameProblem("a\nb"), "must not contain control characters");
+  for (const char* bad : {"\xff", "\xc3", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "a\x80"}) {
+    EXPECT_EQ(NameProblem(bad), "must be UTF-8") << bad;
+    EXPECT_EQ(LabelProblem(bad), "must be UTF-8") << bad;
+  }
+  EXPECT_EQ(LabelProblem(""), "");
+  EXPECT_EQ(LabelProblem(std::string(kMaxLabelLength, 'x')), "");
+  EXPECT_EQ(LabelProblem(std::string(kMaxLabelLength + 1, 'x')), "longer than 80 bytes");
+  Contact c;
+  c.normal = Vector3(0, 0, 1);
+  c.mu = 0.3;
+  EXPECT_THROW(ContactFormation("\xff", {c}), Error);
+  EXPECT_THROW(ContactFormation("ok", {c}, std::nullopt, "\xc0\xaf"), Error);
+  EXPECT_EQ(ContactFormation("ok", {c}, std::nullopt, "plate(1) @o0").label(), "plate(1) @o0");
+}
+
 }  // namespace
 }  // namespace cfid

@@ -3,9 +3,9 @@
 # separately, with pkg-config's flags and the umbrella header, runs both programs, the installed
 # cfid command and (when built) the installed Python module on the bundled example, and checks
 # their answers.
-# Usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DPYTHON=python3
+# Usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... -DLIBDIR=lib [-DPYTHON=python3
 #        -DPYTHON_DIR=lib/python3.X/dist-packages] -P install_test.cmake
-foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX)
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX LIBDIR)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "install_test.cmake: ${var} is not set")
   endif()
@@ -37,7 +37,7 @@ endif()
 
 # pkg-config: the same program from the compiler's command line, through <cfid/cfid.hpp>.
 find_program(PKG_CONFIG pkg-config REQUIRED)
-set(ENV{PKG_CONFIG_PATH} ${prefix}/lib/pkgconfig)
+set(ENV{PKG_CONFIG_PATH} ${prefix}/${LIBDIR}/pkgconfig)
 run(${PKG_CONFIG} --cflags --libs cfid)
 string(STRIP "${run_output}" flags)
 separate_arguments(flags UNIX_COMMAND "${flags}")

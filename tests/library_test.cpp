@@ -272,7 +272,7 @@ TEST(LibraryTest, RejectsForeignFile) {
 TEST(LibraryTest, RejectsOtherFormatVersion) {
   std::string bytes = SavedBytes();
   PutU32(bytes, kVersionOffset, 5);
-  EXPECT_TRUE(Refused(bytes, {"version 5", "not supported", "version 4"}));
+  EXPECT_TRUE(Refused(bytes, {"version 5", "not supported", "versions 4 and 3"}));
 }
 
 // The small library's nesting: vertex-face's corner is edge-face's second contact.

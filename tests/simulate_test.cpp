@@ -840,12 +840,12 @@ TEST(SimulateTest, SavingAgainReplacesTheFiles) {
 TEST(SimulateTest, SaveRefusesANameACsvCannotHold) {
   const SensorModel sensor = LoadSensorModel(kPlateDir + "/sensor-uniform.json");
   const std::vector<Contact> contacts = PlateHypotheses().front().contacts();
-  for (const std::string name : {"face,face", "face\"face", "face\nface", "face\rface"}) {
+  // A line break cannot be in a formation's name at all (ContactFormation refuses it).
+  for (const std::string name : {"face\nface", "face\rface"}) EXPECT_THROW(ContactFormation(name, contacts), Error);
+  for (const std::string name : {"face,face", "face\"face"}) {
     const std::vector<ContactFormation> formations{ContactFormation(name, contacts)};
     const std::vector<SimulatedReading> readings = Simulate(formations, sensor, Trials(3));
     const std::string dir = TestPath("refused");
-    // A name with a line break makes a two-line message; the comma and quote ones are checked
-    // for their words.
     try {
       SaveSimulation(dir, formations, readings);
       ADD_FAILURE() << "saved a formation named \"" << name << "\"";

@@ -82,14 +82,19 @@ inline constexpr int kDirectionGridBits = 30;
 /// The longest label a formation may have: a label is for tables and plots.
 inline constexpr std::size_t kMaxLabelLength = 80;
 
-/// Why `label` cannot be a formation's label (longer than kMaxLabelLength bytes, or a control
-/// character, which would break the one-line outputs), or an empty string when it can.
+/// Why `label` cannot be a formation's label (longer than kMaxLabelLength bytes, a control
+/// character, which would break the one-line outputs, or not UTF-8), or an empty string when it
+/// can.
 [[nodiscard]] std::string LabelProblem(const std::string& label);
+
+/// Why `name` cannot be a formation's name (empty, a control character, or not UTF-8), or an
+/// empty string when it can.
+[[nodiscard]] std::string NameProblem(const std::string& name);
 
 /// A hypothesised contact formation: a named set of point contacts that act together.
 ///
-/// Invariant: the name is non-empty, every contact is valid (ContactProblem is empty), the
-/// orientation offset, when present, is finite, and the label has no control character.
+/// Invariant: NameProblem and LabelProblem are empty for the name and the label, every contact
+/// is valid (ContactProblem is empty), and the orientation offset, when present, is finite.
 class ContactFormation {
  public:
   /// @param orientation_offset where the hypothesis phase found the formation: the XYZ Euler
@@ -97,9 +102,9 @@ class ContactFormation {
   ///   empty for a formation not from a pose grid. Only the neighbour graph uses it.
   /// @param label a short name for people, not necessarily unique (`hypothesize` writes the
   ///   parts in contact and the pose: `floor(4) + wall_xm(4) @o0`), or empty
-  /// @throws cfid::Error naming `contacts[j].field` if a contact is invalid, if `name` is
-  ///   empty or `contacts` is empty, if the offset is not finite, or if the label holds a
-  ///   control character or is longer than kMaxLabelLength.
+  /// @throws cfid::Error naming `contacts[j].field` if a contact is invalid, if the name or the
+  ///   label has a NameProblem or LabelProblem, if `contacts` is empty, or if the offset is not
+  ///   finite.
   ContactFormation(std::string name, std::vector<Contact> contacts,
                    std::optional<Vector3> orientation_offset = std::nullopt, std::string label = {});
 

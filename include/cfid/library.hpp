@@ -79,11 +79,12 @@ class Library {
   /// @throws cfid::Error naming `path` if it cannot be written.
   void Save(const std::string& path) const;
 
-  /// Reads a library written by Save.
+  /// Reads a library written by Save (format version 4), or by the version before labels (3:
+  /// formations without labels).
   /// @throws cfid::Error naming `path` if the file is missing, foreign (wrong magic), of another
   ///   format version (versions 1 and 2, before the nesting relation and the neighbour graph,
-  ///   included: recompile them),
-  ///   truncated, corrupt (checksum mismatch) or inconsistent.
+  ///   included: recompile them), truncated, corrupt (checksum mismatch) or inconsistent (its
+  ///   generators not its contacts' friction pyramids among them).
   [[nodiscard]] static Library Load(const std::string& path);
 
  private:

@@ -39,7 +39,8 @@ def main():
                            method=args.method)
     args.out.mkdir(parents=True, exist_ok=True)
 
-    names = scores["names"]
+    # Generated names run to 200 characters: their short labels where they have them.
+    names = [label or name for name, label in zip(scores["names"], scores["labels"])]
     confusion = np.array(scores["confusion"], dtype=float)
     rows = confusion / np.maximum(confusion.sum(axis=1, keepdims=True), 1)
     fig, ax = plt.subplots(figsize=(1 + 0.6 * len(names), 1 + 0.6 * len(names)))

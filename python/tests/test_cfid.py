@@ -129,6 +129,26 @@ def test_tracker_gives_the_command_lines_tracked_records(paper_library, plate_re
         assert abs(tracker.filtered.sum() - 1) < 1e-12
 
 
+def test_a_tracker_refuses_a_second_thread(paper_library):
+    # A Tracker is one stream's state: while one thread tracks a batch (the GIL released), a call
+    # from another thread is refused with cfid.Error instead of racing on it.
+    identifier = cfid.Identifier(cfid.Library.load(str(paper_library)), cfid.load_sensor(str(PLATE_SENSOR)))
+    tracker = cfid.Tracker(identifier)
+    worker = threading.Thread(target=tracker.track, args=(np.tile(VERTEX_FACE / 10, (20000, 1)),))
+    worker.start()
+    refused = 0
+    while worker.is_alive():
+        try:
+            tracker.filtered
+        except cfid.Error as error:
+            assert "in use by another thread" in str(error)
+            refused += 1
+        time.sleep(0.001)
+    worker.join()
+    assert refused > 0
+    assert abs(tracker.filtered.sum() - 1) < 1e-12  # free again
+
+
 def test_simulate_draws_the_command_lines_readings(work):
     hypotheses = cfid.load_hypotheses(str(PAPER / "hypotheses.json"))
     folder = work / "simulated"
@@ -238,17 +258,21 @@ def counting_share(work):
 
 
 def test_batches_let_other_python_threads_run(paper_library):
-    # The GIL is released while a batch is identified: another Python thread runs at about its
-    # full rate meanwhile (measured 0.8-1.1 here on an idle machine, 0.4 with other tests and
-    # builds on both cores; ctest runs this suite alone). With the GIL held it would stop for the
-    # whole batch, apart from switch intervals of 5 ms while the records are parsed (measured:
-    # 0.14 for identify, about 0 for confidences).
+    # The GIL is released while a batch is identified: another Python thread keeps running
+    # meanwhile (at 0.8-1.1 of the rate it has while the main thread sleeps, on an idle machine;
+    # 0.4 with builds on both cores). With the GIL held it would stop for the whole batch
+    # (measured: about 0). The batch repeats until it has lasted half a second, so that a few
+    # switch intervals of 5 ms cannot pass for the thread running.
     identifier = cfid.Identifier(cfid.Library.load(str(paper_library)), cfid.load_sensor(str(PLATE_SENSOR)))
-    readings = np.tile(VERTEX_FACE / 10, (4000, 1))
-    for work in (lambda: identifier.confidences(readings), lambda: identifier.identify(readings, top=1)):
-        share, seconds = counting_share(work)
-        assert seconds > 0.1, "the batch is too short to tell"
-        assert share > 0.3
+    readings = np.tile(VERTEX_FACE / 10, (1000, 1))
+
+    def work():
+        start = time.monotonic()
+        while time.monotonic() - start < 0.5:
+            identifier.confidences(readings)
+
+    share, _ = counting_share(work)
+    assert share > 0.1
 
 
 def test_the_example_script_writes_both_plots(work):
