@@ -26,6 +26,9 @@ option(CFID_BUILD_PYTHON "Build the Python module cfid (pybind11)" ON)
 option(CFID_NATIVE "Optimise for the building machine's CPU (-march=native)" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+# The install folders (CMAKE_INSTALL_LIBDIR, ...), before the folders that use them (tests/,
+# python/, the install rules at the end).
+include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -99,7 +102,6 @@ endif()
 
 # `cmake --install build [--prefix P]`: the headers, libcfid, the cfid command, a CMake package
 # (find_package(cfid CONFIG) then cfid::cfid) and a pkg-config file, all relocatable.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CFID_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/cfid)
 install(DIRECTORY include/cfid DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

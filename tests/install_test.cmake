@@ -6,7 +6,7 @@
 # Usage: cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... -DLIBDIR=lib [-DPYTHON=python3
 #        -DPYTHON_DIR=lib/python3.X/dist-packages] -P install_test.cmake
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX LIBDIR)
-  if(NOT DEFINED ${var})
+  if("${${var}}" STREQUAL "")
     message(FATAL_ERROR "install_test.cmake: ${var} is not set")
   endif()
 endforeach()
