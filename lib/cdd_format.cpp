@@ -33,8 +33,17 @@ std::string CddInequalities(const ContactFormation& formation) {
     out << "\n";
   }
   out << "begin\n " << a + e << " 7 rational\n";
-  for (const internal::RationalVector6& row : rows.inequalities) WriteRow(out, row, -1);
-  for (const internal::RationalVector6& row : rows.equalities) WriteRow(out, row, -1);
+  // Each row scaled to a primitive integer vector (the same half-space or hyperplane): integers
+  // are what every reader takes, and cddlib's reader leaks on fractions (a GMP integer per
+  // number, seen by LeakSanitizer).
+  for (internal::RationalVector6 row : rows.inequalities) {
+    internal::MakePrimitive(row);
+    WriteRow(out, row, -1);
+  }
+  for (internal::RationalVector6 row : rows.equalities) {
+    internal::MakePrimitive(row);
+    WriteRow(out, row, -1);
+  }
   out << "end\n";
   return out.str();
 }

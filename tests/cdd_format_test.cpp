@@ -79,6 +79,7 @@ TEST(CddFormatTest, InequalitiesRoundToTheLibrarysFaceForm) {
       const bool equality = i >= A.rows();
       EXPECT_EQ(set_member(i + 1, m->linset) != 0, equality) << "row " << i;
       EXPECT_EQ(mpq_sgn(m->matrix[i][0]), 0);
+      for (long j = 1; j < 7; ++j) EXPECT_EQ(mpz_cmp_ui(mpq_denref(m->matrix[i][j]), 1), 0) << "row " << i;
       // b - A x >= 0 with b = 0: the file's row is -a.
       const Eigen::Matrix<double, 6, 1> row = equality ? E.row(i - A.rows()).transpose() : A.row(i).transpose();
       EXPECT_LE((UnitRow(m, i) + row).cwiseAbs().maxCoeff(), kRounding) << "row " << i;
