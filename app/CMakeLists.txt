@@ -1,7 +1,7 @@
 # The records of `cfid identify`, shared with the Python module (python/), which returns them
 # parsed: one writer of their fields.
 add_library(cfid_records STATIC records.cpp)
-target_link_libraries(cfid_records PUBLIC cfid::cfid PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(cfid_records PUBLIC cfid::cfid nlohmann_json::nlohmann_json)
 target_include_directories(cfid_records PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(cfid_records PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 

@@ -21,6 +21,7 @@
 #include "cfid/sensor.hpp"
 #include "cfid/simulate.hpp"
 #include "commands.hpp"
+#include "records.hpp"
 #include "evaluation_plots.hpp"
 
 namespace cfid::app {
@@ -97,8 +98,7 @@ nlohmann::ordered_json ToJson(const Evaluation& e, const EvaluationOptions& opti
   for (std::size_t t = 0; t < e.names.size(); ++t) {
     const FormationScore& f = e.formations[t];
     nlohmann::ordered_json item = {{"name", e.names[t]},
-                                   {"label", e.labels[t].empty() ? nlohmann::ordered_json(nullptr)
-                                                                 : nlohmann::ordered_json(e.labels[t])},
+                                   {"label", LabelJson(e.labels[t])},
                                    {"readings", f.readings},
                                    {"correct", f.correct},
                                    {"accuracy", Share(f.correct, f.readings)}};

@@ -14,6 +14,7 @@
 #include "cfid/library.hpp"
 #include "commands.hpp"
 #include "file_io.hpp"
+#include "records.hpp"
 
 namespace cfid::app {
 namespace {
@@ -61,8 +62,7 @@ void PrintJson(const Library& library, const std::vector<std::size_t>& shown) {
     nlohmann::ordered_json contacts = nlohmann::ordered_json::array();
     for (const Contact& c : f.formation.contacts()) contacts.push_back(ContactJson(c));
     hypotheses.push_back({{"name", f.formation.name()},
-                          {"label", f.formation.label().empty() ? nlohmann::ordered_json(nullptr)
-                                                                : nlohmann::ordered_json(f.formation.label())},
+                          {"label", LabelJson(f.formation.label())},
                           {"dimension", f.face.dimension()},
                           {"arithmetic", to_string(f.arithmetic)},
                           {"contacts", std::move(contacts)},

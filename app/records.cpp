@@ -4,8 +4,6 @@
 #include <cmath>
 #include <optional>
 
-#include <nlohmann/json.hpp>
-
 namespace cfid::app {
 namespace {
 
@@ -20,11 +18,6 @@ nlohmann::ordered_json FiniteOrNull(const std::optional<double>& value) {
                                                     : nlohmann::ordered_json(nullptr);
 }
 
-// A formation's label, or null when it has none.
-nlohmann::ordered_json LabelOrNull(const std::string& label) {
-  return label.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(label);
-}
-
 // How many of `size` items a record lists: the `top` first (all for 0). With hundreds of
 // formations, writing every one costs more than identifying the reading.
 std::size_t Listed(std::size_t size, int top) {
@@ -35,7 +28,7 @@ std::size_t Listed(std::size_t size, int top) {
 nlohmann::ordered_json HypothesisJson(const Identifier& identifier, const HypothesisResult& h,
                                       const std::optional<double>& confidence) {
   return {{"name", identifier.name(h.hypothesis)},
-          {"label", LabelOrNull(identifier.label(h.hypothesis))},
+          {"label", LabelJson(identifier.label(h.hypothesis))},
           {"dimension", h.dimension},
           {"nominal_in_cone", h.nominal_in_cone},
           {"box_feasible", OrNull(h.box_feasible)},
@@ -61,6 +54,10 @@ std::string Dump(const nlohmann::ordered_json& line) {
 }
 
 }  // namespace
+
+nlohmann::ordered_json LabelJson(const std::string& label) {
+  return label.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(label);
+}
 
 std::string ResultRecord(const Identifier& identifier, const IdentifyResult& result,
                        std::size_t index, int top) {

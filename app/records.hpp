@@ -6,10 +6,16 @@
 #include <cstddef>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cfid/identify.hpp"
 #include "cfid/tracker.hpp"
 
 namespace cfid::app {
+
+/// A formation's label as a JSON value of the records and of inspect's and evaluate's JSON: the
+/// string, or null for a formation without one.
+[[nodiscard]] nlohmann::ordered_json LabelJson(const std::string& label);
 
 /// The record of reading `index`: `index`, `case`, `best`, `also_consistent`,
 /// `best_feature_set`, `feature_sets` and `hypotheses` (ranked best first; per hypothesis

@@ -19,6 +19,34 @@ double RoundToDirectionGrid(double x) {
   return std::ldexp(std::nearbyint(std::ldexp(x, kDirectionGridBits)), -kDirectionGridBits);
 }
 
+bool IsControl(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
+// Whether `text` is well-formed UTF-8 (RFC 3629: shortest forms, no surrogates, at most U+10FFFF).
+bool IsUtf8(const std::string& text) {
+  for (std::size_t i = 0; i < text.size();) {
+    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+    const unsigned char lead = byte(i);
+    const std::size_t length = lead < 0x80 ? 1 : (lead >> 5) == 0x6 ? 2 : (lead >> 4) == 0xE ? 3 : (lead >> 3) == 0x1E ? 4 : 0;
+    if (length == 0 || i + length > text.size()) return false;
+    std::uint32_t code = length == 1 ? lead : lead & (0x7F >> length);
+    for (std::size_t k = 1; k < length; ++k) {
+      if ((byte(i + k) & 0xC0) != 0x80) return false;
+      code = (code << 6) | (byte(i + k) & 0x3F);
+    }
+    static constexpr std::uint32_t kLeast[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (code < kLeast[length] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    i += length;
+  }
+  return true;
+}
+
+// What names and labels have in common: no control character, UTF-8.
+std::string TextProblem(const std::string& text) {
+  if (std::any_of(text.begin(), text.end(), IsControl)) return "must not contain control characters";
+  if (!IsUtf8(text)) return "must be UTF-8";
+  return "";
+}
+
 }  // namespace
 
 const char* to_string(ContactType type) {
@@ -113,38 +141,6 @@ ContactFormation::ContactFormation(std::string name, std::vector<Contact> contac
     CFID_THROW_UNLESS(problem.empty(), "contacts[" + std::to_string(j) + "]." + problem);
   }
 }
-
-namespace {
-
-bool IsControl(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
-
-// Whether `text` is well-formed UTF-8 (RFC 3629: shortest forms, no surrogates, at most U+10FFFF).
-bool IsUtf8(const std::string& text) {
-  for (std::size_t i = 0; i < text.size();) {
-    const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-    const unsigned char lead = byte(i);
-    const std::size_t length = lead < 0x80 ? 1 : (lead >> 5) == 0x6 ? 2 : (lead >> 4) == 0xE ? 3 : (lead >> 3) == 0x1E ? 4 : 0;
-    if (length == 0 || i + length > text.size()) return false;
-    std::uint32_t code = length == 1 ? lead : lead & (0x7F >> length);
-    for (std::size_t k = 1; k < length; ++k) {
-      if ((byte(i + k) & 0xC0) != 0x80) return false;
-      code = (code << 6) | (byte(i + k) & 0x3F);
-    }
-    static constexpr std::uint32_t kLeast[5] = {0, 0, 0x80, 0x800, 0x10000};
-    if (code < kLeast[length] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
-    i += length;
-  }
-  return true;
-}
-
-// What names and labels have in common: no control character, UTF-8.
-std::string TextProblem(const std::string& text) {
-  if (std::any_of(text.begin(), text.end(), IsControl)) return "must not contain control characters";
-  if (!IsUtf8(text)) return "must be UTF-8";
-  return "";
-}
-
-}  // namespace
 
 std::string LabelProblem(const std::string& label) {
   if (label.size() > kMaxLabelLength) return "longer than " + std::to_string(kMaxLabelLength) + " bytes";

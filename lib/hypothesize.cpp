@@ -525,8 +525,8 @@ std::vector<long long> ShapeKey(const std::vector<Contact>& contacts) {
 nlohmann::json Json(const Vector3& v) { return {v.x(), v.y(), v.z()}; }
 
 // A formation's short label: the environment parts it touches, each with its number of contacts,
-// in the scene's order, then its orientation: `floor(4) + wall_xm(4) @o0`. A part name's control
-// characters become '?'; a label beyond kMaxLabelLength is cut (at a UTF-8 character) with "...".
+// in the scene's order, then its orientation: `floor(4) + wall_xm(4) @o0`. A label beyond
+// kMaxLabelLength is cut (at a UTF-8 character) with "...".
 std::string ShortLabel(const Scene& scene, const std::vector<ContactFeatures>& features, std::size_t orientation) {
   std::vector<int> count(scene.environment.size(), 0);
   for (const ContactFeatures& f : features) ++count[static_cast<std::size_t>(f.part)];
@@ -534,8 +534,7 @@ std::string ShortLabel(const Scene& scene, const std::vector<ContactFeatures>& f
   for (std::size_t p = 0; p < count.size(); ++p) {
     if (count[p] == 0) continue;
     if (!label.empty()) label += " + ";
-    for (char c : scene.environment[p].name) label += static_cast<unsigned char>(c) < 0x20 || c == 0x7f ? '?' : c;
-    label += "(" + std::to_string(count[p]) + ")";
+    label += scene.environment[p].name + "(" + std::to_string(count[p]) + ")";
   }
   const std::string pose = " @o" + std::to_string(orientation);
   if (label.size() + pose.size() > kMaxLabelLength) {
