@@ -59,8 +59,8 @@ if(CFID_NATIVE)
   # GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics when
   # they are inlined into Eigen's matrix-vector product (GCC bug 105593); -Wuninitialized stays.
   # Built with sanitizers at -O1, GCC reports the same false positive as definite
-  # (-Wuninitialized; lib/double_description.cpp, membership.cpp, solid_angle.cpp,
-  # tests/identify_test.cpp), so those builds go without it and rely on the normal build's.
+  # (-Wuninitialized; lib/offline/double_description.cpp, membership.cpp, solid_angle.cpp,
+  # tests/online/identify_test.cpp), so those builds go without it and rely on the normal build's.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
     if(CFID_SANITIZE)

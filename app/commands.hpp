@@ -7,8 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cfid/identify.hpp"
-#include "cfid/tracker.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/tracker.hpp"
 
 namespace cfid::app {
 

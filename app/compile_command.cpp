@@ -12,8 +12,8 @@
 
 #include <unistd.h>
 
-#include "cfid/hypotheses.hpp"
-#include "cfid/library.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/offline/library.hpp"
 #include "commands.hpp"
 #include "mpi_compile.hpp"
 

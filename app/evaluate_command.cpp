@@ -14,15 +14,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cfid/error.hpp"
-#include "cfid/evaluate.hpp"
-#include "cfid/library.hpp"
-#include "cfid/readings.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/simulate.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/evaluation/evaluate.hpp"
+#include "cfid/evaluation/simulate.hpp"
+#include "cfid/io/readings.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/library.hpp"
 #include "commands.hpp"
-#include "records.hpp"
 #include "evaluation_plots.hpp"
+#include "records.hpp"
 
 namespace cfid::app {
 namespace {

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "cfid/error.hpp"
-#include "file_io.hpp"
+#include "cfid/common/error.hpp"
+#include "common/file_io.hpp"
 
 namespace cfid::app {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "cfid/evaluate.hpp"
+#include "cfid/evaluation/evaluate.hpp"
 
 namespace cfid::app {
 

@@ -9,9 +9,9 @@
 #include <sstream>
 #include <string>
 
-#include "cfid/error.hpp"
-#include "cfid/hypothesize.hpp"
-#include "cfid/scene.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/io/scene.hpp"
+#include "cfid/offline/hypothesize.hpp"
 #include "commands.hpp"
 
 namespace cfid::app {

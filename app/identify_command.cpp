@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "cfid/error.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/identify.hpp"
-#include "cfid/library.hpp"
-#include "cfid/readings.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/tracker.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/readings.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/library.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/tracker.hpp"
 #include "commands.hpp"
 #include "records.hpp"
 

@@ -1,7 +1,7 @@
 #include <cerrno>
 #include <cstdlib>
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 #include "commands.hpp"
 
 namespace cfid::app {

@@ -9,11 +9,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cfid/cdd_format.hpp"
-#include "cfid/error.hpp"
-#include "cfid/library.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/offline/cdd_format.hpp"
+#include "cfid/offline/library.hpp"
 #include "commands.hpp"
-#include "file_io.hpp"
+#include "common/file_io.hpp"
 #include "records.hpp"
 
 namespace cfid::app {

@@ -12,8 +12,8 @@
 #include <thread>
 #include <vector>
 
-#include "cfid/error.hpp"
-#include "cfid/hypotheses.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/io/hypotheses.hpp"
 #include "error_line.hpp"
 
 namespace cfid::app {

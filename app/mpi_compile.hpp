@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cfid/library.hpp"
+#include "cfid/offline/library.hpp"
 
 namespace cfid::app {
 

@@ -3,7 +3,7 @@
 
 #include "mpi_compile.hpp"
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 
 namespace cfid::app {
 

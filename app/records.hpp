@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cfid/identify.hpp"
-#include "cfid/tracker.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/tracker.hpp"
 
 namespace cfid::app {
 

@@ -6,7 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 #include "commands.hpp"
 #include "error_line.hpp"
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "cfid/error.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/neighbours.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/simulate.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/evaluation/simulate.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/neighbours.hpp"
 #include "commands.hpp"
 
 namespace cfid::app {

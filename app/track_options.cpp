@@ -2,7 +2,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 #include "commands.hpp"
 
 namespace cfid::app {

@@ -39,18 +39,18 @@
 
 #include <Eigen/Dense>
 
-#include "cfid/cone.hpp"
-#include "cfid/contact.hpp"
-#include "cfid/distance.hpp"
-#include "cfid/double_description.hpp"
-#include "cfid/error.hpp"
-#include "cfid/error_box.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/lp.hpp"
-#include "cfid/membership.hpp"
-#include "cfid/nnls.hpp"
-#include "exact_face_form.hpp"
-#include "random_formations.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/model/cone.hpp"
+#include "cfid/model/contact.hpp"
+#include "cfid/model/error_box.hpp"
+#include "cfid/offline/double_description.hpp"
+#include "cfid/online/distance.hpp"
+#include "cfid/online/lp.hpp"
+#include "cfid/online/membership.hpp"
+#include "cfid/online/nnls.hpp"
+#include "offline/exact_face_form.hpp"
+#include "support/random_formations.hpp"
 
 namespace cfid::agreement {
 namespace {
@@ -493,7 +493,7 @@ Wrench SampleReading(const MembershipCone& cone, std::mt19937_64& rng) {
 }
 
 Tally RunMembership(const Options& options) {
-  // Identify's LP tolerance (lib/identify.cpp): 1e-9 of the reading's and the box's scale.
+  // Identify's LP tolerance (lib/online/identify.cpp): 1e-9 of the reading's and the box's scale.
   constexpr double kLpRelativeTolerance = 1e-9;
   // Readings this close to the boundary (relative to the same scale) or to the tolerance slab's
   // edge are counted apart: the face form's 1e-9-box slack and the LP's tolerance may decide

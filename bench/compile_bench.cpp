@@ -21,10 +21,10 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_cones.hpp"
-#include "cfid/cone.hpp"
-#include "cfid/contact.hpp"
-#include "cfid/double_description.hpp"
-#include "exact_face_form.hpp"  // lib/: the two exact methods, timed apart
+#include "cfid/model/cone.hpp"
+#include "cfid/model/contact.hpp"
+#include "cfid/offline/double_description.hpp"
+#include "offline/exact_face_form.hpp"  // lib/: the two exact methods, timed apart
 
 namespace {
 

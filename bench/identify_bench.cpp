@@ -14,13 +14,13 @@
 #include <benchmark/benchmark.h>
 
 #include "bench_cones.hpp"
-#include "cfid/double_description.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/identify.hpp"
-#include "cfid/lp.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/simulate.hpp"
-#include "cfid/tracker.hpp"
+#include "cfid/evaluation/simulate.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/double_description.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/lp.hpp"
+#include "cfid/online/tracker.hpp"
 #include "glpk_membership.hpp"
 
 namespace {

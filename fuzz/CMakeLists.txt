@@ -4,7 +4,7 @@
 function(cfid_add_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE cfid::cfid ${ARGN})
-  # The from-bytes parsers are private to lib/ (lib/parsers.hpp).
+  # The from-bytes parsers are private to lib/ (lib/io/parsers.hpp).
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/lib)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 
 namespace cfid::fuzz {
 

@@ -1,9 +1,9 @@
 // Fuzz target: a hypotheses file (cfid-hypotheses/1), parsed from bytes as LoadHypotheses parses
 // a file, then each formation's span form, the first thing compile and identify make of it.
 
-#include "cfid/cone.hpp"
+#include "cfid/model/cone.hpp"
 #include "fuzz_support.hpp"
-#include "parsers.hpp"
+#include "io/parsers.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

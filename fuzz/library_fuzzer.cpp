@@ -15,8 +15,8 @@
 
 #include <zlib.h>
 
+#include "offline/parsers.hpp"
 #include "paper_identifier.hpp"
-#include "parsers.hpp"
 
 namespace {
 

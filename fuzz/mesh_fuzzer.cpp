@@ -2,9 +2,9 @@
 // scene makes of its vertices. The first byte picks the format (the scene takes it from the
 // file's extension).
 
-#include "cfid/polyhedron.hpp"
+#include "cfid/model/polyhedron.hpp"
 #include "fuzz_support.hpp"
-#include "mesh_file.hpp"
+#include "io/mesh_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

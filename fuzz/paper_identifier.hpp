@@ -3,11 +3,11 @@
 // sensor, its reading, its library (compiled once, in this process) and options cheap enough for
 // thousands of executions a second.
 
-#include "cfid/hypotheses.hpp"
-#include "cfid/identify.hpp"
-#include "cfid/library.hpp"
-#include "cfid/readings.hpp"
-#include "cfid/sensor.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/readings.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/library.hpp"
+#include "cfid/online/identify.hpp"
 #include "fuzz_support.hpp"
 
 namespace cfid::fuzz {

@@ -3,8 +3,9 @@
 
 #include <sstream>
 
+#include "evaluation/parsers.hpp"
 #include "fuzz_support.hpp"
-#include "parsers.hpp"
+#include "io/parsers.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes = cfid::fuzz::Bytes(data, size);

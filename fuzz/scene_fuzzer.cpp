@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "fuzz_support.hpp"
-#include "parsers.hpp"
+#include "io/parsers.hpp"
 
 namespace {
 

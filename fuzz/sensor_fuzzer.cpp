@@ -2,7 +2,7 @@
 // then its noise covariance, which the specific method and simulate derive from it.
 
 #include "fuzz_support.hpp"
-#include "parsers.hpp"
+#include "io/parsers.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

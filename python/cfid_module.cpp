@@ -13,16 +13,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "cfid/error.hpp"
-#include "cfid/evaluate.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/hypothesize.hpp"
-#include "cfid/identify.hpp"
-#include "cfid/library.hpp"
-#include "cfid/scene.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/simulate.hpp"
-#include "cfid/tracker.hpp"
+#include "cfid/common/error.hpp"
+#include "cfid/evaluation/evaluate.hpp"
+#include "cfid/evaluation/simulate.hpp"
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/scene.hpp"
+#include "cfid/io/sensor.hpp"
+#include "cfid/offline/hypothesize.hpp"
+#include "cfid/offline/library.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/tracker.hpp"
 #include "records.hpp"
 
 namespace py = pybind11;

@@ -41,7 +41,7 @@ for step in "${steps[@]}"; do
       # reads the workers' results while it reports progress. The rest of the suite is serial
       # (ASan above runs it all), and under TSan's slowdown would take far longer than CI has.
       # GCC's: clang links its ThreadSanitizer runtime statically, with its own operator new,
-      # which the allocation-counting tests (tests/count_allocations.hpp) replace too.
+      # which the allocation-counting tests (tests/support/count_allocations.hpp) replace too.
       cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
         -DCFID_SANITIZE=thread -DCFID_BUILD_BENCH=OFF > /dev/null
       cmake --build build-tsan -j"$jobs" --target identify_test tracker_test library_test

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "random.hpp"
+#include "common/random.hpp"
 
 namespace cfid::bench {
 namespace {

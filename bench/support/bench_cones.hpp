@@ -3,9 +3,9 @@
 
 #include <cstdint>
 
-#include "cfid/cone.hpp"
-#include "cfid/contact.hpp"
-#include "cfid/monte_carlo.hpp"
+#include "cfid/model/cone.hpp"
+#include "cfid/model/contact.hpp"
+#include "cfid/online/monte_carlo.hpp"
 
 namespace cfid::bench {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
-#include "vector_lanes.hpp"
+#include "online/vector_lanes.hpp"
 
 namespace cfid::bench {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <glpk.h>
 
-#include "cfid/error.hpp"
+#include "cfid/common/error.hpp"
 
 namespace cfid::bench {
 

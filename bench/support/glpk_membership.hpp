@@ -5,8 +5,8 @@
 
 #include <memory>
 
-#include "cfid/cone.hpp"
-#include "cfid/wrench.hpp"
+#include "cfid/model/cone.hpp"
+#include "cfid/model/wrench.hpp"
 
 struct glp_prob;
 

@@ -4,9 +4,9 @@
 #include <chrono>
 
 #include "bench_cones.hpp"
-#include "cfid/double_description.hpp"
-#include "cfid/lp.hpp"
-#include "cfid/membership.hpp"
+#include "cfid/offline/double_description.hpp"
+#include "cfid/online/lp.hpp"
+#include "cfid/online/membership.hpp"
 #include "fma_peak.hpp"
 #include "glpk_membership.hpp"
 

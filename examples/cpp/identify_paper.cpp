@@ -4,11 +4,11 @@
 #include <iostream>
 #include <string>
 
-#include <cfid/error.hpp>
-#include <cfid/hypotheses.hpp>
-#include <cfid/identify.hpp>
-#include <cfid/library.hpp>
-#include <cfid/sensor.hpp>
+#include <cfid/common/error.hpp>
+#include <cfid/io/hypotheses.hpp>
+#include <cfid/online/identify.hpp>
+#include <cfid/offline/library.hpp>
+#include <cfid/io/sensor.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {

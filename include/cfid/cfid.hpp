@@ -5,30 +5,42 @@
 /// identification and tracking, the file formats, and the evaluation. Each header below also
 /// stands alone.
 
-#include "cfid/cdd_format.hpp"
-#include "cfid/cone.hpp"
-#include "cfid/contact.hpp"
-#include "cfid/distance.hpp"
-#include "cfid/double_description.hpp"
-#include "cfid/error.hpp"
-#include "cfid/error_box.hpp"
-#include "cfid/evaluate.hpp"
-#include "cfid/evidence.hpp"
-#include "cfid/hypotheses.hpp"
-#include "cfid/hypothesize.hpp"
-#include "cfid/identify.hpp"
-#include "cfid/library.hpp"
-#include "cfid/lp.hpp"
-#include "cfid/membership.hpp"
-#include "cfid/monte_carlo.hpp"
-#include "cfid/neighbours.hpp"
-#include "cfid/nesting.hpp"
-#include "cfid/nnls.hpp"
-#include "cfid/polyhedron.hpp"
-#include "cfid/readings.hpp"
-#include "cfid/scene.hpp"
-#include "cfid/sensor.hpp"
-#include "cfid/simulate.hpp"
-#include "cfid/solid_angle.hpp"
-#include "cfid/tracker.hpp"
-#include "cfid/wrench.hpp"
+// Each layer uses only the layers above it here (docs/design.md, "Layout").
+#include "cfid/common/error.hpp"
+
+// The model: wrenches and frames, contacts and their friction pyramids, cones, the error box,
+// polyhedral bodies.
+#include "cfid/model/cone.hpp"
+#include "cfid/model/contact.hpp"
+#include "cfid/model/error_box.hpp"
+#include "cfid/model/polyhedron.hpp"
+#include "cfid/model/wrench.hpp"
+
+// The file formats: the sensor model, the scene, the hypotheses, the readings.
+#include "cfid/io/hypotheses.hpp"
+#include "cfid/io/readings.hpp"
+#include "cfid/io/scene.hpp"
+#include "cfid/io/sensor.hpp"
+
+// Offline: the hypothesis phase, span form to face form, nesting, neighbours, the library.
+#include "cfid/offline/cdd_format.hpp"
+#include "cfid/offline/double_description.hpp"
+#include "cfid/offline/hypothesize.hpp"
+#include "cfid/offline/library.hpp"
+#include "cfid/offline/neighbours.hpp"
+#include "cfid/offline/nesting.hpp"
+
+// Online: distances, LP tests, the Monte Carlo set, membership, the identifier, the tracker.
+#include "cfid/online/distance.hpp"
+#include "cfid/online/evidence.hpp"
+#include "cfid/online/identify.hpp"
+#include "cfid/online/lp.hpp"
+#include "cfid/online/membership.hpp"
+#include "cfid/online/monte_carlo.hpp"
+#include "cfid/online/nnls.hpp"
+#include "cfid/online/solid_angle.hpp"
+#include "cfid/online/tracker.hpp"
+
+// The evaluation: simulated readings of known formations, and their scores.
+#include "cfid/evaluation/evaluate.hpp"
+#include "cfid/evaluation/simulate.hpp"

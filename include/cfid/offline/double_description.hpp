@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// Span form to face form (paper section 5.2, steps 1–3, eqs. 45–47) by the double description
+/// method (cddlib), exact by default.
+
+#include "cfid/model/cone.hpp"
+#include "cfid/model/contact.hpp"
+
+namespace cfid {
+
+/// The number system of a conversion.
+enum class Arithmetic {
+  /// GMP rationals throughout: every input double converts exactly, each generator
+  /// `[d ; r x d]` is formed in rational arithmetic, and the result is exact before it is rounded
+  /// once to unit double rows. Lower-dimensional cones keep their exact dimension.
+  kExact,
+  /// cddlib in double precision on unit-scaled generators: faster, checked numerically with a
+  /// tolerance of 1e-7 (cddlib's zero). For speed when the exact path is too slow.
+  kFloating,
+};
+
+/// "exact" or "floating".
+[[nodiscard]] const char* to_string(Arithmetic arithmetic);
+
+/// The face form of a contact formation's wrench cone `K = { H c : c >= 0 }` (H of
+/// MakeSpanForm), minimal (no redundant inequality), with the equalities of a lower-dimensional
+/// cone kept apart and every row scaled to unit norm.
+///
+/// The result is verified before it is returned: every generator satisfies every row, the
+/// equalities are independent and their number is 6 minus the rank of H, and each inequality is
+/// tight on generators spanning `dimension - 1` dimensions (so it is a facet) with no two
+/// inequalities tight on the same set (so none is repeated). The check is exact for kExact.
+///
+/// @throws cfid::Error if the floating-point result fails its check (use kExact then).
+/// @throws cfid::InternalError if an exact result fails its check (a bug, never expected).
+[[nodiscard]] FaceForm ComputeFaceForm(const ContactFormation& formation,
+                                       Arithmetic arithmetic = Arithmetic::kExact);
+
+/// The face form of a dominant-contact cone (MakeDominantSpanForm): cddlib's floating conversion
+/// checked as Arithmetic::kFloating's is and of its generators' exact rank, or, when either check
+/// fails, the exact face form (as Arithmetic::kExact computes it for a formation).
+/// These cones shape the identifier's prior (docs/identification.md) rather than decide what is
+/// consistent, so the floating result is kept when it passes.
+/// @throws cfid::Error as MakeDominantSpanForm does.
+[[nodiscard]] FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant,
+                                               double share);
+
+}  // namespace cfid

@@ -1,0 +1,150 @@
+#pragma once
+/// @file
+/// Following the formation through a stream of readings (docs/tracking.md): a hidden Markov
+/// model over the formations whose emissions are the specific method's per-reading likelihoods
+/// and whose transitions follow the neighbour graph, filtered forward, or smoothed over a fixed
+/// lag.
+///
+/// The split is the Identifier's: the Identifier is shared and immutable, a Tracker holds one
+/// stream's state (its own Workspaces, the filter's vectors), so run one Tracker per thread
+/// over one Identifier. Update allocates nothing.
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cfid/model/wrench.hpp"
+#include "cfid/offline/neighbours.hpp"
+#include "cfid/online/identify.hpp"
+
+namespace cfid {
+
+/// The default probability r that the formation changes between two readings: a formation held
+/// for about a second at a 1 kHz sensor rate (docs/tracking.md).
+inline constexpr double kDefaultSwitchRate = 1e-3;
+/// The default share of a change that goes to a formation that is not a neighbour, spread evenly
+/// over all of them, so that no change is impossible.
+inline constexpr double kDefaultJumpShare = 0.01;
+/// The default probability that a reading is an outlier that no formation's model explains
+/// (a knock, a sensor glitch): its emission is then the same for every formation, so one such
+/// reading cannot flip the answer.
+inline constexpr double kDefaultOutlierProbability = 1e-3;
+/// The largest fixed lag accepted: ten seconds at 1 kHz. A Tracker keeps lag + 1 single-reading
+/// answers (a Workspace each, some 100 kB for a few hundred formations) and its backward pass
+/// costs lag steps per reading, so a longer lag would cost memory and time without bound.
+inline constexpr int kMaxLag = 10'000;
+
+/// The hidden Markov model's parameters.
+struct TrackOptions {
+  /// r, the probability of a change per reading, in (0, 1). A formation i stays with probability
+  /// 1 - r, moves to each of its k neighbours with probability r (1 - jump_share) / k, and to
+  /// each other formation with r jump_share / (n - 1) (r / (n - 1) when it has no neighbour).
+  double switch_rate = kDefaultSwitchRate;
+  /// The share of a change spread over all other formations, in (0, 1].
+  double jump_share = kDefaultJumpShare;
+  /// δ, the probability that a reading is an outlier, in [0, 1): each emission is the model's
+  /// likelihood mixed with δ times the largest likelihood of that reading.
+  double outlier_probability = kDefaultOutlierProbability;
+  /// L: the answer for reading t is given after reading t + L, from readings 0..t+L (a
+  /// fixed-lag smoother; 0 filters), in [0, kMaxLag].
+  int lag = 0;
+};
+
+/// Checks the options.
+/// @throws cfid::Error naming the option out of range.
+void CheckTrackOptions(const TrackOptions& options);
+
+/// The tracker's answer for one reading.
+struct TrackResult {
+  /// The reading answered, counted from the last Reset.
+  std::size_t index = 0;
+  /// `none` when no formation fits the reading on its own (the single-reading case `none`),
+  /// else `unique` when the tracked best's probability is at least kDecisiveConfidence,
+  /// `several` otherwise.
+  IdentifyCase identify_case = IdentifyCase::kNone;
+  /// Per hypothesis (indexed as Identifier::names): P(formation at `index` | readings 0..index
+  /// + lag), summing to 1.
+  Eigen::VectorXd confidence;
+  /// The hypotheses by `confidence`, best first (ties: the lower dimension, then the library's
+  /// order).
+  std::vector<std::size_t> ranked;
+  /// Every feature set by its summed `confidence`, best first (ties in the order of their best
+  /// formation in `ranked`).
+  std::vector<FeatureSetResult> feature_sets;
+  /// The hypotheses that strictly contain the tracked best one's cone and fit the reading on its
+  /// own (goodness of fit at least the significance), in the order of `ranked`.
+  std::vector<std::size_t> also_consistent;
+  /// The single-reading answer for the same reading (its confidences are not filtered).
+  const IdentifyResult* single = nullptr;
+};
+
+/// A hidden Markov model over an Identifier's formations, fed one reading at a time.
+///
+/// Invariant: the filtered posterior is a probability vector over Identifier::size()
+/// formations; the last `lag` readings' single-reading answers and emissions are kept.
+class Tracker {
+ public:
+  /// @param identifier the formations, with their neighbour graph (Identifier::neighbours());
+  ///   must outlive the Tracker; method specific
+  /// @throws cfid::Error if the method is not specific (the paper method has no likelihoods),
+  ///   or CheckTrackOptions refuses the options.
+  Tracker(const Identifier& identifier, const TrackOptions& options = {});
+  // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+  Tracker(Tracker&&) = default;
+
+  /// Starts a new sequence: every formation equally likely before its first reading.
+  void Reset();
+
+  /// Identifies the next reading (sensor frame) and updates the filter.
+  /// @return the answer for reading t - lag, or nullptr while fewer than lag + 1 readings have
+  ///   arrived since the last Reset; valid until the next call
+  /// @throws cfid::Error if Identifier::CheckReading refuses the reading (the state is then
+  ///   unchanged).
+  const TrackResult* Update(const Wrench& g_hat_S);
+
+  /// At the end of a sequence: the answer for the oldest reading not yet answered, smoothed
+  /// with the readings that followed it, or nullptr when every reading has been answered.
+  const TrackResult* Flush();
+
+  /// P(formation at t | readings 0..t) after the last Update (uniform after Reset).
+  [[nodiscard]] const Eigen::VectorXd& filtered() const { return next_ == 0 ? uniform_ : alpha_[Slot(next_ - 1)]; }
+  [[nodiscard]] const TrackOptions& options() const { return options_; }
+
+ private:
+  // The slot of reading t in the rings.
+  [[nodiscard]] std::size_t Slot(std::size_t t) const { return t % slots_; }
+  // prediction = T^T p: one step of the chain from distribution p.
+  void Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction) const;
+  // back = T v: the backward message through one step.
+  void Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const;
+  // The answer for reading t from the readings up to `last`.
+  const TrackResult* Answer(std::size_t t, std::size_t last);
+
+  const Identifier& identifier_;
+  TrackOptions options_;
+  std::size_t slots_;
+  // Per slot (reading t in slot t mod (lag + 1)): its single-reading answer, in its own
+  // workspace, the filtered posterior, and the emissions.
+  std::vector<Workspace> workspaces_;
+  std::vector<const IdentifyResult*> single_;
+  std::vector<Eigen::VectorXd> alpha_;
+  std::vector<Eigen::VectorXd> emission_;
+  double stay_ = 1;           // 1 - r (1 for a single formation)
+  double negligible_ = 0;     // a log likelihood ratio whose emission is δ to rounding
+  std::vector<double> move_;  // per formation: r (1 - jump share) / k to each of its k neighbours
+  std::vector<double> jump_;  // per formation: its probability to each other formation
+  Eigen::VectorXd uniform_, prediction_, beta_, scratch_;
+  std::size_t next_ = 0;      // readings since Reset
+  std::size_t answered_ = 0;  // answers given since Reset
+  TrackResult result_;
+  std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
+  std::vector<std::size_t> feature_set_position_;
+};
+
+}  // namespace cfid

@@ -1,0 +1,37 @@
+#pragma once
+// ComputeNesting with the exact face rows that the compile already has. Private to lib/.
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "cfid/offline/nesting.hpp"
+#include "offline/cdd_adapter.hpp"
+
+namespace cfid::internal {
+
+/// ComputeNesting(formations), with `rows[i]` the canonical exact rows of formation i
+/// (ExactFaceRows) when at hand, or nullopt to have them computed if they are needed (only for
+/// formations compiled in exact arithmetic). When `known` is given, it is the nesting of the
+/// first `known->size()` formations, and only the pairs that involve a later one are decided.
+/// @pre `rows.size() == formations.size()`, `known` (if given) no larger
+[[nodiscard]] Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
+                                     std::vector<std::optional<RationalFaceRows>> rows,
+                                     const Nesting* known = nullptr);
+
+/// One exact face form's column of the nesting: the outer formation's index in `formations`
+/// and its exact rows (as in ComputeNesting: nullopt to have them computed if needed).
+struct NestingColumn {
+  std::size_t outer;
+  std::optional<RationalFaceRows> rows;
+};
+
+/// For each column, the formations i != outer of `formations` with `K_i ⊆ K_outer`, ascending:
+/// the pairs ComputeNesting decides for those outer formations, decided the same way, so that
+/// processes that each hold some formations' exact rows can decide their columns apart.
+/// @pre every `outer` is below `formations.size()`
+[[nodiscard]] std::vector<std::vector<std::uint32_t>> ComputeNestedIn(
+    const std::vector<CompiledFormation>& formations, std::vector<NestingColumn> columns);
+
+}  // namespace cfid::internal

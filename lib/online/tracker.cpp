@@ -1,0 +1,212 @@
+#include "cfid/online/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "cfid/common/error.hpp"
+#include "online/feature_sets.hpp"
+
+namespace cfid {
+namespace {
+
+void Require(bool ok, const char* what, double value) {
+  if (ok) return;
+  std::ostringstream out;
+  out << what << " (got " << value << ")";
+  throw Error(out.str());
+}
+
+// Stable, in place and without allocating (std::stable_sort takes a buffer), and linear on the
+// nearly sorted orders that a stream's consecutive answers give.
+template <typename T, typename Before>
+void InsertionSort(std::vector<T>& items, Before before) {
+  for (std::size_t k = 1; k < items.size(); ++k) {
+    T item = items[k];
+    std::size_t m = k;
+    for (; m > 0 && before(item, items[m - 1]); --m) items[m] = items[m - 1];
+    items[m] = item;
+  }
+}
+
+}  // namespace
+
+void CheckTrackOptions(const TrackOptions& options) {
+  Require(options.switch_rate > 0 && options.switch_rate < 1, "the switch rate must be in (0, 1)",
+          options.switch_rate);
+  Require(options.jump_share > 0 && options.jump_share <= 1, "the jump share must be in (0, 1]",
+          options.jump_share);
+  Require(options.outlier_probability >= 0 && options.outlier_probability < 1,
+          "the outlier probability must be in [0, 1)", options.outlier_probability);
+  Require(options.lag >= 0 && options.lag <= kMaxLag,
+          ("the lag must be a whole number of readings in [0, " + std::to_string(kMaxLag) + "]").c_str(),
+          options.lag);
+}
+
+Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
+    : identifier_(identifier), options_(options), slots_(0) {
+  CFID_THROW_UNLESS(identifier.options().method == IdentifyMethod::kSpecific,
+                    "tracking needs the specific method's likelihoods (the paper method has none)");
+  CheckTrackOptions(options);
+  const std::size_t n = identifier.size();
+  const NeighbourGraph& graph = identifier.neighbours();
+  CFID_DEMAND(graph.size() == n);
+  slots_ = static_cast<std::size_t>(options.lag) + 1;
+  workspaces_.reserve(slots_);
+  for (std::size_t s = 0; s < slots_; ++s) workspaces_.emplace_back(identifier);
+  single_.assign(slots_, nullptr);
+  alpha_.assign(slots_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n)));
+  emission_.assign(slots_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n)));
+  const double r = options.switch_rate;
+  stay_ = n > 1 ? 1 - r : 1.0;
+  move_.assign(n, 0.0);
+  jump_.assign(n, 0.0);
+  for (std::size_t i = 0; n > 1 && i < n; ++i) {
+    const std::size_t k = graph.neighbours(i).size();
+    move_[i] = k > 0 ? r * (1 - options.jump_share) / static_cast<double>(k) : 0.0;
+    jump_[i] = (k > 0 ? r * options.jump_share : r) / static_cast<double>(n - 1);
+    // A jump that underflows would make changes impossible, and a reading that rules out every
+    // reachable formation would leave nothing to normalise.
+    CFID_THROW_UNLESS(jump_[i] >= std::numeric_limits<double>::min(),
+                      "the switch rate times the jump share is too small for " + std::to_string(n) +
+                          " formations (a change to a non-neighbour would underflow)");
+  }
+  // Below δ 2^-60 a likelihood adds less than half a unit in the last place of δ.
+  negligible_ = options.outlier_probability > 0 ? std::log(options.outlier_probability) - 60 * std::log(2.0)
+                                                : -std::numeric_limits<double>::infinity();
+  uniform_ = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(n), 1.0 / static_cast<double>(n));
+  prediction_.resize(static_cast<Eigen::Index>(n));
+  beta_.resize(static_cast<Eigen::Index>(n));
+  scratch_.resize(static_cast<Eigen::Index>(n));
+  result_.confidence.resize(static_cast<Eigen::Index>(n));
+  result_.ranked.resize(n);
+  result_.feature_sets.resize(identifier.feature_set_count());
+  result_.also_consistent.reserve(n);
+  rank_of_.resize(n);
+  feature_set_position_.resize(identifier.feature_set_count());
+  Reset();
+}
+
+void Tracker::Reset() {
+  next_ = 0;
+  answered_ = 0;
+  for (std::size_t i = 0; i < result_.ranked.size(); ++i) result_.ranked[i] = i;
+}
+
+// Into formation j: it stayed, or came from a neighbour i (move_i), or jumped from any other
+// formation i (jump_i): J - jump_j p_j with J = Σ_i jump_i p_i.
+void Tracker::Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction) const {
+  const NeighbourGraph& graph = identifier_.neighbours();
+  double jumped = 0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) jumped += jump_[static_cast<std::size_t>(i)] * p[i];
+  for (Eigen::Index j = 0; j < p.size(); ++j) {
+    const std::size_t u = static_cast<std::size_t>(j);
+    double in = stay_ * p[j] + jumped - jump_[u] * p[j];
+    for (std::uint32_t i : graph.neighbours(u)) in += move_[i] * p[i];
+    prediction[j] = in;
+  }
+}
+
+// From formation i: Σ_j T(i, j) v_j = stay v_i + move_i Σ_{j ~ i} v_j + jump_i (S - v_i).
+void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
+  const NeighbourGraph& graph = identifier_.neighbours();
+  const double total = v.sum();
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    const std::size_t u = static_cast<std::size_t>(i);
+    double neighbours = 0;
+    for (std::uint32_t j : graph.neighbours(u)) neighbours += v[j];
+    back[i] = stay_ * v[i] + move_[u] * neighbours + jump_[u] * (total - v[i]);
+  }
+}
+
+const TrackResult* Tracker::Update(const Wrench& g_hat_S) {
+  identifier_.CheckReading(g_hat_S);  // before any state changes
+  const std::size_t t = next_;
+  const std::size_t slot = Slot(t);
+  const IdentifyResult& single = Identify(identifier_, workspaces_[slot], g_hat_S, t);
+  single_[slot] = &single;
+  // The emissions, scaled so that the largest is 1: the likelihoods, or where no cone explains
+  // any sample, the closed form that stands in for them (the single-reading confidences are
+  // then exactly those, normalised); each mixed with the outlier's flat emission.
+  Eigen::VectorXd& e = emission_[slot];
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const HypothesisResult& r : single.ranked) largest = std::max(largest, *r.log_likelihood);
+  const bool explained = largest > -std::numeric_limits<double>::infinity();
+  const double top = explained ? 1.0 : *single.ranked.front().confidence;
+  const double delta = options_.outlier_probability;
+  for (const HypothesisResult& r : single.ranked) {
+    double& emission = e[static_cast<Eigen::Index>(r.hypothesis)];
+    if (explained && !(*r.log_likelihood - largest > negligible_)) {
+      emission = delta;  // what (1 - δ) L + δ rounds to, without the exponential
+    } else {
+      emission = (1 - delta) * (explained ? std::exp(*r.log_likelihood - largest) : *r.confidence / top) + delta;
+    }
+  }
+  Eigen::VectorXd& alpha = alpha_[slot];
+  if (t == 0) {
+    alpha = uniform_.cwiseProduct(e);
+  } else {
+    Predict(alpha_[Slot(t - 1)], prediction_);
+    alpha = prediction_.cwiseProduct(e);
+  }
+  alpha /= alpha.sum();
+  ++next_;
+  if (t < static_cast<std::size_t>(options_.lag)) return nullptr;
+  return Answer(t - static_cast<std::size_t>(options_.lag), t);
+}
+
+const TrackResult* Tracker::Flush() {
+  if (answered_ == next_) return nullptr;
+  return Answer(answered_, next_ - 1);
+}
+
+const TrackResult* Tracker::Answer(std::size_t t, std::size_t last) {
+  // The backward message through readings last..t+1, normalised at each step (only its shape
+  // matters), then the posterior of reading t.
+  Eigen::VectorXd& posterior = result_.confidence;
+  posterior = alpha_[Slot(t)];
+  if (last > t) {
+    beta_.setOnes();
+    for (std::size_t m = last; m > t; --m) {
+      scratch_ = emission_[Slot(m)].cwiseProduct(beta_);
+      Propagate(scratch_, beta_);
+      beta_ /= beta_.maxCoeff();
+    }
+    posterior = posterior.cwiseProduct(beta_);
+    posterior /= posterior.sum();
+  }
+  // The previous answer's order, sorted again.
+  std::vector<std::size_t>& ranked = result_.ranked;
+  auto before = [&](std::size_t a, std::size_t b) {
+    const double x = posterior[static_cast<Eigen::Index>(a)], y = posterior[static_cast<Eigen::Index>(b)];
+    if (x != y) return x > y;
+    if (identifier_.dimension(a) != identifier_.dimension(b)) return identifier_.dimension(a) < identifier_.dimension(b);
+    return a < b;
+  };
+  InsertionSort(ranked, before);
+  for (std::size_t k = 0; k < ranked.size(); ++k) rank_of_[ranked[k]] = k;
+  internal::RankFeatureSets(
+      ranked.size(), [&](std::size_t k) { return ranked[k]; }, [&](std::size_t h) { return identifier_.feature_set(h); },
+      [&](std::size_t k) { return std::optional<double>(posterior[static_cast<Eigen::Index>(ranked[k])]); },
+      internal::SumOfPosteriors, result_.feature_sets, feature_set_position_);
+  Workspace& workspace = workspaces_[Slot(t)];
+  const IdentifyResult& single = *single_[Slot(t)];
+  const std::size_t best = ranked.front();
+  result_.also_consistent.clear();
+  for (std::size_t j : identifier_.containers(best)) {
+    if (identifier_.Fits(workspace, j)) result_.also_consistent.push_back(j);
+  }
+  std::sort(result_.also_consistent.begin(), result_.also_consistent.end(),
+            [&](std::size_t a, std::size_t b) { return rank_of_[a] < rank_of_[b]; });
+  result_.identify_case = single.identify_case == IdentifyCase::kNone ? IdentifyCase::kNone
+                          : posterior[static_cast<Eigen::Index>(best)] >= kDecisiveConfidence &&
+                                  identifier_.Fits(workspace, best)
+                              ? IdentifyCase::kUnique
+                              : IdentifyCase::kSeveral;
+  result_.index = t;
+  result_.single = &single;
+  answered_ = t + 1;
+  return &result_;
+}
+
+}  // namespace cfid

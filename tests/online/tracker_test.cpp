@@ -1,0 +1,361 @@
+// The tracker (tracker.hpp): its forward recursion against a brute-force sum over every path,
+// its sparse transitions against the dense matrix they stand for, its fixed-lag smoother against
+// forward-backward, a switch detected in a simulated sequence, no allocation per reading, and
+// threads sharing one Identifier with a Workspace and a Tracker each.
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <new>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "cfid/common/error.hpp"
+#include "cfid/evaluation/simulate.hpp"
+#include "cfid/online/tracker.hpp"
+#include "support/evaluation_sets.hpp"
+#include "support/test_files.hpp"
+
+#include "support/count_allocations.hpp"
+
+namespace cfid {
+namespace {
+
+using testing::g_allocations;
+using testing::g_counting;
+
+using testing::ThrowsErrorWith;
+
+SensorModel PlateSensor() { return LoadSensorModel(testing::kPlateDir + "/sensor-uniform.json"); }
+
+// Three plate formations: edge-face-x+ and its corner x+y+ are neighbours, the far corner x-y-
+// is nobody's neighbour (so its changes are all jumps).
+const Library& ThreeFormations() {
+  static const Library library = [] {
+    std::vector<ContactFormation> chosen;
+    for (const ContactFormation& f : testing::PlateHypotheses()) {
+      if (f.name() == "edge-face-x+" || f.name() == "vertex-face-x+y+" || f.name() == "vertex-face-x-y-") {
+        chosen.push_back(f);
+      }
+    }
+    return CompileLibrary(chosen);
+  }();
+  return library;
+}
+
+// The transition matrix the documentation states (tracker.hpp, TrackOptions::switch_rate),
+// written out densely.
+Eigen::MatrixXd DenseTransitions(const NeighbourGraph& graph, const TrackOptions& options) {
+  const Eigen::Index n = static_cast<Eigen::Index>(graph.size());
+  const double r = options.switch_rate, s = options.jump_share;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& adjacent = graph.neighbours(static_cast<std::size_t>(i));
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (i == j) {
+        T(i, j) = 1 - r;
+        continue;
+      }
+      const bool neighbour = std::find(adjacent.begin(), adjacent.end(), j) != adjacent.end();
+      T(i, j) = adjacent.empty() ? r / static_cast<double>(n - 1)
+                                 : r * s / static_cast<double>(n - 1) +
+                                       (neighbour ? r * (1 - s) / static_cast<double>(adjacent.size()) : 0.0);
+    }
+  }
+  return T;
+}
+
+// The emission vector of a single-reading answer as tracker.hpp defines it: the likelihoods
+// scaled to a largest of 1, mixed with the outlier's flat emission.
+Eigen::VectorXd Emission(const IdentifyResult& single, double delta) {
+  Eigen::VectorXd e(static_cast<Eigen::Index>(single.ranked.size()));
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const HypothesisResult& r : single.ranked) largest = std::max(largest, *r.log_likelihood);
+  for (const HypothesisResult& r : single.ranked) {
+    e[static_cast<Eigen::Index>(r.hypothesis)] = (1 - delta) * std::exp(*r.log_likelihood - largest) + delta;
+  }
+  return e;
+}
+
+// Readings of `formation` (its index in `library`), simulated with light loads.
+std::vector<Wrench> Readings(const Library& library, std::size_t formation, int count, std::uint64_t seed,
+                             double min_force = 0.5, double max_force = 5) {
+  std::vector<ContactFormation> formations;
+  for (const CompiledFormation& f : library.formations()) formations.push_back(f.formation);
+  SimulationOptions options;
+  options.trials = count;
+  options.seed = seed;
+  options.min_normal_force = min_force;
+  options.max_normal_force = max_force;
+  options.formations = {formation};
+  std::vector<Wrench> readings;
+  for (const SimulatedReading& r : Simulate(formations, PlateSensor(), options)) readings.push_back(r.reading_S);
+  return readings;
+}
+
+// A short sequence over the three formations: two of each, in turn.
+std::vector<Wrench> ShortSequence() {
+  std::vector<Wrench> readings;
+  for (std::size_t f = 0; f < 3; ++f) {
+    for (const Wrench& w : Readings(ThreeFormations(), f, 2, 10 + f)) readings.push_back(w);
+  }
+  return readings;
+}
+
+TEST(TrackerTest, FilteringIsTheSumOverEveryPath) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  TrackOptions options;
+  options.switch_rate = 0.2;  // large, so that every path counts
+  options.jump_share = 0.3;
+  Tracker tracker(identifier, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  const std::vector<Wrench> readings = ShortSequence();
+  std::vector<Eigen::VectorXd> emissions;
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult* result = tracker.Update(readings[t]);
+    ASSERT_NE(result, nullptr);
+    EXPECT_EQ(result->index, t);
+    emissions.push_back(Emission(*result->single, options.outlier_probability));
+    // Σ over paths x_0..x_t of π(x_0) e_0(x_0) Π T(x_{k-1}, x_k) e_k(x_k), by their last state.
+    Eigen::VectorXd by_last = Eigen::VectorXd::Zero(3);
+    std::vector<int> path(t + 1, 0);
+    std::function<void(std::size_t, double)> walk = [&](std::size_t k, double weight) {
+      for (int x = 0; x < 3; ++x) {
+        const double w = weight * (k == 0 ? 1.0 / 3 : T(path[k - 1], x)) * emissions[k][x];
+        path[k] = x;
+        if (k == t) {
+          by_last[x] += w;
+        } else {
+          walk(k + 1, w);
+        }
+      }
+    };
+    walk(0, 1.0);
+    by_last /= by_last.sum();
+    for (int x = 0; x < 3; ++x) {
+      EXPECT_NEAR(result->confidence[x], by_last[x], 1e-12) << "reading " << t << ", formation " << x;
+      EXPECT_NEAR(tracker.filtered()[x], by_last[x], 1e-12);
+    }
+  }
+}
+
+// The sparse recursion on a generated set of many formations, against the dense matrix.
+TEST(TrackerTest, SparseTransitionsAreTheDenseMatrix) {
+  const Identifier identifier(testing::PegLibrary(), {}, LoadSensorModel(testing::kPegDir + "/sensor-uniform.json"));
+  ASSERT_GT(identifier.neighbours().edge_count(), 0u);
+  TrackOptions options;
+  options.switch_rate = 0.05;
+  Tracker tracker(identifier, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  for (Eigen::Index i = 0; i < T.rows(); ++i) EXPECT_NEAR(T.row(i).sum(), 1.0, 1e-15);
+  std::vector<ContactFormation> formations;
+  for (const CompiledFormation& f : testing::PegLibrary().formations()) formations.push_back(f.formation);
+  SimulationOptions simulation;
+  simulation.trials = 30;
+  simulation.seed = 5;
+  Eigen::VectorXd alpha = Eigen::VectorXd::Constant(T.rows(), 1.0 / static_cast<double>(T.rows()));
+  bool first = true;
+  for (const SimulatedReading& r : Simulate(formations, identifier.sensor(), simulation)) {
+    const TrackResult* result = tracker.Update(r.reading_S);
+    const Eigen::VectorXd e = Emission(*result->single, options.outlier_probability);
+    alpha = (first ? alpha : Eigen::VectorXd(T.transpose() * alpha)).cwiseProduct(e);
+    alpha /= alpha.sum();
+    first = false;
+    EXPECT_LT((result->confidence - alpha).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// With lag L the answer for reading t is forward-backward over readings 0..t+L; at the end the
+// flushed answers use every reading there is.
+TEST(TrackerTest, TheFixedLagSmootherIsForwardBackward) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  TrackOptions options;
+  options.switch_rate = 0.2;
+  options.lag = 2;
+  Tracker tracker(identifier, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  const std::vector<Wrench> readings = ShortSequence();
+  // Emissions from a filter without lag over the same readings.
+  Tracker filter(identifier, TrackOptions{options.switch_rate, options.jump_share, options.outlier_probability, 0});
+  std::vector<Eigen::VectorXd> e;
+  for (const Wrench& w : readings) e.push_back(Emission(*filter.Update(w)->single, options.outlier_probability));
+  auto smoothed = [&](std::size_t t, std::size_t last) {
+    std::vector<Eigen::VectorXd> alpha(last + 1);
+    for (std::size_t k = 0; k <= last; ++k) {
+      alpha[k] = (k == 0 ? Eigen::VectorXd::Constant(3, 1.0 / 3) : Eigen::VectorXd(T.transpose() * alpha[k - 1]))
+                     .cwiseProduct(e[k]);
+      alpha[k] /= alpha[k].sum();
+    }
+    Eigen::VectorXd beta = Eigen::VectorXd::Ones(3);
+    for (std::size_t k = last; k > t; --k) beta = T * e[k].cwiseProduct(beta);
+    Eigen::VectorXd gamma = alpha[t].cwiseProduct(beta);
+    return Eigen::VectorXd(gamma / gamma.sum());
+  };
+  std::vector<std::size_t> answered;
+  auto check = [&](const TrackResult* result, std::size_t last) {
+    ASSERT_NE(result, nullptr);
+    answered.push_back(result->index);
+    const Eigen::VectorXd expected = smoothed(result->index, last);
+    EXPECT_LT((result->confidence - expected).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
+  };
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult* result = tracker.Update(readings[t]);
+    if (t < 2) {
+      EXPECT_EQ(result, nullptr);
+    } else {
+      check(result, t);
+    }
+  }
+  while (const TrackResult* result = tracker.Flush()) check(result, readings.size() - 1);
+  EXPECT_EQ(answered, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+}
+
+// 400 light-load readings of face-face, then 400 of edge-face-x+: single readings are often
+// wrong, the filter names both after a short delay and holds them.
+TEST(TrackerTest, DetectsAKnownSwitch) {
+  const Library& library = testing::PlateLibrary();
+  const Identifier identifier(library, {}, PlateSensor());
+  ASSERT_EQ(identifier.name(0), "face-face");
+  ASSERT_EQ(identifier.name(1), "edge-face-x+");
+  std::vector<Wrench> readings = Readings(library, 0, 400, 1);
+  for (const Wrench& w : Readings(library, 1, 400, 2)) readings.push_back(w);
+  Tracker tracker(identifier);
+  std::size_t filtered_wrong = 0, single_wrong = 0;
+  std::optional<std::size_t> detected;
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult& result = *tracker.Update(readings[t]);
+    const std::size_t truth = t < 400 ? 0 : 1;
+    if (t >= 400 && !detected && result.ranked.front() == 1) detected = t - 400;
+    if (t % 400 >= 50) {  // settled
+      filtered_wrong += result.ranked.front() != truth;
+      single_wrong += result.single->ranked.front().hypothesis != truth;
+    }
+  }
+  ASSERT_TRUE(detected.has_value());
+  EXPECT_LE(*detected, 20u);
+  EXPECT_LT(filtered_wrong, single_wrong / 4);
+  EXPECT_GT(single_wrong, 50u);  // the readings are hard on their own
+}
+
+TEST(TrackerTest, ResetStartsANewSequence) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  Tracker tracker(identifier);
+  const std::vector<Wrench> readings = ShortSequence();
+  std::vector<Eigen::VectorXd> first;
+  for (const Wrench& w : readings) first.push_back(tracker.Update(w)->confidence);
+  tracker.Reset();
+  EXPECT_EQ(tracker.filtered(), Eigen::VectorXd::Constant(3, 1.0 / 3));
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult* result = tracker.Update(readings[t]);
+    EXPECT_EQ(result->index, t);
+    EXPECT_EQ(result->confidence, first[t]);
+  }
+}
+
+TEST(TrackerTest, UpdateAllocatesNothing) {
+  const Identifier identifier(testing::PlateLibrary(), {}, PlateSensor());
+  TrackOptions options;
+  options.lag = 5;
+  Tracker tracker(identifier, options);
+  const std::vector<Wrench> readings = Readings(testing::PlateLibrary(), 3, 40, 7);
+  (void)tracker.Update(readings[0]);  // warm up
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t t = 1; t < readings.size(); ++t) (void)tracker.Update(readings[t]);
+  while (tracker.Flush() != nullptr) {
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+}
+
+TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  auto refused = [&](TrackOptions options, const char* message) {
+    return ThrowsErrorWith([&] { Tracker tracker(identifier, options); }, {message});
+  };
+  EXPECT_TRUE(refused(TrackOptions{0.0, 0.01, 0, 0}, "switch rate must be in (0, 1)"));
+  EXPECT_TRUE(refused(TrackOptions{1.0, 0.01, 0, 0}, "switch rate"));
+  EXPECT_TRUE(refused(TrackOptions{std::nan(""), 0.01, 0, 0}, "switch rate"));
+  EXPECT_TRUE(refused(TrackOptions{0.01, 0.0, 0, 0}, "jump share must be in (0, 1]"));
+  EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 1.0, 0}, "outlier probability must be in [0, 1)"));
+  EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 0, -1}, "lag"));
+  EXPECT_TRUE(refused(TrackOptions{0.01, 0.01, 0, kMaxLag + 1}, "lag"));
+  EXPECT_TRUE(refused(TrackOptions{1e-300, 1e-30, 0, 0}, "too small for 3 formations"));
+  IdentifyOptions paper;
+  paper.method = IdentifyMethod::kPaper;
+  const Identifier paper_identifier(ThreeFormations(), {}, PlateSensor(), paper);
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(paper_identifier); }, {"specific method"}));
+}
+
+TEST(TrackerTest, ARefusedReadingLeavesTheStateAlone) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  Tracker tracker(identifier);
+  const std::vector<Wrench> readings = ShortSequence();
+  (void)tracker.Update(readings[0]);
+  const Eigen::VectorXd before = tracker.filtered();
+  Wrench bad = readings[1];
+  bad[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(bad); }, {"not finite"}));
+  EXPECT_EQ(tracker.filtered(), before);
+  EXPECT_EQ(tracker.Update(readings[1])->index, 1u);
+}
+
+
+// What one thread sees of a sequence: per reading, its single-reading answer and the tracked
+// posterior (lag 3, so the last three come from Flush).
+struct ThreadAnswers {
+  std::vector<std::vector<std::size_t>> single_ranked;
+  std::vector<std::vector<std::optional<double>>> single_confidence;
+  std::vector<Eigen::VectorXd> tracked;
+};
+
+ThreadAnswers AnswerSequence(const Identifier& identifier, const std::vector<Wrench>& readings) {
+  ThreadAnswers answers;
+  Workspace workspace(identifier);
+  TrackOptions options;
+  options.lag = 3;
+  Tracker tracker(identifier, options);
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const IdentifyResult& single = Identify(identifier, workspace, readings[t], t);
+    answers.single_ranked.emplace_back();
+    answers.single_confidence.emplace_back();
+    for (const HypothesisResult& r : single.ranked) {
+      answers.single_ranked.back().push_back(r.hypothesis);
+      answers.single_confidence.back().push_back(r.confidence);
+    }
+    if (const TrackResult* result = tracker.Update(readings[t])) answers.tracked.push_back(result->confidence);
+  }
+  while (const TrackResult* result = tracker.Flush()) answers.tracked.push_back(result->confidence);
+  return answers;
+}
+
+// The Identifier is shared read-only (identify.hpp: one Workspace per thread, tracker.hpp: one
+// Tracker per thread); scripts/sanitize.sh runs this under ThreadSanitizer.
+TEST(TrackerTest, ThreadsWithTheirOwnWorkspacesAndTrackersMatchTheSerialAnswers) {
+  const Library& library = testing::PlateLibrary();
+  const Identifier identifier(library, {}, PlateSensor());
+  std::vector<Wrench> readings = Readings(library, 0, 40, 1);
+  for (const Wrench& w : Readings(library, 1, 40, 2)) readings.push_back(w);
+  const ThreadAnswers serial = AnswerSequence(identifier, readings);
+  ASSERT_EQ(serial.tracked.size(), readings.size());
+  constexpr int kThreads = 4;
+  std::vector<ThreadAnswers> threaded(kThreads);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kThreads; ++k) {
+    threads.emplace_back([&, k] { threaded[k] = AnswerSequence(identifier, readings); });
+  }
+  for (std::thread& thread : threads) thread.join();
+  for (const ThreadAnswers& answers : threaded) {
+    EXPECT_EQ(answers.single_ranked, serial.single_ranked);
+    EXPECT_EQ(answers.single_confidence, serial.single_confidence);
+    EXPECT_EQ(answers.tracked, serial.tracked);
+  }
+}
+
+}  // namespace
+}  // namespace cfid
