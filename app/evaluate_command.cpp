@@ -23,6 +23,7 @@
 #include "commands.hpp"
 #include "evaluation_plots.hpp"
 #include "records.hpp"
+#include "text_columns.hpp"
 
 namespace cfid::app {
 namespace {
@@ -165,13 +166,12 @@ void PrintText(const Evaluation& e, const EvaluationOptions& options) {
   std::vector<std::string> shown;
   for (std::size_t t = 0; t < e.names.size(); ++t) shown.push_back(e.labels[t].empty() ? e.names[t] : e.labels[t]);
   std::size_t width = 4;
-  for (const std::string& name : shown) width = std::max(width, name.size());
-  const int w = static_cast<int>(width);
-  std::printf("\n%-*s  %8s  %8s  %9s  %8s\n", w + 4, "true formation", "readings", "accuracy",
+  for (const std::string& name : shown) width = std::max(width, CharacterCount(name));
+  std::printf("\n%s  %8s  %8s  %9s  %8s\n", PadRight("true formation", width + 4).c_str(), "readings", "accuracy",
               "ambiguous", "the rest");
   for (std::size_t t = 0; t < e.names.size(); ++t) {
     const FormationScore& f = e.formations[t];
-    std::printf("%2zu  %-*s  %8zu  %8.4f", t, w, shown[t].c_str(), f.readings,
+    std::printf("%2zu  %s  %8zu  %8.4f", t, PadRight(shown[t], width).c_str(), f.readings,
                 Share(f.correct, f.readings));
     if (has_ambiguity && f.readings > f.ambiguous) {
       std::printf("  %9zu  %8.4f", f.ambiguous, Share(f.unambiguous_correct, f.readings - f.ambiguous));

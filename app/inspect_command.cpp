@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "common/file_io.hpp"
 #include "records.hpp"
+#include "text_columns.hpp"
 
 namespace cfid::app {
 namespace {
@@ -121,21 +122,22 @@ void PrintText(const Library& library, const std::vector<std::size_t>& shown) {
 // one; padded to the longest) and its name (last: generated names run to 200 characters).
 void PrintSummary(const Library& library, const std::vector<std::size_t>& shown) {
   std::size_t label_width = 0;
-  for (std::size_t i : shown) label_width = std::max(label_width, library.formations()[i].formation.label().size());
+  for (std::size_t i : shown) {
+    label_width = std::max(label_width, CharacterCount(library.formations()[i].formation.label()));
+  }
   if (label_width > 0) label_width = std::max<std::size_t>(label_width, 5);
-  const int width = static_cast<int>(label_width);
   std::cout << library.size() << " hypotheses; face form A w <= 0, E w = 0\n"
             << "contacts  dimension  generators  inequalities  equalities  arithmetic  ";
-  if (width > 0) std::cout << std::left << std::setw(width) << "label" << std::right << "  ";
+  if (label_width > 0) std::cout << PadRight("label", label_width) << "  ";
   std::cout << "name\n";
   for (std::size_t i : shown) {
     const CompiledFormation& f = library.formations()[i];
     std::cout << std::setw(8) << f.formation.contacts().size() << "  " << std::setw(9) << f.face.dimension() << "  "
               << std::setw(10) << f.span.generators.cols() << "  " << std::setw(12) << f.face.inequalities().rows()
-              << "  " << std::setw(10) << f.face.equalities().rows() << "  " << std::left << std::setw(10)
-              << to_string(f.arithmetic) << "  ";
-    if (width > 0) std::cout << std::setw(width) << f.formation.label() << "  ";
-    std::cout << std::right << f.formation.name() << "\n";
+              << "  " << std::setw(10) << f.face.equalities().rows() << "  " << PadRight(to_string(f.arithmetic), 10)
+              << "  ";
+    if (label_width > 0) std::cout << PadRight(f.formation.label(), label_width) << "  ";
+    std::cout << f.formation.name() << "\n";
   }
 }
 

@@ -302,6 +302,43 @@ TEST(EvaluateCli, TextReportHasAccuracyAndConfusionMatrix) {
   }
 }
 
+// Labels are any one line of UTF-8: the tables count their characters, not their bytes.
+TEST(EvaluateCli, LabelsWithNonAsciiCharactersLineUp) {
+  json hypotheses = json::parse(ReadTestFile(kPlateHypotheses));
+  hypotheses["hypotheses"][0]["label"] = "Fl\u00e4che \u2013 Fl\u00e4che";  // 15 characters, 19 bytes
+  hypotheses["hypotheses"][1]["label"] = "Kante x+";
+  const std::string labelled = WriteTestFile("labelled.json", hypotheses.dump());
+  const std::string library = TestPath("labelled.cfidlib");
+  RunOk({"compile", labelled, "-o", library});
+  const auto characters = [](const std::string& text) {
+    std::size_t count = 0;
+    for (const unsigned char c : text) count += (c & 0xC0) != 0x80;
+    return count;
+  };
+  // inspect's summary: every name starts in the same column.
+  const std::vector<std::string> summary = Lines(RunOk({"inspect", library, "--format", "summary"}));
+  ASSERT_EQ(summary.size(), 11u);
+  const std::size_t name_column = characters(summary[1].substr(0, summary[1].find("name")));
+  for (std::size_t k = 2; k < summary.size(); ++k) {
+    const std::string name = hypotheses["hypotheses"][k - 2]["name"];
+    const std::size_t at = summary[k].rfind(name);
+    ASSERT_NE(at, std::string::npos) << summary[k];
+    EXPECT_EQ(characters(summary[k].substr(0, at)), name_column) << summary[k];
+  }
+  EXPECT_NE(summary[2].find("Fl\u00e4che \u2013 Fl\u00e4che  face-face"), std::string::npos) << summary[2];
+  // evaluate's table of formations: its rows are as long as one another.
+  const std::string dir = SimulateInto("sim", labelled, kPlateUniform, 10, 3);
+  const std::vector<std::string> report = Lines(
+      RunOk({"evaluate", library, "--sensor", kPlateUniform, "--input", dir + "/readings.csv", "--truth", dir + "/truth.csv"}));
+  std::size_t header = 0;
+  while (header < report.size() && report[header].rfind("true formation", 0) != 0) ++header;
+  ASSERT_LT(header + 9, report.size()) << JoinLines(report);
+  const std::vector<std::string> rows(report.begin() + static_cast<std::ptrdiff_t>(header),
+                                      report.begin() + static_cast<std::ptrdiff_t>(header + 10));
+  EXPECT_NE(rows[1].find("Fl\u00e4che \u2013 Fl\u00e4che"), std::string::npos) << JoinLines(rows);
+  for (const std::string& row : rows) EXPECT_EQ(characters(row), characters(rows[0])) << JoinLines(rows);
+}
+
 TEST(EvaluateCli, JsonIsConsistent) {
   const std::string library = CompiledLibrary(kPlateHypotheses);
   const std::string dir = SimulateInto("sim", kPlateHypotheses, kPlateGaussian, 200, 4);
