@@ -627,6 +627,60 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
   return face;
 }
 
+// Below this share of the largest singular value of a cone's unit generators, a direction is
+// rounding, not geometry: the generators of contacts that are collinear or coplanar in the
+// user's geometry, formed from coordinates rounded to doubles, leave that subspace by about
+// 1e-16, and a sliver thinner than about 1e-12 has double rows that agree with one another (up
+// to sign) in all their digits but the last few: a slab, not the cone.
+constexpr double kRoundingThickness = 1e-12;
+
+// The directions in which the cone of the exact `generators` (of exact rank `rank`) is thin by
+// rounding only: the left singular vectors of the unit generators beyond the numerical rank
+// (singular values above kRoundingThickness of the largest), when that is below `rank`; none
+// otherwise.
+std::vector<RationalVector6> RoundingDirections(const std::vector<RationalVector6>& generators, int rank) {
+  Eigen::MatrixXd unit(6, static_cast<Eigen::Index>(generators.size()));
+  for (std::size_t k = 0; k < generators.size(); ++k) {
+    for (int i = 0; i < 6; ++i) unit(i, static_cast<Eigen::Index>(k)) = generators[k][i].get_d();
+    unit.col(static_cast<Eigen::Index>(k)).normalize();
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(unit, Eigen::ComputeFullU);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  int numerical_rank = 0;
+  while (numerical_rank < sigma.size() && sigma[numerical_rank] > kRoundingThickness * sigma[0]) ++numerical_rank;
+  std::vector<RationalVector6> directions;
+  if (numerical_rank >= rank) return directions;
+  for (int j = numerical_rank; j < 6; ++j) {
+    RationalVector6 v;
+    for (int i = 0; i < 6; ++i) v[i] = svd.matrixU()(i, j);
+    directions.push_back(std::move(v));
+  }
+  return directions;
+}
+
+// `generators` moved exactly onto the orthogonal complement of `directions` (each then made
+// primitive): a linear map, so each contact's group keeps its exact linear dependencies and the
+// certificate its pyramid structure.
+std::vector<RationalVector6> Flatten(std::vector<RationalVector6> generators, std::vector<RationalVector6> directions) {
+  RationalFaceRows parts{std::move(generators), std::move(directions)};
+  Orthogonalise(parts);  // removes each generator's part along the directions, as from a row
+  for (RationalVector6& g : parts.inequalities) MakePrimitive(g);
+  return std::move(parts.inequalities);
+}
+
+// The exact, canonical face form of the cone of `generators`: certified, or by the exact double
+// description where the certificate fails.
+RationalFaceRows CertifiedOrExactRows(const std::string& name, const std::vector<RationalVector6>& generators,
+                                      const std::vector<int>& first) {
+  std::optional<RationalFaceRows> face = CertifiedFloatingFaceRows(generators, first);
+  if (!face.has_value()) {
+    face = internal::ExactDoubleDescription(generators);
+    VerifyExact(name, generators, *face);
+  }
+  Orthogonalise(*face);
+  return std::move(*face);
+}
+
 // The floating-point face form of the cone of `generators`, checked (VerifyFloating) and made
 // canonical as Orthogonalise does exactly.
 FaceForm FloatingFaceForm(const std::string& name, const GeneratorMatrix& generators) {
@@ -702,10 +756,17 @@ FaceForm ToFaceForm(const RationalFaceRows& rows) {
   return FaceForm(ToUnitRows(rows.inequalities), ToUnitRows(rows.equalities));
 }
 
+FaceForm OnlineFaceForm(const ContactFormation& formation, const RationalFaceRows& rows) {
+  const std::vector<RationalVector6> generators = ExactGenerators(formation);
+  std::vector<RationalVector6> thin = RoundingDirections(generators, 6 - static_cast<int>(rows.equalities.size()));
+  if (thin.empty()) return ToFaceForm(rows);
+  return ToFaceForm(CertifiedOrExactRows(formation.name(), Flatten(generators, std::move(thin)), ContactStarts(formation)));
+}
+
 std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation, ExactMethod method) {
   const std::optional<RationalFaceRows> rows = ExactFaceRows(formation, method);
   if (!rows.has_value()) return std::nullopt;
-  return ToFaceForm(*rows);
+  return OnlineFaceForm(formation, *rows);
 }
 
 }  // namespace internal
@@ -725,6 +786,13 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
   const std::string name = "the dominant-contact cone of contact " + std::to_string(dominant) + " of '" +
                            formation.name() + "'";
   const std::vector<RationalVector6> generators = ExactDominantGenerators(formation, dominant, share);
+  // The dominant-contact cone lies in its formation's cone and spans its hull: where that is thin
+  // by rounding only, so is this one, flattened the same way (OnlineFaceForm).
+  const std::vector<RationalVector6> own = ExactGenerators(formation);
+  std::vector<RationalVector6> thin = RoundingDirections(own, ExactRank(own));
+  if (!thin.empty()) {
+    return internal::ToFaceForm(CertifiedOrExactRows(name, Flatten(generators, std::move(thin)), ContactStarts(formation)));
+  }
   try {
     // A sliver (the other contacts scaled by the share) can look lower-dimensional to the
     // floating rank: the result is kept only with the exact rank of its generators, the
@@ -734,13 +802,7 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
   } catch (const Error&) {
     // The floating result failed its check: the exact face form decides.
   }
-  std::optional<RationalFaceRows> face = CertifiedFloatingFaceRows(generators, ContactStarts(formation));
-  if (!face.has_value()) {
-    face = internal::ExactDoubleDescription(generators);
-    VerifyExact(name, generators, *face);
-  }
-  Orthogonalise(*face);
-  return internal::ToFaceForm(*face);
+  return internal::ToFaceForm(CertifiedOrExactRows(name, generators, ContactStarts(formation)));
 }
 
 }  // namespace cfid

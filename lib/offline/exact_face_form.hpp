@@ -57,7 +57,19 @@ enum class ExactMethod {
 /// norm, in the same order.
 [[nodiscard]] FaceForm ToFaceForm(const RationalFaceRows& rows);
 
-/// `ToFaceForm(ExactFaceRows(formation, method))`.
+/// The face form that the online tests use for `formation`, given its exact rows `rows`
+/// (ExactFaceRows): ToFaceForm(rows), unless the formation's cone is lower-dimensional but for
+/// rounding (contacts collinear or coplanar in the user's geometry, whose coordinates rounded to
+/// doubles make its exact generators span one more dimension, by about 1e-16: singular values of
+/// its unit generators below 1e-12 of the largest, fewer than its exact rank). Double rows
+/// cannot hold such a sliver: they round to plus or minus one vector, a slab that holds the
+/// whole hyperplane. The face form is then the exact one of the generators moved exactly onto
+/// the complement of those thin directions, which become its equalities: the cone the
+/// contacts describe, to rounding, of the dimension they describe. `rows` stay the exact
+/// cone's (the nesting is decided on them).
+[[nodiscard]] FaceForm OnlineFaceForm(const ContactFormation& formation, const RationalFaceRows& rows);
+
+/// `OnlineFaceForm(formation, ExactFaceRows(formation, method))`.
 [[nodiscard]] std::optional<FaceForm> ExactFaceForm(const ContactFormation& formation,
                                                     ExactMethod method);
 

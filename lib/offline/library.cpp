@@ -426,7 +426,7 @@ void FormationShare::Compile(const ContactFormation& formation, std::size_t inde
     if (options.arithmetic == Arithmetic::kExact) {
       rows = internal::ExactFaceRows(formation, internal::ExactMethod::kAuto);
     }
-    face = rows.has_value() ? internal::ToFaceForm(*rows) : ComputeFaceForm(formation, options.arithmetic);
+    face = rows.has_value() ? internal::OnlineFaceForm(formation, *rows) : ComputeFaceForm(formation, options.arithmetic);
     for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
       dominant.push_back(ComputeDominantFaceForm(formation, c, options.dominant_share));
     }

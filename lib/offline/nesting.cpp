@@ -69,7 +69,9 @@ enum class Verdict { kInside, kOutside, kUndecided };
 // Whether every generator satisfies `face`'s rows. A product beyond its bound has the sign it
 // shows; one within it is decided by the exact row of the same index when `exact` is given,
 // counts as zero when `floating` (a floating face form has no exact rows), and is otherwise
-// left undecided.
+// left undecided. Without exact rows, an exact face form's equalities decide nothing: they may
+// be those of a cone thin by rounding (OnlineFaceForm), whose exact cone leaves their
+// hyperplane by up to 1e-12, more than the bound; its inequalities hold on the exact cone too.
 Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceRows* exact, bool floating) {
   const RowMatrix& A = face.inequalities();
   const RowMatrix& E = face.equalities();
@@ -78,12 +80,13 @@ Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceR
     const Wrench h = generators.columns().col(k);
     const double bound = floating ? kFloatingZero * h.norm() : generators.error_bound(k);
     for (Eigen::Index r = 0; r < E.rows(); ++r) {
-      const double v = E.row(r).dot(h);
-      if (std::abs(v) > bound) return Verdict::kOutside;
-      if (exact != nullptr) {
-        if (sgn(Dot(exact->equalities[static_cast<std::size_t>(r)], generators.exact(k))) != 0) return Verdict::kOutside;
-      } else {
-        undecided = undecided || !floating;
+      if (exact == nullptr && !floating) {
+        undecided = true;
+        continue;
+      }
+      if (std::abs(E.row(r).dot(h)) > bound) return Verdict::kOutside;
+      if (exact != nullptr && sgn(Dot(exact->equalities[static_cast<std::size_t>(r)], generators.exact(k))) != 0) {
+        return Verdict::kOutside;
       }
     }
     for (Eigen::Index r = 0; r < A.rows(); ++r) {

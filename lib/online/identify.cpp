@@ -154,7 +154,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     std::vector<FaceForm> dominant = compiled != nullptr ? compiled->dominant : std::vector<FaceForm>();
     if (compiled == nullptr && options.method == IdentifyMethod::kSpecific) {
       rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
-      own_face = internal::ToFaceForm(*rows.back());
+      own_face = internal::OnlineFaceForm(formation, *rows.back());
       for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
         dominant.push_back(ComputeDominantFaceForm(formation, c, dominant_share_));
       }

@@ -18,6 +18,7 @@
 #include "offline/exact_face_form.hpp"
 #include "support/eigen_compare.hpp"
 #include "support/random_formations.hpp"
+#include "support/test_files.hpp"
 
 namespace cfid {
 namespace {
@@ -441,6 +442,49 @@ TEST(DoubleDescriptionTest, DominantContactConesHaveTheirFormationsDimension) {
     return;
   }
   FAIL() << name << " is not generated";
+}
+
+// Three contacts on one line in the user's geometry, their coordinates rounded to doubles so
+// that the exact points leave the line by about 1e-16 (drawn by the agreement campaign,
+// `cfid_agreement nnls --seed 7 --first 211`). Their exact cone is 6-dimensional, a sliver whose
+// double rows all round to plus or minus one vector: a slab that held the whole hyperplane (the
+// negative of an interior wrench passed every row to 2e-15). The face form is the
+// 5-dimensional cone the contacts describe; the exact rows stay the sliver's; a cone as thin
+// in the geometry itself (the middle point 1e-8 off the line) stays 6-dimensional.
+TEST(DoubleDescriptionTest, ContactsCollinearToRoundingGiveTheConeTheyDescribe) {
+  const double mu = 0.74726486505679901;
+  const Vector3 p0(4.1535083940006343, 2.2021661570221038, 2.9787552900952883);
+  const Vector3 p1(3.2923451131748953, -1.6964356688754569, -1.4789488133757198);
+  const Vector3 p2(3.5431607108963652, -0.56095977363883642, -0.18063321623894821);
+  const Vector3 n0(0.58552838916173067, -0.39645260630829954, 0.70709393749135285);
+  const Vector3 n1(0.51494131911780794, -0.044818100541816598, 0.8560530215641059);
+  const Vector3 n2(0.54831225385999427, 0.44911387823836324, 0.70544340427894692);
+  const ContactFormation formation(
+      "collinear", {PointContact(p0, n0, mu, 4), PointContact(p1, n1, mu, 4), PointContact(p2, n2, mu, 4)});
+  ASSERT_TRUE(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto)->equalities.empty());
+
+  const GeneratorMatrix H = MakeSpanForm(formation).generators.colwise().normalized();
+  const FaceForm face = ComputeFaceForm(formation);
+  ASSERT_EQ(face.dimension(), 5);
+  EXPECT_LE((face.inequalities() * H).maxCoeff(), 1e-12);
+  EXPECT_LE((face.equalities() * H).cwiseAbs().maxCoeff(), 1e-12);
+  const Wrench interior = H.rowwise().sum();
+  const Wrench e = face.equalities().row(0).transpose();
+  const Wrench opposite = -interior + e * e.dot(interior);  // in the hull, far outside the cone
+  EXPECT_LT((face.inequalities() * interior).maxCoeff(), -0.01 * interior.norm());
+  EXPECT_GT((face.inequalities() * opposite).maxCoeff(), 0.1 * opposite.norm());
+  for (std::size_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(ComputeDominantFaceForm(formation, c, kDefaultDominantShare).dimension(), 5) << "contact " << c;
+  }
+  // The library holds it and loads it again (the loader checks the dominant cones' dimension).
+  const std::string path = testing::TestPath("collinear.cfidlib");
+  CompileLibrary({formation}).Save(path);
+  EXPECT_EQ(Library::Load(path).formations()[0].face.dimension(), 5);
+
+  const Vector3 off = p2 + 1e-8 * (p1 - p0).cross(n2).normalized();
+  const ContactFormation thin(
+      "thin", {PointContact(p0, n0, mu, 4), PointContact(p1, n1, mu, 4), PointContact(off, n2, mu, 4)});
+  EXPECT_EQ(ComputeFaceForm(thin).dimension(), 6);
 }
 
 }  // namespace

@@ -17,8 +17,10 @@ namespace cfid {
 /// arithmetic) as an H-representation in cddlib's row form `b - A x >= 0`: a row `[0, -a]` per
 /// facet `a . w <= 0`, then a row `[0, -e]` per equality `e . w = 0`, which the `linearity` line
 /// marks, each scaled to a primitive integer vector. Rows in the library's order; each, rounded
-/// to doubles and scaled to unit norm, is the exactly compiled library's row. A comment line
-/// names the formation.
+/// to doubles and scaled to unit norm, is the exactly compiled library's row, except for a cone
+/// thin by rounding (contacts collinear only to the rounding of their coordinates), whose
+/// library face form is the flattened one (docs/design.md, "Face form") and whose exact sliver
+/// this writes. A comment line names the formation.
 [[nodiscard]] std::string CddInequalities(const ContactFormation& formation);
 
 /// The generators of `formation` as a V-representation: a ray `[0, h]` per column h of
