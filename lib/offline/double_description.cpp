@@ -1,6 +1,7 @@
 #include "cfid/offline/double_description.hpp"
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <optional>
 #include <set>
@@ -627,32 +628,53 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
   return face;
 }
 
-// Below this share of the largest singular value of a cone's unit generators, a direction is
-// rounding, not geometry: the generators of contacts that are collinear or coplanar in the
-// user's geometry, formed from coordinates rounded to doubles, leave that subspace by about
-// 1e-16, and a sliver thinner than about 1e-12 has double rows that agree with one another (up
-// to sign) in all their digits but the last few: a slab, not the cone.
+// Below this share of the largest singular value of a cone's unit generators (moments taken
+// about the contacts' centroid), a direction is rounding, not geometry: the generators of
+// contacts that are collinear or coplanar in the user's geometry, formed from coordinates
+// rounded to doubles, leave that subspace by about 1e-16 of the contacts' spread, and a sliver
+// thinner than about 1e-12 has double rows that agree with one another (up to sign) in all
+// their digits but the last few: a slab, not the cone.
 constexpr double kRoundingThickness = 1e-12;
 
-// The directions in which the cone of the exact `generators` (of exact rank `rank`) is thin by
-// rounding only: the left singular vectors of the unit generators beyond the numerical rank
-// (singular values above kRoundingThickness of the largest), when that is below `rank`; none
-// otherwise.
-std::vector<RationalVector6> RoundingDirections(const std::vector<RationalVector6>& generators, int rank) {
-  Eigen::MatrixXd unit(6, static_cast<Eigen::Index>(generators.size()));
-  for (std::size_t k = 0; k < generators.size(); ++k) {
-    for (int i = 0; i < 6; ++i) unit(i, static_cast<Eigen::Index>(k)) = generators[k][i].get_d();
-    unit.col(static_cast<Eigen::Index>(k)).normalize();
+// The directions in which the cone of `formation`'s exact `generators` (of exact rank `rank`) is
+// thin by rounding only, when there are any (fewer singular values above kRoundingThickness
+// than `rank`): the normals of the subspace its generators span to that precision.
+//
+// The singular values are those of the unit generators with their moments about c, the
+// contacts' centroid, `[f ; m - c x f] = T g`: about the origin, contacts far from it (1e6 away
+// and 1 apart) have moments that swamp their forces and real directions that look as thin as
+// rounding. T is exact and invertible, so ranks are unchanged, and a subspace's normal v in that
+// frame is `T^T v` in this one; the rows are scaled by their largest entry exactly before they
+// are rounded (ToUnitRows), so large integer generators cannot overflow.
+std::vector<RationalVector6> RoundingDirections(const ContactFormation& formation,
+                                                const std::vector<RationalVector6>& generators, int rank) {
+  Vector3 centroid = Vector3::Zero();
+  for (const Contact& contact : formation.contacts()) centroid += contact.point;
+  centroid /= static_cast<double>(formation.contacts().size());
+  const std::array<mpq_class, 3> c = {mpq_class(centroid.x()), mpq_class(centroid.y()), mpq_class(centroid.z())};
+  // (c x u) for the force part u of a vector.
+  const auto cross = [&c](const RationalVector6& v, int offset) {
+    return std::array<mpq_class, 3>{c[1] * v[offset + 2] - c[2] * v[offset + 1], c[2] * v[offset] - c[0] * v[offset + 2],
+                                    c[0] * v[offset + 1] - c[1] * v[offset]};
+  };
+  std::vector<RationalVector6> about_centroid = generators;
+  for (RationalVector6& g : about_centroid) {
+    const std::array<mpq_class, 3> moment = cross(g, 0);
+    for (int i = 0; i < 3; ++i) g[3 + i] -= moment[i];
   }
+  const Eigen::MatrixXd unit = ToUnitRows(about_centroid).transpose();
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(unit, Eigen::ComputeFullU);
   const Eigen::VectorXd& sigma = svd.singularValues();
+  std::vector<RationalVector6> directions;
+  if (svd.info() != Eigen::Success || !(sigma[0] > 0)) return directions;
   int numerical_rank = 0;
   while (numerical_rank < sigma.size() && sigma[numerical_rank] > kRoundingThickness * sigma[0]) ++numerical_rank;
-  std::vector<RationalVector6> directions;
   if (numerical_rank >= rank) return directions;
   for (int j = numerical_rank; j < 6; ++j) {
     RationalVector6 v;
     for (int i = 0; i < 6; ++i) v[i] = svd.matrixU()(i, j);
+    const std::array<mpq_class, 3> moment = cross(v, 3);  // T^T v = [v_f + c x v_m ; v_m]
+    for (int i = 0; i < 3; ++i) v[i] += moment[i];
     directions.push_back(std::move(v));
   }
   return directions;
@@ -758,7 +780,7 @@ FaceForm ToFaceForm(const RationalFaceRows& rows) {
 
 FaceForm OnlineFaceForm(const ContactFormation& formation, const RationalFaceRows& rows) {
   const std::vector<RationalVector6> generators = ExactGenerators(formation);
-  std::vector<RationalVector6> thin = RoundingDirections(generators, 6 - static_cast<int>(rows.equalities.size()));
+  std::vector<RationalVector6> thin = RoundingDirections(formation, generators, 6 - static_cast<int>(rows.equalities.size()));
   if (thin.empty()) return ToFaceForm(rows);
   return ToFaceForm(CertifiedOrExactRows(formation.name(), Flatten(generators, std::move(thin)), ContactStarts(formation)));
 }
@@ -789,7 +811,7 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
   // The dominant-contact cone lies in its formation's cone and spans its hull: where that is thin
   // by rounding only, so is this one, flattened the same way (OnlineFaceForm).
   const std::vector<RationalVector6> own = ExactGenerators(formation);
-  std::vector<RationalVector6> thin = RoundingDirections(own, ExactRank(own));
+  std::vector<RationalVector6> thin = RoundingDirections(formation, own, ExactRank(own));
   if (!thin.empty()) {
     return internal::ToFaceForm(CertifiedOrExactRows(name, Flatten(generators, std::move(thin)), ContactStarts(formation)));
   }

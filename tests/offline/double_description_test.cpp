@@ -1,6 +1,7 @@
 // Span form to face form: known answers, exact against floating, and face form against LP.
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <random>
 #include <set>
@@ -485,6 +486,38 @@ TEST(DoubleDescriptionTest, ContactsCollinearToRoundingGiveTheConeTheyDescribe) 
   const ContactFormation thin(
       "thin", {PointContact(p0, n0, mu, 4), PointContact(p1, n1, mu, 4), PointContact(off, n2, mu, 4)});
   EXPECT_EQ(ComputeFaceForm(thin).dimension(), 6);
+}
+
+// What counts as thin by rounding is judged with moments about the contacts' centroid and
+// without overflow: contacts 1 apart but 1e6 from the origin are 6-dimensional (about the origin
+// their moments swamp their forces, and real directions looked as thin as rounding); a
+// coordinate of 1e-150 makes the exact generators huge integers and changes nothing; two
+// contacts at one point to 1 ulp are one point's 3-dimensional cone.
+TEST(DoubleDescriptionTest, ThinByRoundingIsJudgedAboutTheContactsCentroid) {
+  const auto contact = [](const Vector3& point, const Vector3& normal) {
+    return PointContact(point, normal.normalized(), 0.5, 4);
+  };
+  const auto dimensions = [](const ContactFormation& formation) {
+    std::vector<int> out = {ComputeFaceForm(formation).dimension()};
+    for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
+      out.push_back(ComputeDominantFaceForm(formation, c, kDefaultDominantShare).dimension());
+    }
+    return out;
+  };
+  const Vector3 far(1e6, 2e6, -3e6);
+  EXPECT_EQ(dimensions(ContactFormation("far", {contact(far, Vector3(0, 0, 1)),
+                                                contact(far + Vector3(1, 0, 0), Vector3(0, 0.3, 1)),
+                                                contact(far + Vector3(0, 1, 0), Vector3(0.2, 0, 1))})),
+            (std::vector<int>{6, 6, 6, 6}));
+  EXPECT_EQ(dimensions(ContactFormation("tiny", {contact(Vector3(1e-150, 1, 2), Vector3(0, 0, 1))})),
+            (std::vector<int>{3}));
+  EXPECT_EQ(dimensions(ContactFormation("tinier", {contact(Vector3(1e-300, 1, 2), Vector3(0, 0, 1)),
+                                                   contact(Vector3(1, 0, 0), Vector3(0, 1, 1))})),
+            (std::vector<int>{5, 5, 5}));
+  EXPECT_EQ(dimensions(ContactFormation("one point", {contact(Vector3(0.1, 0.7, 0.3), Vector3(0, 0, 1)),
+                                                      contact(Vector3(std::nextafter(0.1, 1.0), 0.7, 0.3),
+                                                              Vector3(0, 1, 1))})),
+            (std::vector<int>{3, 3, 3}));
 }
 
 }  // namespace
