@@ -43,8 +43,9 @@ SpanForm MakeDominantSpanForm(const ContactFormation& formation, std::size_t dom
   CFID_THROW_UNLESS(share > 0 && share <= 1, "the dominant contact's share must be in (0, 1]");
   const SpanForm all = MakeSpanForm(formation);
   const Contact& c = contacts[dominant];
+  const Vector3 n = PyramidNormal(c);  // a frictionless contact's edge: in its own cone
   Wrench normal;
-  normal << c.normal, c.point.cross(c.normal);
+  normal << n, c.point.cross(n);
   SpanForm span{GeneratorMatrix(6, all.generators.cols())};
   Eigen::Index column = 0, first = 0;
   for (std::size_t j = 0; j < contacts.size(); ++j) {

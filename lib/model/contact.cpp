@@ -105,6 +105,10 @@ Vector3 DefaultTangent(const Vector3& n) {
   return (e - e.dot(n) * n).normalized();
 }
 
+Vector3 PyramidNormal(const Contact& c) {
+  return c.mu == 0 ? Vector3(FrictionPyramidEdges(c).col(0)) : c.normal;
+}
+
 Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& c) {
   CFID_DEMAND(ContactProblem(c).empty());
   if (c.mu == 0) {

@@ -738,7 +738,7 @@ std::vector<RationalVector6> ExactDominantGenerators(const ContactFormation& for
                            r[0] * d[1] - r[1] * d[0]};
   };
   const Contact& c = formation.contacts()[dominant];
-  const RationalVector6 normal = wrench(exact(c.normal), exact(c.point));
+  const RationalVector6 normal = wrench(exact(PyramidNormal(c)), exact(c.point));
   const mpq_class kappa(share);
   std::vector<RationalVector6> generators;
   for (std::size_t j = 0; j < formation.contacts().size(); ++j) {

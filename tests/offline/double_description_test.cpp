@@ -488,6 +488,21 @@ TEST(DoubleDescriptionTest, ContactsCollinearToRoundingGiveTheConeTheyDescribe) 
   EXPECT_EQ(ComputeFaceForm(thin).dimension(), 6);
 }
 
+// A frictionless contact's only generator is its normal rounded to the direction grid; its
+// dominant-contact cone is built on that same direction (PyramidNormal), or the cone of a
+// formation of exact rank 4 would have a dominant-contact cone of dimension 5 and the compile
+// would refuse it.
+TEST(DoubleDescriptionTest, AFrictionlessDominantContactKeepsItsFormationsDimension) {
+  const ContactFormation formation(
+      "frictionless", {PointContact(Vector3(0.1, 0.2, 0.3), Vector3(0, 0.6, 0.8), 0.5, 4),
+                       PointContact(Vector3(1.4, -0.5, 0.75), Vector3(0.48, 0, 0.877496438739212).normalized(), 0)});
+  ASSERT_EQ(ComputeFaceForm(formation).dimension(), 4);
+  for (std::size_t c = 0; c < 2; ++c) {
+    EXPECT_EQ(ComputeDominantFaceForm(formation, c, kDefaultDominantShare).dimension(), 4) << "contact " << c;
+  }
+  EXPECT_NO_THROW((void)CompileLibrary({formation}));
+}
+
 // What counts as thin by rounding is judged with moments about the contacts' centroid and
 // without overflow: contacts 1 apart but 1e6 from the origin are 6-dimensional (about the origin
 // their moments swamp their forces, and real directions looked as thin as rounding); a

@@ -75,6 +75,13 @@ inline constexpr int kDirectionGridBits = 30;
 /// @pre ContactProblem(contact) is empty.
 [[nodiscard]] Eigen::Matrix3Xd FrictionPyramidEdges(const Contact& contact);
 
+/// The normal of `contact` as its friction pyramid has it: the normal itself for a contact
+/// with friction (the axis of its pyramid, inside it), the pyramid's single edge (the normal
+/// rounded to the grid) for a frictionless one; so a force along it is always one the contact
+/// can exert.
+/// @pre ContactProblem(contact) is empty.
+[[nodiscard]] Vector3 PyramidNormal(const Contact& contact);
+
 /// The number of columns of FrictionPyramidEdges(contact): 1 when frictionless, else the side
 /// count.
 [[nodiscard]] int PyramidEdgeCount(const Contact& contact);
