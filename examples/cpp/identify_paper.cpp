@@ -6,9 +6,9 @@
 
 #include <cfid/common/error.hpp>
 #include <cfid/io/hypotheses.hpp>
-#include <cfid/online/identify.hpp>
-#include <cfid/offline/library.hpp>
 #include <cfid/io/sensor.hpp>
+#include <cfid/offline/library.hpp>
+#include <cfid/online/identify.hpp>
 
 int main(int argc, char** argv) {
   if (argc != 2) {
