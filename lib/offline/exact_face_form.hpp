@@ -60,8 +60,9 @@ enum class ExactMethod {
 /// The face form that the online tests use for `formation`, given its exact rows `rows`
 /// (ExactFaceRows): ToFaceForm(rows), unless the formation's cone is lower-dimensional but for
 /// rounding (contacts collinear or coplanar in the user's geometry, whose coordinates rounded to
-/// doubles make its exact generators span one more dimension, by about 1e-16: singular values of
-/// its unit generators below 1e-12 of the largest, fewer than its exact rank). Double rows
+/// doubles make its exact generators span one more dimension, by about 1e-16: fewer singular
+/// values of its unit generators, moments taken about the contacts' centroid, above 1e-12 of the
+/// largest than its exact rank). Double rows
 /// cannot hold such a sliver: they round to plus or minus one vector, a slab that holds the
 /// whole hyperplane. The face form is then the exact one of the generators moved exactly onto
 /// the complement of those thin directions, which become its equalities: the cone the
