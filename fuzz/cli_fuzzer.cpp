@@ -13,8 +13,9 @@
 //   - read standard input (`-`), run gnuplot (--plot) or fork compile jobs (-j, --jobs),
 //   - hold a number with an integer part of two or more digits or a positive exponent, anywhere
 //     (resolutions, trials, pyramid sides stay small);
-// compile gets --jobs 1, and identify, evaluate and simulate a small --samples or --trials
-// unless the arguments give their own. `cfid bench` is left out: it times for seconds by design.
+// compile gets --jobs 1, and identify, evaluate and simulate a small --samples (and
+// --solid-angle-directions) or --trials unless the arguments give their own. `cfid bench` is
+// left out: it times for seconds by design.
 // MPI is never entered: the launcher's variables are cleared at start-up (StartedByMpiLauncher),
 // so the std::exit in mpi_compile.cpp is unreachable.
 
@@ -182,8 +183,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (Refused(arg)) return -1;
   }
   if (command == "compile") args.insert(args.end(), {"--jobs", "1"});
-  if ((command == "identify" || command == "evaluate") && !AnyStartsWith(args, "--samples")) {
-    args.insert(args.begin() + 1, {"--samples", "16"});
+  if (command == "identify" || command == "evaluate") {
+    if (!AnyStartsWith(args, "--samples")) args.insert(args.begin() + 1, {"--samples", "16"});
+    // Building the Identifier's solid angles was over half of an execution at the default.
+    if (!AnyStartsWith(args, "--solid-angle-directions")) {
+      args.insert(args.begin() + 1, {"--solid-angle-directions", "16"});
+    }
   }
   if (command == "simulate" && !AnyStartsWith(args, "--trials")) args.insert(args.begin() + 1, {"--trials", "8"});
 
