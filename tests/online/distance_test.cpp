@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include "cfid/common/error.hpp"
@@ -148,6 +149,45 @@ TEST(WeightedConeTest, AConeThatFillsTheSpaceIsAtDistanceZero) {
   EXPECT_NEAR(weighted.Distance(g, workspace), 0, kTolerance);
   EXPECT_EQ(weighted.FaceDistance(g, nullptr, workspace), std::optional<double>(0.0));
   EXPECT_EQ(weighted.FaceDistance(g, &box, workspace), std::optional<double>(0.0));
+}
+
+// Found by the NNLS agreement campaign (`cfid_agreement nnls --seed 1 --first 7715 --count 1`):
+// two contacts of mu below 1e-6, a cone 5-dimensional and about 1e-6 thick, so pairs of its facets
+// are nearly opposite. The LDP's dual cannot hold both facets of such a pair (their columns are
+// nearly dependent in R^7) and its z was off by 1.8e-6 of d; the polish (an active-set method
+// whose last solve is in long double) gives the generator form's distance to 1e-10 of |ĝ|.
+TEST(WeightedConeTest, AConeOfTinyFrictionHasTheGeneratorFormsDistance) {
+  const auto contact = [](Vector3 point, Vector3 normal, double mu) {
+    Contact c;
+    c.point = point;
+    c.normal = normal;
+    c.mu = mu;
+    c.pyramid_sides = 3;
+    return c;
+  };
+  const ContactFormation formation(
+      "tiny-mu",
+      {contact({2.2322955793904731, -2.177853955646905, 2.6291252273138674},
+               {0.61332414584737849, -0.44990542209481205, 0.6491676234149949}, 8.789054768094642e-07),
+       contact({-3.7705746338206785, -3.8316524288232903, -0.52907384111401778},
+               {0.67492160530472811, -0.080993539560604233, 0.73343089193347566}, 7.63823727697362e-07)});
+  const SpanForm span = MakeSpanForm(formation);
+  const FaceForm face = ComputeFaceForm(formation);
+  const Weight Q = (Wrench() << 9.0840296593068999, 0.10858103915944978, 42.676577095960667, 0.31017312467404196,
+                    16.926972609602807, 2.9491135515472231)
+                       .finished()
+                       .asDiagonal();
+  const WeightedCone weighted(span, &face, Q);
+  DistanceWorkspace workspace(span.generators.cols(), face.inequalities().rows() + 2 * face.equalities().rows());
+  const Wrench g = (Wrench() << -0.53336054507335673, -4.534051723311082, 0.21021480332029197, -2.2697253237954893,
+                    0.24099967637752595, 0.35187025894514268)
+                       .finished();
+  const double scale = (Q.llt().matrixU() * g).norm();
+  const double generator_form = weighted.Distance(g, workspace);
+  EXPECT_NEAR(generator_form, 3.1061870119540451, 1e-12 * scale);
+  const std::optional<double> face_form = weighted.FaceDistance(g, nullptr, workspace);
+  ASSERT_TRUE(face_form.has_value());
+  EXPECT_NEAR(*face_form, generator_form, 1e-10 * scale);
 }
 
 TEST(WeightedConeTest, RejectsAWeightThatIsNotPositiveDefinite) {

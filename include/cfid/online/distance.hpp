@@ -47,10 +47,12 @@ class WeightedCone {
 
   /// `min { d(g) : -g in K, g in the box }` (eqs. 34–39), or nullopt when the box misses the
   /// cone. Posed on the face form as a least-distance program (min ‖z‖ s.t. G z >= h, with
-  /// z = L^T (g - ĝ)) and solved by NNLS through its dual (Lawson & Hanson ch. 23).
-  /// With `box` nullptr it is the distance to the cone alone, the independent counterpart of
-  /// Distance. Accurate to about d² 1e-16 relative, so meant for distances up to ~1e4 (Identify
-  /// calls it only when the box meets the cone). @pre the cone has a face form.
+  /// z = L^T (g - ĝ)): its dual, an NNLS (Lawson & Hanson ch. 23), decides feasibility, and the
+  /// distance is then polished by Goldfarb and Idnani's dual active-set method on the face rows,
+  /// accurate to about eps times the condition of the active rows (the dual's own z loses about
+  /// its square on nearly parallel facets). With `box` nullptr it is the distance to the cone
+  /// alone, the independent counterpart of Distance. Feasibility is told apart for distances up
+  /// to ~1e5 (Identify calls it only when the box meets the cone). @pre the cone has a face form.
   [[nodiscard]] std::optional<double> FaceDistance(const Wrench& g_hat_C, const ErrorBox* box,
                                                    DistanceWorkspace& workspace) const;
 
@@ -62,6 +64,7 @@ class WeightedCone {
  private:
   Eigen::Matrix<double, 6, 6> Lt_;             // L^T with Q = L L^T
   Eigen::Matrix<double, 6, 6> Lt_inverse_;     // L^-T: z to g - ĝ
+  Eigen::Matrix<long double, 6, 6> Lt_inverse_extended_;  // the same, for FaceDistance's last solve
   GeneratorMatrix whitened_generators_;        // L^T H
   RowMatrix face_rows_;                        // rows f with f . g >= 0 for g in -K: [A; E; -E]
   RowMatrix whitened_face_rows_;               // face_rows_ L^-T
