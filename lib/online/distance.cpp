@@ -31,7 +31,6 @@ class ActiveSet {
   explicit ActiveSet(const Eigen::Ref<const Eigen::MatrixXd>& G) : G_(G) {}
 
   int size() const { return count_; }
-  Eigen::Index index(int k) const { return index_[k]; }
   double& multiplier(int k) { return multiplier_[k]; }
 
   void Add(Eigen::Index j, double multiplier) {
