@@ -4,6 +4,7 @@
 /// contacts with m = 4, 8 and 16; the pieces of case none; and the latency of one reading against
 /// the nine hypotheses of examples/paper/ for each method and N. Never asserted in a unit test.
 
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -291,27 +292,34 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
   state.counters["formations"] = static_cast<double>(set.library.size());
 }
 
-// The tracker's cost beside the identification it filters: the same 500 readings of the
-// library's formations, one after the other, identified alone (`identify`) or through a Tracker
-// with the default options (`track`), the specific method with N samples; the difference is
-// the filter's cost per reading. N = 16 makes the identification cheap, so that the difference
-// stands out of its noise (the filter does not depend on N).
+// The tracker's cost beyond the identification it filters: the same 500 readings of the
+// library's formations, one after the other, each identified into the benchmark's Workspace
+// (timed apart: counter `identify_us`) and then given to a Tracker with the default options
+// (Tracker::Update(Workspace&)), the specific method with N samples. The time is that of the
+// Update alone: the filter and its answer, in the cache state that the identification leaves.
 void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
-                   int samples, bool track) {
+                   int samples) {
   const ScaleSet set(library_path, sensor_path);
   const std::vector<cfid::Wrench>& readings = set.readings;
   cfid::IdentifyOptions options;
   options.samples = samples;
   const cfid::Identifier identifier(set.library, {}, set.sensor, options);
-  if (track) {
-    cfid::Tracker tracker(identifier);
-    std::size_t k = 0;
-    for (auto _ : state) benchmark::DoNotOptimize(tracker.Update(readings[k++ % readings.size()]));
-    state.counters["readings_per_second"] =
-        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  } else {
-    IdentifyInTurn(state, identifier, readings);
+  cfid::Workspace workspace(identifier);
+  cfid::Tracker tracker(identifier);
+  using Clock = std::chrono::steady_clock;
+  Clock::duration identify{};
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Clock::time_point start = Clock::now();
+    cfid::Identify(identifier, workspace, readings[k % readings.size()], k);
+    const Clock::time_point identified = Clock::now();
+    benchmark::DoNotOptimize(tracker.Update(workspace));
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - identified).count());
+    identify += identified - start;
+    ++k;
   }
+  state.counters["identify_us"] =
+      std::chrono::duration<double, std::micro>(identify).count() / static_cast<double>(state.iterations());
   state.counters["formations"] = static_cast<double>(set.library.size());
   state.counters["edges"] = static_cast<double>(identifier.neighbours().edge_count());
 }
@@ -336,13 +344,11 @@ void RegisterScale() {
       }
     }
     for (int samples : {16, cfid::kDefaultSpecificSamples}) {
-      for (bool track : {false, true}) {
-        benchmark::RegisterBenchmark(("BM_TrackScale/" + stem + "/N" + std::to_string(samples) +
-                                      (track ? "/track" : "/identify")).c_str(),
-                                     BM_TrackScale, library, sensor, samples, track)
-            ->Unit(benchmark::kMicrosecond)
-            ->MinTime(2.0);
-      }
+      benchmark::RegisterBenchmark(("BM_TrackScale/" + stem + "/N" + std::to_string(samples)).c_str(),
+                                   BM_TrackScale, library, sensor, samples)
+          ->Unit(benchmark::kMicrosecond)
+          ->UseManualTime()
+          ->MinTime(0.02);
     }
   }
 }

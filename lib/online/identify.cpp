@@ -169,7 +169,8 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     EnclosingCircularCone bound(span.generators, hull);
     const auto [set, is_new] = feature_sets.emplace(FeatureSetName(formation.name()), feature_sets.size());
     if (is_new) feature_set_names_.push_back(set->first);
-    hypotheses_.push_back(Hypothesis{formation.name(), formation.label(), set->second, compiled != nullptr,
+    feature_set_.push_back(set->second);
+    hypotheses_.push_back(Hypothesis{formation.name(), formation.label(), compiled != nullptr,
                                      face != nullptr ? std::optional<FaceForm>(*face) : std::nullopt,
                                      std::move(dominant), std::move(span),
                                      std::move(cone), std::move(noise_cone), std::move(hull),
@@ -317,6 +318,8 @@ Workspace::Workspace(const Identifier& identifier)
   scratch_.Reserve(max_kernel_rows);
   distance_ = DistanceWorkspace(max_generators, max_face_rows);
   feature_set_position_.resize(identifier.feature_set_count());
+  feature_set_buffer_.resize(identifier.feature_set_count());
+  sort_starts_.resize(internal::kConfidenceBuckets + 1);
   component_log_likelihood_.resize(identifier.components_.size());
   rank_of_.resize(identifier.size());
   d_noise_bound_.resize(identifier.size());
@@ -568,16 +571,18 @@ void Identifier::RankFeatureSets(Workspace& workspace) const {
   const std::vector<HypothesisResult>& ranked = workspace.result_.ranked;
   internal::RankFeatureSets(
       ranked.size(), [&](std::size_t k) { return ranked[k].hypothesis; },
-      [&](std::size_t h) { return hypotheses_[h].feature_set; }, [&](std::size_t k) { return ranked[k].confidence; },
+      [&](std::size_t h) { return feature_set_[h]; }, [&](std::size_t k) { return ranked[k].confidence; },
       [&](double set, double c) {
         return options_.method == IdentifyMethod::kSpecific ? internal::SumOfPosteriors(set, c) : std::max(set, c);
       },
-      workspace.result_.feature_sets, workspace.feature_set_position_);
+      workspace.result_.feature_sets, workspace.feature_set_position_, workspace.feature_set_buffer_,
+      workspace.sort_starts_);
 }
 
 const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspace,
                                const Wrench& g_hat_S, std::uint64_t index) {
   identifier.CheckReading(g_hat_S);
+  workspace.identified_by_ = nullptr;  // until the result is complete
   if (identifier.options_.method == IdentifyMethod::kPaper) {
     identifier.IdentifyPaper(workspace, g_hat_S, index);
   } else {
@@ -585,6 +590,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
   }
   identifier.RankFeatureSets(workspace);
   identifier.ListAlsoConsistent(workspace);
+  workspace.identified_by_ = &identifier;
   return workspace.result_;
 }
 

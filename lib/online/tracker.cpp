@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include "cfid/common/error.hpp"
 #include "online/feature_sets.hpp"
@@ -15,18 +16,6 @@ void Require(bool ok, const char* what, double value) {
   std::ostringstream out;
   out << what << " (got " << value << ")";
   throw Error(out.str());
-}
-
-// Stable, in place and without allocating (std::stable_sort takes a buffer), and linear on the
-// nearly sorted orders that a stream's consecutive answers give.
-template <typename T, typename Before>
-void InsertionSort(std::vector<T>& items, Before before) {
-  for (std::size_t k = 1; k < items.size(); ++k) {
-    T item = items[k];
-    std::size_t m = k;
-    for (; m > 0 && before(item, items[m - 1]); --m) items[m] = items[m - 1];
-    items[m] = item;
-  }
 }
 
 }  // namespace
@@ -59,8 +48,13 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
   emission_.assign(slots_, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n)));
   const double r = options.switch_rate;
   stay_ = n > 1 ? 1 - r : 1.0;
-  move_.assign(n, 0.0);
-  jump_.assign(n, 0.0);
+  move_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  jump_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  neighbour_start_.assign(1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    neighbour_.insert(neighbour_.end(), graph.neighbours(i).begin(), graph.neighbours(i).end());
+    neighbour_start_.push_back(static_cast<std::uint32_t>(neighbour_.size()));
+  }
   for (std::size_t i = 0; n > 1 && i < n; ++i) {
     const std::size_t k = graph.neighbours(i).size();
     move_[i] = k > 0 ? r * (1 - options.jump_share) / static_cast<double>(k) : 0.0;
@@ -82,6 +76,10 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
   result_.ranked.resize(n);
   result_.feature_sets.resize(identifier.feature_set_count());
   result_.also_consistent.reserve(n);
+  rank_keys_.resize(n);
+  rank_buffer_.resize(n);
+  feature_set_buffer_.resize(identifier.feature_set_count());
+  sort_starts_.resize(internal::kConfidenceBuckets + 1);
   rank_of_.resize(n);
   feature_set_position_.resize(identifier.feature_set_count());
   Reset();
@@ -90,40 +88,51 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
 void Tracker::Reset() {
   next_ = 0;
   answered_ = 0;
-  for (std::size_t i = 0; i < result_.ranked.size(); ++i) result_.ranked[i] = i;
+  for (std::size_t i = 0; i < rank_keys_.size(); ++i) {
+    rank_keys_[i] = {0.0, static_cast<std::uint64_t>(identifier_.dimension(i)) << 32 | i};
+  }
 }
 
 // Into formation j: it stayed, or came from a neighbour i (move_i), or jumped from any other
 // formation i (jump_i): J - jump_j p_j with J = Σ_i jump_i p_i.
-void Tracker::Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction) const {
-  const NeighbourGraph& graph = identifier_.neighbours();
-  double jumped = 0;
-  for (Eigen::Index i = 0; i < p.size(); ++i) jumped += jump_[static_cast<std::size_t>(i)] * p[i];
-  for (Eigen::Index j = 0; j < p.size(); ++j) {
-    const std::size_t u = static_cast<std::size_t>(j);
-    double in = stay_ * p[j] + jumped - jump_[u] * p[j];
-    for (std::uint32_t i : graph.neighbours(u)) in += move_[i] * p[i];
-    prediction[j] = in;
+void Tracker::Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction) {
+  scratch_ = move_.cwiseProduct(p);
+  prediction = (stay_ - jump_.array()) * p.array() + jump_.dot(p);
+  for (std::size_t j = 0; j + 1 < neighbour_start_.size(); ++j) {
+    double in = 0;
+    for (std::uint32_t k = neighbour_start_[j]; k < neighbour_start_[j + 1]; ++k) in += scratch_[neighbour_[k]];
+    prediction[static_cast<Eigen::Index>(j)] += in;
   }
 }
 
 // From formation i: Σ_j T(i, j) v_j = stay v_i + move_i Σ_{j ~ i} v_j + jump_i (S - v_i).
 void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
-  const NeighbourGraph& graph = identifier_.neighbours();
   const double total = v.sum();
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    const std::size_t u = static_cast<std::size_t>(i);
+  for (std::size_t i = 0; i + 1 < neighbour_start_.size(); ++i) {
     double neighbours = 0;
-    for (std::uint32_t j : graph.neighbours(u)) neighbours += v[j];
-    back[i] = stay_ * v[i] + move_[u] * neighbours + jump_[u] * (total - v[i]);
+    for (std::uint32_t k = neighbour_start_[i]; k < neighbour_start_[i + 1]; ++k) neighbours += v[neighbour_[k]];
+    const Eigen::Index u = static_cast<Eigen::Index>(i);
+    back[u] = stay_ * v[u] + move_[u] * neighbours + jump_[u] * (total - v[u]);
   }
 }
 
 const TrackResult* Tracker::Update(const Wrench& g_hat_S) {
-  identifier_.CheckReading(g_hat_S);  // before any state changes
+  Identify(identifier_, workspaces_[Slot(next_)], g_hat_S, next_);  // checks the reading first
+  return Filter();
+}
+
+const TrackResult* Tracker::Update(Workspace& identified) {
+  CFID_THROW_UNLESS(identified.identified_by_ == &identifier_,
+                    "Tracker::Update: the workspace holds no identification by this tracker's identifier");
+  std::swap(identified, workspaces_[Slot(next_)]);
+  identified.identified_by_ = nullptr;  // the reading it holds has been filtered, or is stale
+  return Filter();
+}
+
+const TrackResult* Tracker::Filter() {
   const std::size_t t = next_;
   const std::size_t slot = Slot(t);
-  const IdentifyResult& single = Identify(identifier_, workspaces_[slot], g_hat_S, t);
+  const IdentifyResult& single = workspaces_[slot].result_;
   single_[slot] = &single;
   // The emissions, scaled so that the largest is 1: the likelihoods, or where no cone explains
   // any sample, the closed form that stands in for them (the single-reading confidences are
@@ -176,19 +185,22 @@ const TrackResult* Tracker::Answer(std::size_t t, std::size_t last) {
     posterior /= posterior.sum();
   }
   // The previous answer's order, sorted again.
+  constexpr std::uint64_t kIndex = 0xffffffff;
+  for (RankKey& key : rank_keys_) key.confidence = posterior[static_cast<Eigen::Index>(key.order & kIndex)];
+  internal::SortByConfidence(
+      rank_keys_, rank_buffer_, sort_starts_, [](const RankKey& key) { return key.confidence; },
+      [](const RankKey& a, const RankKey& b) {
+        return a.confidence != b.confidence ? a.confidence > b.confidence : a.order < b.order;
+      });
   std::vector<std::size_t>& ranked = result_.ranked;
-  auto before = [&](std::size_t a, std::size_t b) {
-    const double x = posterior[static_cast<Eigen::Index>(a)], y = posterior[static_cast<Eigen::Index>(b)];
-    if (x != y) return x > y;
-    if (identifier_.dimension(a) != identifier_.dimension(b)) return identifier_.dimension(a) < identifier_.dimension(b);
-    return a < b;
-  };
-  InsertionSort(ranked, before);
-  for (std::size_t k = 0; k < ranked.size(); ++k) rank_of_[ranked[k]] = k;
+  for (std::size_t k = 0; k < ranked.size(); ++k) {
+    ranked[k] = static_cast<std::size_t>(rank_keys_[k].order & kIndex);
+    rank_of_[ranked[k]] = k;
+  }
   internal::RankFeatureSets(
       ranked.size(), [&](std::size_t k) { return ranked[k]; }, [&](std::size_t h) { return identifier_.feature_set(h); },
-      [&](std::size_t k) { return std::optional<double>(posterior[static_cast<Eigen::Index>(ranked[k])]); },
-      internal::SumOfPosteriors, result_.feature_sets, feature_set_position_);
+      [&](std::size_t k) { return std::optional<double>(rank_keys_[k].confidence); }, internal::SumOfPosteriors,
+      result_.feature_sets, feature_set_position_, feature_set_buffer_, sort_starts_);
   Workspace& workspace = workspaces_[Slot(t)];
   const IdentifyResult& single = *single_[Slot(t)];
   const std::size_t best = ranked.front();

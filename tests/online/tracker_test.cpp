@@ -1,6 +1,7 @@
 // The tracker (tracker.hpp): its forward recursion against a brute-force sum over every path,
 // its sparse transitions against the dense matrix they stand for, its fixed-lag smoother against
-// forward-backward, a switch detected in a simulated sequence, no allocation per reading, and
+// forward-backward, a switch detected in a simulated sequence, no allocation per reading, the
+// caller's identifications (Update(Workspace&)) against its own, the ranking's sort, and
 // threads sharing one Identifier with a Workspace and a Tracker each.
 
 #include <atomic>
@@ -10,6 +11,7 @@
 #include <limits>
 #include <new>
 #include <optional>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -18,6 +20,7 @@
 #include "cfid/common/error.hpp"
 #include "cfid/evaluation/simulate.hpp"
 #include "cfid/online/tracker.hpp"
+#include "online/feature_sets.hpp"  // lib/: the ranking's sort
 #include "support/evaluation_sets.hpp"
 #include "support/test_files.hpp"
 
@@ -271,6 +274,19 @@ TEST(TrackerTest, UpdateAllocatesNothing) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
+  // And with the caller's identifications: the swap moves buffers, it does not copy them.
+  Workspace workspace(identifier);
+  tracker.Reset();
+  (void)Identify(identifier, workspace, readings[0]);
+  (void)tracker.Update(workspace);
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t t = 1; t < readings.size(); ++t) {
+    (void)Identify(identifier, workspace, readings[t], t);
+    (void)tracker.Update(workspace);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
@@ -305,6 +321,99 @@ TEST(TrackerTest, ARefusedReadingLeavesTheStateAlone) {
   EXPECT_EQ(tracker.Update(readings[1])->index, 1u);
 }
 
+
+// Update(Workspace&) with the caller's identification gives Update(reading)'s answers, the
+// workspace handed back identified again each time (so the swap's ring is exercised), lag 3.
+TEST(TrackerTest, AnIdentifiedWorkspaceGivesTheAnswersOfItsReading) {
+  const Library& library = testing::PlateLibrary();
+  const Identifier identifier(library, {}, PlateSensor());
+  TrackOptions options;
+  options.lag = 3;
+  Tracker by_reading(identifier, options), by_workspace(identifier, options);
+  Workspace workspace(identifier);
+  std::vector<Wrench> readings = Readings(library, 3, 30, 7);
+  for (const Wrench& w : Readings(library, 1, 30, 8)) readings.push_back(w);
+  auto expect_same = [&](const TrackResult* a, const TrackResult* b) {
+    ASSERT_EQ(a == nullptr, b == nullptr);
+    if (a == nullptr) return;
+    EXPECT_EQ(a->index, b->index);
+    EXPECT_EQ(a->identify_case, b->identify_case);
+    EXPECT_EQ(a->confidence, b->confidence);
+    EXPECT_EQ(a->ranked, b->ranked);
+    ASSERT_EQ(a->feature_sets.size(), b->feature_sets.size());
+    for (std::size_t k = 0; k < a->feature_sets.size(); ++k) {
+      EXPECT_EQ(a->feature_sets[k].feature_set, b->feature_sets[k].feature_set);
+      EXPECT_EQ(a->feature_sets[k].confidence, b->feature_sets[k].confidence);
+    }
+    EXPECT_EQ(a->also_consistent, b->also_consistent);
+    EXPECT_EQ(a->single->ranked.front().hypothesis, b->single->ranked.front().hypothesis);
+    EXPECT_EQ(a->single->ranked.front().confidence, b->single->ranked.front().confidence);
+  };
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    (void)Identify(identifier, workspace, readings[t], t);
+    expect_same(by_reading.Update(readings[t]), by_workspace.Update(workspace));
+  }
+  for (;;) {
+    const TrackResult* a = by_reading.Flush();
+    const TrackResult* b = by_workspace.Flush();
+    expect_same(a, b);
+    if (a == nullptr || b == nullptr) break;
+  }
+}
+
+TEST(TrackerTest, RefusesAWorkspaceWithoutItsIdentification) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  const Identifier other(ThreeFormations(), {}, PlateSensor());
+  Tracker tracker(identifier);
+  const std::vector<Wrench> readings = ShortSequence();
+  const char* message = "the workspace holds no identification by this tracker's identifier";
+  Workspace never(identifier);
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(never); }, {message}));
+  Workspace elsewhere(other);
+  (void)Identify(other, elsewhere, readings[0]);
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(elsewhere); }, {message}));
+  EXPECT_EQ(tracker.filtered(), Eigen::VectorXd::Constant(3, 1.0 / 3));  // nothing taken
+  Workspace workspace(identifier);
+  (void)Identify(identifier, workspace, readings[0]);
+  EXPECT_EQ(tracker.Update(workspace)->index, 0u);
+  // Handed back: it holds what the tracker's slot held, not a new identification.
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {message}));
+  (void)Identify(identifier, workspace, readings[1], 1);
+  EXPECT_EQ(tracker.Update(workspace)->index, 1u);
+}
+
+// The ranking's sort (lib/online/feature_sets.hpp) against std::stable_sort with the same order,
+// on the confidences it meets: many in one binade, exact ties, zero, subnormals, 1, and "none"
+// (negative), from a previous order that is nearly or not at all sorted.
+TEST(TrackerTest, SortByConfidenceIsTheComparisonSort) {
+  struct Key {
+    double confidence;
+    std::uint64_t order;
+  };
+  const auto before = [](const Key& a, const Key& b) {
+    return a.confidence != b.confidence ? a.confidence > b.confidence : a.order < b.order;
+  };
+  std::mt19937_64 random(5);
+  std::vector<Key> buffer;
+  std::vector<std::uint32_t> starts;
+  for (int trial = 0; trial < 200; ++trial) {
+    const std::size_t n = trial % 50 == 0 ? trial / 50 : 1 + random() % 300;  // 0..3 too
+    std::vector<Key> keys(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = std::uniform_real_distribution<double>(0, 1)(random);
+      const double values[] = {u, 0.3 + 1e-3 * u, 0.3, 0.0, 4.9e-324 * (1 + random() % 4), 1.0, -1.0, u * 1e-200};
+      keys[i] = {values[random() % 8], static_cast<std::uint64_t>(random() % 7) << 32 | i};
+    }
+    std::vector<Key> expected = keys;
+    std::stable_sort(expected.begin(), expected.end(), before);
+    if (trial % 2 == 0 && n > 0) keys = expected, std::swap(keys[0], keys[n / 2]);  // nearly sorted
+    internal::SortByConfidence(keys, buffer, starts, [](const Key& k) { return k.confidence; }, before);
+    ASSERT_EQ(keys.size(), expected.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(keys[i].order, expected[i].order) << "trial " << trial << ", place " << i;
+    }
+  }
+}
 
 // What one thread sees of a sequence: per reading, its single-reading answer and the tracked
 // posterior (lag 3, so the last three come from Flush).

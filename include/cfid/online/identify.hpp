@@ -241,7 +241,7 @@ class Identifier {
   /// Feature set k's name, numbered in the order their first hypothesis appears.
   [[nodiscard]] const std::string& feature_set_name(std::size_t k) const { return feature_set_names_[k]; }
   /// The feature set of hypothesis i.
-  [[nodiscard]] std::size_t feature_set(std::size_t i) const { return hypotheses_[i].feature_set; }
+  [[nodiscard]] std::size_t feature_set(std::size_t i) const { return feature_set_[i]; }
 
   /// Checks that Identify accepts a sensor-frame reading: every component finite, and in C
   /// within kMaxReadingBoxes error-box half widths of zero (beyond that no sensor reads, and the
@@ -291,7 +291,6 @@ class Identifier {
   struct Hypothesis {
     std::string name;
     std::string label;  // the formation's short label, or empty
-    std::size_t feature_set;
     bool compiled;
     std::optional<FaceForm> face_form;  // the library's, or (method specific) converted when built
     std::vector<FaceForm> dominant;     // its dominant-contact cones' face forms, likewise
@@ -312,6 +311,9 @@ class Identifier {
                           const Library& library);
 
   std::vector<Hypothesis> hypotheses_;
+  // Per hypothesis, its feature set: apart from the (large) Hypotheses, so that ranking an answer
+  // reads one small array, not a cache line of each Hypothesis that the reading's work evicted.
+  std::vector<std::size_t> feature_set_;
   std::vector<Component> components_;
   MonteCarloSet noise_;  // method specific: sensor errors in C, shifted to each reading
   // Bounded noise: per hull dimension k < 6, points uniform in the k-ball that holds the slice
@@ -338,15 +340,21 @@ class Workspace {
 
  private:
   friend class Identifier;
+  friend class Tracker;
   friend const IdentifyResult& Identify(const Identifier&, Workspace&, const Wrench&,
                                         std::uint64_t);
+  // The Identifier whose Identify wrote result_ last; null before (and when a Tracker hands a
+  // workspace back: Tracker::Update(Workspace&)).
+  const Identifier* identified_by_ = nullptr;
   MonteCarloSet samples_;
   KernelScratch scratch_;  // the kernel's rows (BatchedFaceForm::CountContained)
   DistanceWorkspace distance_;
   std::vector<std::size_t> feature_set_position_;  // a set's place in result_.feature_sets
+  std::vector<FeatureSetResult> feature_set_buffer_;  // and the sort's scratch (feature_sets.hpp)
+  std::vector<std::uint32_t> sort_starts_;
   std::vector<double> component_log_likelihood_;
-  std::vector<double> d_noise_bound_;
-  Wrench reading_ = Wrench::Zero();  // the reading in C  // method specific, per hypothesis: a lower bound on d_noise
+  std::vector<double> d_noise_bound_;  // method specific, per hypothesis: a lower bound on d_noise
+  Wrench reading_ = Wrench::Zero();    // the reading in C
   std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   IdentifyResult result_;
 };

@@ -108,6 +108,17 @@ class Tracker {
   ///   unchanged).
   const TrackResult* Update(const Wrench& g_hat_S);
 
+  /// Updates the filter with the next reading, identified by the caller: `identified` holds
+  /// Identify(identifier, identified, reading) with this Tracker's Identifier. The Tracker keeps
+  /// that identification (it swaps the workspace into its own) and hands back in `identified` a
+  /// workspace of the same Identifier, for the caller to identify the reading after; so one
+  /// thread can identify the next reading while another filters this one. Update(g_hat_S) is
+  /// Identify into the Tracker's own workspace, then this.
+  /// @return as Update(g_hat_S)
+  /// @throws cfid::Error if `identified` holds no complete identification by this Tracker's
+  ///   Identifier (never identified, by another Identifier, or handed back by a Tracker since).
+  const TrackResult* Update(Workspace& identified);
+
   /// At the end of a sequence: the answer for the oldest reading not yet answered, smoothed
   /// with the readings that followed it, or nullptr when every reading has been answered.
   const TrackResult* Flush();
@@ -119,8 +130,11 @@ class Tracker {
  private:
   // The slot of reading t in the rings.
   [[nodiscard]] std::size_t Slot(std::size_t t) const { return t % slots_; }
-  // prediction = T^T p: one step of the chain from distribution p.
-  void Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction) const;
+  // The filter's step for reading next_, identified in its slot's workspace.
+  const TrackResult* Filter();
+  // prediction = T^T p: one step of the chain from distribution p (p and prediction apart from
+  // scratch_).
+  void Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction);
   // back = T v: the backward message through one step.
   void Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const;
   // The answer for reading t from the readings up to `last`.
@@ -137,14 +151,27 @@ class Tracker {
   std::vector<Eigen::VectorXd> emission_;
   double stay_ = 1;           // 1 - r (1 for a single formation)
   double negligible_ = 0;     // a log likelihood ratio whose emission is δ to rounding
-  std::vector<double> move_;  // per formation: r (1 - jump share) / k to each of its k neighbours
-  std::vector<double> jump_;  // per formation: its probability to each other formation
+  Eigen::VectorXd move_;  // per formation: r (1 - jump share) / k to each of its k neighbours
+  Eigen::VectorXd jump_;  // per formation: its probability to each other formation
+  // The neighbour graph in one block (formation i's neighbours are neighbour_[neighbour_start_[i]]
+  // up to neighbour_start_[i + 1]): each reading's identification evicts the filter's data from
+  // the cache, and a list per formation would cost a miss each.
+  std::vector<std::uint32_t> neighbour_start_, neighbour_;
   Eigen::VectorXd uniform_, prediction_, beta_, scratch_;
   std::size_t next_ = 0;      // readings since Reset
   std::size_t answered_ = 0;  // answers given since Reset
   TrackResult result_;
+  // The ranking's keys, in the order of the last answer: a hypothesis's confidence, and its
+  // place among equal confidences (its cone's dimension, then its index: dimension << 32 | index).
+  struct RankKey {
+    double confidence;
+    std::uint64_t order;
+  };
+  std::vector<RankKey> rank_keys_, rank_buffer_;  // and the sort's scratch (feature_sets.hpp)
   std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   std::vector<std::size_t> feature_set_position_;
+  std::vector<FeatureSetResult> feature_set_buffer_;
+  std::vector<std::uint32_t> sort_starts_;
 };
 
 }  // namespace cfid
