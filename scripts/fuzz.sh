@@ -10,6 +10,8 @@
 #   CFID_FUZZ_JOBS=N               targets at a time (default: the number of cores)
 #   CFID_FUZZ_SKIP_BUILD=1         run the targets already built (several runs of this script at
 #                                  once must not build in build-asan together)
+#   CFID_FUZZ_FLAGS="..."          more libFuzzer flags for every target (a campaign's, such as
+#                                  -entropic_scale_per_exec_time=1)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-30}"
@@ -35,6 +37,9 @@ run_target() {
   # The command line prints answers and one error line per refused input: noise in the log
   # (libFuzzer and the sanitizers still report on a copy of stderr).
   [[ $target == cli ]] && flags+=(-close_fd_mask=3)
+  local extra=()
+  read -r -a extra <<< "${CFID_FUZZ_FLAGS:-}"
+  flags+=("${extra[@]}")
   "build-asan/fuzz/${target}_fuzzer" "${flags[@]}" "$dir/corpus" > "$dir/log" 2>&1 || status=$?
   local execs rate last cov ft findings
   execs=$(sed -n 's/^stat::number_of_executed_units: //p' "$dir/log")
