@@ -4,6 +4,8 @@
 #include <cmath>
 #include <optional>
 
+#include "cfid/common/error.hpp"
+
 namespace cfid::app {
 namespace {
 
@@ -81,6 +83,7 @@ std::string ResultRecord(const Identifier& identifier, const IdentifyResult& res
 }
 
 std::string TrackRecord(const Identifier& identifier, const TrackResult& tracked, int top) {
+  CFID_DEMAND(tracked.ranked.size() == identifier.size());
   const IdentifyResult& single = *tracked.single;
   std::vector<std::size_t> rank(identifier.size());
   for (std::size_t k = 0; k < single.ranked.size(); ++k) rank[single.ranked[k].hypothesis] = k;
@@ -99,7 +102,7 @@ std::string TrackRecord(const Identifier& identifier, const TrackResult& tracked
   const HypothesisResult& single_best = single.ranked.front();
   return Dump({{"index", tracked.index},
                {"case", to_string(tracked.identify_case)},
-               {"best", identifier.name(tracked.ranked.front())},
+               {"best", identifier.name(tracked.best)},
                {"also_consistent", std::move(also)},
                {"best_feature_set", identifier.feature_set_name(tracked.feature_sets.front().feature_set)},
                {"feature_sets", FeatureSetsJson(identifier, tracked.feature_sets, top)},

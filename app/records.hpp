@@ -32,6 +32,7 @@ namespace cfid::app {
 /// The record of a tracked reading: the same fields, with the case, the ranking and every
 /// confidence the tracker's, and beside them the single-reading answer (`single_case`,
 /// `single_best`, `single_confidence` of the best, and per hypothesis its `single_confidence`).
+/// `tracked` is ranked (TrackOptions::rank).
 [[nodiscard]] std::string TrackRecord(const Identifier& identifier, const TrackResult& tracked, int top);
 
 }  // namespace cfid::app

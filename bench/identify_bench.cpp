@@ -296,16 +296,19 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
 // library's formations, one after the other, each identified into the benchmark's Workspace
 // (timed apart: counter `identify_us`) and then given to a Tracker with the default options
 // (Tracker::Update(Workspace&)), the specific method with N samples. The time is that of the
-// Update alone: the filter and its answer, in the cache state that the identification leaves.
+// Update alone: the filter and its answer, in the cache state that the identification leaves;
+// `unranked` is the answer without its rankings (TrackOptions::rank = false).
 void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
-                   int samples) {
+                   int samples, bool rank) {
   const ScaleSet set(library_path, sensor_path);
   const std::vector<cfid::Wrench>& readings = set.readings;
   cfid::IdentifyOptions options;
   options.samples = samples;
   const cfid::Identifier identifier(set.library, {}, set.sensor, options);
   cfid::Workspace workspace(identifier);
-  cfid::Tracker tracker(identifier);
+  cfid::TrackOptions track_options;
+  track_options.rank = rank;
+  cfid::Tracker tracker(identifier, track_options);
   using Clock = std::chrono::steady_clock;
   Clock::duration identify{};
   std::size_t k = 0;
@@ -344,11 +347,14 @@ void RegisterScale() {
       }
     }
     for (int samples : {16, cfid::kDefaultSpecificSamples}) {
-      benchmark::RegisterBenchmark(("BM_TrackScale/" + stem + "/N" + std::to_string(samples)).c_str(),
-                                   BM_TrackScale, library, sensor, samples)
-          ->Unit(benchmark::kMicrosecond)
-          ->UseManualTime()
-          ->MinTime(0.02);
+      for (bool rank : {true, false}) {
+        benchmark::RegisterBenchmark(
+            ("BM_TrackScale/" + stem + "/N" + std::to_string(samples) + (rank ? "" : "/unranked")).c_str(),
+            BM_TrackScale, library, sensor, samples, rank)
+            ->Unit(benchmark::kMicrosecond)
+            ->UseManualTime()
+            ->MinTime(0.02);
+      }
     }
   }
 }

@@ -73,9 +73,11 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
   beta_.resize(static_cast<Eigen::Index>(n));
   scratch_.resize(static_cast<Eigen::Index>(n));
   result_.confidence.resize(static_cast<Eigen::Index>(n));
-  result_.ranked.resize(n);
-  result_.feature_sets.resize(identifier.feature_set_count());
-  result_.also_consistent.reserve(n);
+  if (options.rank) {
+    result_.ranked.resize(n);
+    result_.feature_sets.resize(identifier.feature_set_count());
+    result_.also_consistent.reserve(n);
+  }
   rank_keys_.resize(n);
   rank_buffer_.resize(n);
   feature_set_buffer_.resize(identifier.feature_set_count());
@@ -184,6 +186,40 @@ const TrackResult* Tracker::Answer(std::size_t t, std::size_t last) {
     posterior = posterior.cwiseProduct(beta_);
     posterior /= posterior.sum();
   }
+  const std::size_t best = options_.rank ? Rank(posterior) : Best(posterior);
+  Workspace& workspace = workspaces_[Slot(t)];
+  const IdentifyResult& single = *single_[Slot(t)];
+  result_.best = best;
+  if (options_.rank) {
+    result_.also_consistent.clear();
+    for (std::size_t j : identifier_.containers(best)) {
+      if (identifier_.Fits(workspace, j)) result_.also_consistent.push_back(j);
+    }
+    std::sort(result_.also_consistent.begin(), result_.also_consistent.end(),
+              [&](std::size_t a, std::size_t b) { return rank_of_[a] < rank_of_[b]; });
+  }
+  result_.identify_case = single.identify_case == IdentifyCase::kNone ? IdentifyCase::kNone
+                          : posterior[static_cast<Eigen::Index>(best)] >= kDecisiveConfidence &&
+                                  identifier_.Fits(workspace, best)
+                              ? IdentifyCase::kUnique
+                              : IdentifyCase::kSeveral;
+  result_.index = t;
+  result_.single = &single;
+  answered_ = t + 1;
+  return &result_;
+}
+
+std::size_t Tracker::Best(const Eigen::VectorXd& posterior) const {
+  std::size_t best = 0;
+  for (Eigen::Index i = 1; i < posterior.size(); ++i) {
+    const double p = posterior[i], q = posterior[static_cast<Eigen::Index>(best)];
+    const auto u = static_cast<std::size_t>(i);
+    if (p > q || (p == q && identifier_.dimension(u) < identifier_.dimension(best))) best = u;
+  }
+  return best;
+}
+
+std::size_t Tracker::Rank(const Eigen::VectorXd& posterior) {
   // The previous answer's order, sorted again.
   constexpr std::uint64_t kIndex = 0xffffffff;
   for (RankKey& key : rank_keys_) key.confidence = posterior[static_cast<Eigen::Index>(key.order & kIndex)];
@@ -201,24 +237,7 @@ const TrackResult* Tracker::Answer(std::size_t t, std::size_t last) {
       ranked.size(), [&](std::size_t k) { return ranked[k]; }, [&](std::size_t h) { return identifier_.feature_set(h); },
       [&](std::size_t k) { return std::optional<double>(rank_keys_[k].confidence); }, internal::SumOfPosteriors,
       result_.feature_sets, feature_set_position_, feature_set_buffer_, sort_starts_);
-  Workspace& workspace = workspaces_[Slot(t)];
-  const IdentifyResult& single = *single_[Slot(t)];
-  const std::size_t best = ranked.front();
-  result_.also_consistent.clear();
-  for (std::size_t j : identifier_.containers(best)) {
-    if (identifier_.Fits(workspace, j)) result_.also_consistent.push_back(j);
-  }
-  std::sort(result_.also_consistent.begin(), result_.also_consistent.end(),
-            [&](std::size_t a, std::size_t b) { return rank_of_[a] < rank_of_[b]; });
-  result_.identify_case = single.identify_case == IdentifyCase::kNone ? IdentifyCase::kNone
-                          : posterior[static_cast<Eigen::Index>(best)] >= kDecisiveConfidence &&
-                                  identifier_.Fits(workspace, best)
-                              ? IdentifyCase::kUnique
-                              : IdentifyCase::kSeveral;
-  result_.index = t;
-  result_.single = &single;
-  answered_ = t + 1;
-  return &result_;
+  return ranked.front();
 }
 
 }  // namespace cfid

@@ -287,6 +287,15 @@ TEST(TrackerTest, UpdateAllocatesNothing) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
+  // And unranked.
+  options.rank = false;
+  Tracker unranked(identifier, options);
+  (void)unranked.Update(readings[0]);
+  g_allocations = 0;
+  g_counting = true;
+  for (std::size_t t = 1; t < readings.size(); ++t) (void)unranked.Update(readings[t]);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
 }
 
 TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
@@ -359,6 +368,42 @@ TEST(TrackerTest, AnIdentifiedWorkspaceGivesTheAnswersOfItsReading) {
     expect_same(a, b);
     if (a == nullptr || b == nullptr) break;
   }
+}
+
+TEST(TrackerTest, AnUnrankedAnswerHasTheRankedOnesPosteriorBestAndCase) {
+  const Library& library = testing::PlateLibrary();
+  const Identifier identifier(library, {}, PlateSensor());
+  TrackOptions options;
+  options.lag = 3;
+  Tracker ranked(identifier, options);
+  options.rank = false;
+  Tracker unranked(identifier, options);
+  std::vector<Wrench> readings = Readings(library, 3, 30, 7);
+  for (const Wrench& w : Readings(library, 1, 30, 8)) readings.push_back(w);
+  readings.push_back(Wrench::Zero());  // within the noise of no load: case none
+  std::size_t answers = 0;
+  auto expect_same = [&](const TrackResult* a, const TrackResult* b) {
+    ASSERT_EQ(a == nullptr, b == nullptr);
+    if (a == nullptr) return;
+    ++answers;
+    EXPECT_EQ(a->index, b->index);
+    EXPECT_EQ(a->identify_case, b->identify_case);
+    EXPECT_EQ(a->confidence, b->confidence);
+    EXPECT_EQ(a->best, a->ranked.front());
+    EXPECT_EQ(b->best, a->best) << "reading " << a->index;
+    EXPECT_EQ(b->single->ranked.front().hypothesis, a->single->ranked.front().hypothesis);
+    EXPECT_TRUE(b->ranked.empty());
+    EXPECT_TRUE(b->feature_sets.empty());
+    EXPECT_TRUE(b->also_consistent.empty());
+  };
+  for (const Wrench& reading : readings) expect_same(ranked.Update(reading), unranked.Update(reading));
+  for (;;) {
+    const TrackResult* a = ranked.Flush();
+    const TrackResult* b = unranked.Flush();
+    expect_same(a, b);
+    if (a == nullptr || b == nullptr) break;
+  }
+  EXPECT_EQ(answers, readings.size());
 }
 
 TEST(TrackerTest, RefusesAWorkspaceWithoutItsIdentification) {

@@ -52,6 +52,10 @@ struct TrackOptions {
   /// L: the answer for reading t is given after reading t + L, from readings 0..t+L (a
   /// fixed-lag smoother; 0 filters), in [0, kMaxLag].
   int lag = 0;
+  /// Whether each answer ranks the formations and the feature sets and lists `also_consistent`
+  /// (TrackResult). Their cost grows with the formations (most of the answer's, docs/tracking.md);
+  /// a control loop that needs only the posterior and the best formation can turn it off.
+  bool rank = true;
 };
 
 /// Checks the options.
@@ -69,8 +73,11 @@ struct TrackResult {
   /// Per hypothesis (indexed as Identifier::names): P(formation at `index` | readings 0..index
   /// + lag), summing to 1.
   Eigen::VectorXd confidence;
-  /// The hypotheses by `confidence`, best first (ties: the lower dimension, then the library's
-  /// order).
+  /// The tracked best hypothesis: the largest `confidence` (ties: the lower dimension, then the
+  /// library's order); `ranked.front()` when ranked.
+  std::size_t best = 0;
+  /// The hypotheses by `confidence`, best first, ties as for `best`. Empty unless
+  /// TrackOptions::rank, as are `feature_sets` and `also_consistent`.
   std::vector<std::size_t> ranked;
   /// Every feature set by its summed `confidence`, best first (ties in the order of their best
   /// formation in `ranked`).
@@ -139,6 +146,10 @@ class Tracker {
   void Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const;
   // The answer for reading t from the readings up to `last`.
   const TrackResult* Answer(std::size_t t, std::size_t last);
+  // The best hypothesis of `posterior` (TrackResult::best), in one pass.
+  [[nodiscard]] std::size_t Best(const Eigen::VectorXd& posterior) const;
+  // Ranks `posterior` into result_.ranked and result_.feature_sets; returns the best.
+  std::size_t Rank(const Eigen::VectorXd& posterior);
 
   const Identifier& identifier_;
   TrackOptions options_;
