@@ -30,6 +30,7 @@
 #include <functional>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <random>
@@ -612,6 +613,32 @@ long double EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
   return best;
 }
 
+// The normwise backward error of c as a solution of min ‖M c - b‖ over c >= 0 (in long double,
+// relative to ‖M‖_F or to ‖b‖): how far the nearest problem of which c is the exact optimum lies
+// from this one, by the smaller of two perturbations that each make c optimal. With
+// r = b - M c and v the KKT violations of M^T r (every entry on c's support, the positive ones
+// off it), M' = M - r v^T / ‖r‖² has M'^T r = M^T r - v, zero on the support and non-positive
+// off it, and b - M' c = (1 + v^T c / ‖r‖²) r is parallel to r: so c meets the KKT conditions of
+// (M', b) exactly, at ‖M' - M‖_F = ‖v‖ / ‖r‖. Or b' = M c, at ‖b' - b‖ = ‖r‖, whose residual is
+// zero. An ill-conditioned problem (columns dependent up to rounding) has optima that differ
+// by much more than their backward errors: both are right to the precision of the data.
+long double NnlsBackwardError(const LongMatrix& M, const LongVector& b, const LongVector& c) {
+  if (c.size() > 0 && c.minCoeff() < 0) return std::numeric_limits<long double>::infinity();
+  const LongVector r = b - M * c;
+  const long double r_norm = r.norm();
+  const long double b_norm = b.norm();
+  long double error = b_norm > 0 ? r_norm / b_norm : (r_norm > 0 ? 1.0L : 0.0L);
+  const long double m_norm = M.norm();
+  if (r_norm > 0 && m_norm > 0) {
+    LongVector v = M.transpose() * r;
+    for (Eigen::Index j = 0; j < v.size(); ++j) {
+      if (c[j] == 0) v[j] = std::max(v[j], 0.0L);
+    }
+    if (1 + v.dot(c) / (r_norm * r_norm) > 0) error = std::min(error, v.norm() / (r_norm * m_norm));
+  }
+  return error;
+}
+
 // A random NNLS problem of at most kMaxRows rows and 12 columns, of one of several kinds.
 struct NnlsProblem {
   Eigen::MatrixXd M;
@@ -695,13 +722,19 @@ Tally RunNnls(const Options& options) {
   // which the random problems reach only in their nearly parallel kind (reported separately by
   // the largest error seen).
   constexpr double kRelativeTolerance = 1e-9;
+  // Where the two optima differ by more, cfid's NNLS solution is judged by its backward error:
+  // within a few hundred units of double's rounding of the data, it is the exact optimum of a
+  // problem the data cannot tell from this one, and the difference is the problem's condition
+  // (reported apart as "ill-conditioned").
+  constexpr long double kBackwardTolerance = 1e-13L;
   Tally tally;
   const Clock::time_point start = Clock::now();
   NonNegativeLeastSquares nnls(64);
   DistanceWorkspace workspace(64, 512);
   std::map<std::string, double> worst;  // the largest relative difference, per kind
   double worst_gradient = 0, worst_complementarity = 0;
-  long long not_converged = 0;
+  std::map<std::string, double> worst_backward;  // NonNegativeLeastSquares's, per kind
+  long long not_converged = 0, ill_conditioned = 0;
   for (long long i = options.first; i < options.first + options.count; ++i) {
     if (Seconds(start) > options.budget_seconds) {
       tally.out_of_time = true;
@@ -733,8 +766,22 @@ Tally RunNnls(const Options& options) {
           worst_complementarity =
               std::max(worst_complementarity, std::abs(nnls.solution()[j] * gradient[j]) / (b_norm * b_norm));
         }
+        const long double backward =
+            NnlsBackwardError(p.M.cast<long double>(), p.b.cast<long double>(), nnls.solution().cast<long double>());
+        worst_backward[kind] = std::max(worst_backward[kind], static_cast<double>(backward));
         if (difference > kRelativeTolerance) {
-          failure << "residual " << Number(nnls.residual_norm()) << " against " << Number(static_cast<double>(exact));
+          if (backward <= kBackwardTolerance) {
+            ++ill_conditioned;
+            std::cout << "ILL-CONDITIONED problem " << i << " (" << kind << "): residual "
+                      << Number(nnls.residual_norm()) << " against " << Number(static_cast<double>(exact))
+                      << ", cfid's backward error " << Number(static_cast<double>(backward)) << "\n";
+            WriteCase(options, "nnls-" + std::to_string(options.seed) + "-" + std::to_string(i) + "-ill.txt",
+                      data.str());
+          } else {
+            failure << "residual " << Number(nnls.residual_norm()) << " against "
+                    << Number(static_cast<double>(exact)) << ", backward error "
+                    << Number(static_cast<double>(backward));
+          }
         }
       } else {
         // The least distance to a small formation's cone in a random weight, by the generator
@@ -792,8 +839,12 @@ Tally RunNnls(const Options& options) {
   std::cout << "largest relative difference per kind:";
   for (const auto& [kind, difference] : worst) std::cout << " " << kind << " " << difference;
   std::cout << "\nlargest KKT residuals of NonNegativeLeastSquares (relative): gradient "
-            << worst_gradient << ", complementarity " << worst_complementarity << "; "
-            << not_converged << " not converged\n";
+            << worst_gradient << ", complementarity " << worst_complementarity << "; " << not_converged
+            << " not converged; "
+            << ill_conditioned << " ill-conditioned (optima apart, cfid's backward error within "
+            << static_cast<double>(kBackwardTolerance) << ")\nlargest backward error of NonNegativeLeastSquares per kind:";
+  for (const auto& [kind, error] : worst_backward) std::cout << " " << kind << " " << error;
+  std::cout << "\n";
   return tally;
 }
 

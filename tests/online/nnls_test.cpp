@@ -98,6 +98,36 @@ TEST(NonNegativeLeastSquaresTest, HandlesDependentAndRepeatedColumns) {
   }
 }
 
+TEST(NonNegativeLeastSquaresTest, ColumnsDependentUpToRoundingAreTreatedAsDependent) {
+  // Problem 26725 of the agreement campaign (`cfid_agreement nnls --seed 1 --first 26725
+  // --count 1`): M = U V of rank 2, formed in double, so that exactly its three columns are
+  // independent by a singular value about 1e-17 of the largest, and the exact optimum (0.5697)
+  // needs coefficients near 1e17. The solver's answer is the exact optimum of the rank-2 matrix
+  // that the data cannot tell from M (the smallest singular direction removed), and satisfies
+  // M's KKT conditions.
+  Eigen::MatrixXd M(4, 3);
+  M << 3.3663430415204858, -0.10456559473804294, 2.9586492353938465,
+       1.434820931115331, -0.043868079565406018, -0.31076073744732452,
+       1.8243793523927392, -0.055868429348863977, -0.19310667104592422,
+       2.5009266840472462, -0.077018830349538686, 0.70543553341435061;
+  Eigen::VectorXd b(4);
+  b << -1.2510020671596314, -0.10162858849156671, -1.5246354838314693, 0.82262087209779777;
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sigma = svd.singularValues();
+  ASSERT_LT(sigma[2], 1e-15 * sigma[0]);
+  const Eigen::MatrixXd rank2 = M - sigma[2] * svd.matrixU().col(2) * svd.matrixV().col(2).transpose();
+
+  NonNegativeLeastSquares nnls(3);
+  ASSERT_EQ(nnls.compute(M, b).info(), SolverInfo::kSuccess);
+  const double residual = nnls.residual_norm();
+  const Eigen::VectorXd c = nnls.solution();
+  EXPECT_NEAR(residual, 1.8489176986592621, 1e-12);
+  ExpectKkt(M, b, c);
+  ASSERT_EQ(nnls.compute(rank2, b).info(), SolverInfo::kSuccess);
+  EXPECT_NEAR(nnls.residual_norm(), residual, 1e-12);
+  EXPECT_NEAR(ExhaustiveResidual(rank2, b), residual, 1e-12);
+}
+
 TEST(NonNegativeLeastSquaresTest, PointInsideTheConeHasZeroResidual) {
   Eigen::MatrixXd M = Eigen::MatrixXd::Identity(6, 6);
   Eigen::VectorXd b(6);
