@@ -575,12 +575,17 @@ using LongVector = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
 // least-squares coefficients are non-negative is the optimum. Sets are tried by size, in long
 // double; the first one whose residual satisfies the KKT conditions (every column's gradient
 // `m . (b - M c) <= 0` to 1e-15 of |m| |b|) is optimal and ends the search.
-long double EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
+struct EnumeratedSolution {
+  long double residual = 0;          // ‖M c - b‖ at the optimum found
+  long double coefficient_norm = 0;  // ‖c‖ there
+};
+
+EnumeratedSolution EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
   const int n = static_cast<int>(M.cols());
   const int max_size = std::min<int>(n, static_cast<int>(M.rows()));
   Eigen::Matrix<long double, 1, Eigen::Dynamic> norms = M.colwise().norm();
   const long double b_norm = b.norm();
-  long double best = b_norm;
+  EnumeratedSolution best{b_norm, 0};
   auto kkt = [&](const LongVector& r) {
     const LongVector gradient = M.transpose() * r;
     for (int j = 0; j < n; ++j) {
@@ -588,7 +593,7 @@ long double EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
     }
     return true;
   };
-  if (kkt(b)) return b_norm;
+  if (kkt(b)) return best;
   for (int size = 1; size <= max_size; ++size) {
     // Subsets of `size` columns in increasing bit order (Gosper's hack).
     for (unsigned mask = (1u << size) - 1; mask < (1u << n);) {
@@ -601,8 +606,8 @@ long double EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
         const LongVector c = qr.solve(b);
         if (c.minCoeff() >= 0) {
           const LongVector r = b - Ms * c;
-          best = std::min(best, r.norm());
-          if (kkt(r)) return r.norm();
+          if (r.norm() < best.residual) best = {r.norm(), c.norm()};
+          if (kkt(r)) return {r.norm(), c.norm()};
         }
       }
       const unsigned lowest = mask & -mask;
@@ -620,8 +625,10 @@ long double EnumeratedNnls(const LongMatrix& M, const LongVector& b) {
 // off it), M' = M - r v^T / ‖r‖² has M'^T r = M^T r - v, zero on the support and non-positive
 // off it, and b - M' c = (1 + v^T c / ‖r‖²) r is parallel to r: so c meets the KKT conditions of
 // (M', b) exactly, at ‖M' - M‖_F = ‖v‖ / ‖r‖. Or b' = M c, at ‖b' - b‖ = ‖r‖, whose residual is
-// zero. An ill-conditioned problem (columns dependent up to rounding) has optima that differ
-// by much more than their backward errors: both are right to the precision of the data.
+// zero. So cfid's residual exceeds the optimum, at c*, by at most
+// ε ‖M‖_F (‖c‖ + ‖c*‖) with ε the backward error (the M' branch; the b' branch bounds it by
+// ε ‖b‖): a difference far beyond ε needs coefficients far larger than ‖b‖ / ‖M‖_F, the mark
+// of columns dependent up to rounding, where both solutions are right to the data's precision.
 long double NnlsBackwardError(const LongMatrix& M, const LongVector& b, const LongVector& c) {
   if (c.size() > 0 && c.minCoeff() < 0) return std::numeric_limits<long double>::infinity();
   const LongVector r = b - M * c;
@@ -724,8 +731,10 @@ Tally RunNnls(const Options& options) {
   constexpr double kRelativeTolerance = 1e-9;
   // Where the two optima differ by more, cfid's NNLS solution is judged by its backward error:
   // within a few hundred units of double's rounding of the data, it is the exact optimum of a
-  // problem the data cannot tell from this one, and the difference is the problem's condition
-  // (reported apart as "ill-conditioned").
+  // problem the data cannot tell from this one; the case is reported apart as "ill-conditioned"
+  // only if the difference is also within what that backward error allows (NnlsBackwardError's
+  // bound, from both solutions' coefficients) and cfid's residual is not below the enumeration's,
+  // else it is a disagreement.
   constexpr long double kBackwardTolerance = 1e-13L;
   Tally tally;
   const Clock::time_point start = Clock::now();
@@ -751,7 +760,8 @@ Tally RunNnls(const Options& options) {
         kind = p.kind;
         data << "M\n" << p.M << "\nb\n" << p.b.transpose() << "\n";
         nnls.compute(p.M, p.b);
-        const long double exact = EnumeratedNnls(p.M.cast<long double>(), p.b.cast<long double>());
+        const EnumeratedSolution enumerated = EnumeratedNnls(p.M.cast<long double>(), p.b.cast<long double>());
+        const long double exact = enumerated.residual;
         const double b_norm = std::max(p.b.norm(), 1e-300);
         const double difference = std::abs(nnls.residual_norm() - static_cast<double>(exact)) / b_norm;
         worst[kind] = std::max(worst[kind], difference);
@@ -769,12 +779,19 @@ Tally RunNnls(const Options& options) {
         const long double backward =
             NnlsBackwardError(p.M.cast<long double>(), p.b.cast<long double>(), nnls.solution().cast<long double>());
         worst_backward[kind] = std::max(worst_backward[kind], static_cast<double>(backward));
+        // The forward difference that backward error allows (NnlsBackwardError), relative to |b|.
+        const long double allowed =
+            backward * std::max<long double>(p.M.norm() * (nnls.solution().norm() + enumerated.coefficient_norm),
+                                             p.b.norm()) / b_norm;
         if (difference > kRelativeTolerance) {
-          if (backward <= kBackwardTolerance) {
+          if (backward <= kBackwardTolerance && nnls.residual_norm() >= exact && difference <= allowed + kRelativeTolerance) {
             ++ill_conditioned;
             std::cout << "ILL-CONDITIONED problem " << i << " (" << kind << "): residual "
                       << Number(nnls.residual_norm()) << " against " << Number(static_cast<double>(exact))
-                      << ", cfid's backward error " << Number(static_cast<double>(backward)) << "\n";
+                      << ", cfid's backward error " << Number(static_cast<double>(backward))
+                      << " allows a difference of " << Number(static_cast<double>(allowed))
+                      << " (the enumeration's |c| " << Number(static_cast<double>(enumerated.coefficient_norm))
+                      << ")\n";
             WriteCase(options, "nnls-" + std::to_string(options.seed) + "-" + std::to_string(i) + "-ill.txt",
                       data.str());
           } else {
@@ -807,7 +824,7 @@ Tally RunNnls(const Options& options) {
         const Eigen::Matrix<long double, 6, 6> Lt = Eigen::LLT<Eigen::Matrix<long double, 6, 6>>(Ql).matrixU();
         const LongMatrix M = Lt * span.generators.cast<long double>();
         const LongVector b = -(Lt * g.cast<long double>());
-        const double exact = static_cast<double>(EnumeratedNnls(M, b));
+        const double exact = static_cast<double>(EnumeratedNnls(M, b).residual);
         const double scale = std::max(static_cast<double>(b.norm()), 1e-300);
         const double difference =
             std::max(std::abs(by_generators - exact), by_face ? std::abs(*by_face - exact) : 0.0) / scale;
@@ -841,7 +858,7 @@ Tally RunNnls(const Options& options) {
   std::cout << "\nlargest KKT residuals of NonNegativeLeastSquares (relative): gradient "
             << worst_gradient << ", complementarity " << worst_complementarity << "; " << not_converged
             << " not converged; "
-            << ill_conditioned << " ill-conditioned (optima apart, cfid's backward error within "
+            << ill_conditioned << " ill-conditioned (optima apart by no more than cfid's backward error, within "
             << static_cast<double>(kBackwardTolerance) << ")\nlargest backward error of NonNegativeLeastSquares per kind:";
   for (const auto& [kind, error] : worst_backward) std::cout << " " << kind << " " << error;
   std::cout << "\n";
