@@ -2,6 +2,8 @@
 
 #include <mpi.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <climits>
 #include <cstdint>
@@ -29,9 +31,17 @@ class MpiSession {
   MpiSession& operator=(MpiSession&&) = delete;
 
   MpiSession() {
-    if (MPI_Init(nullptr, nullptr) != MPI_SUCCESS) throw Error("cannot start MPI (MPI_Init failed)");
+    // Rank 0 compiles on a second thread while its main thread serves the other ranks.
+    int provided = MPI_THREAD_SINGLE;
+    if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
+      throw Error("cannot start MPI (MPI_Init_thread failed)");
+    }
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
+    if (provided < MPI_THREAD_FUNNELED) {
+      Finalize();
+      throw Error("this MPI library does not support threads (MPI_THREAD_FUNNELED), which cfid compile needs");
+    }
   }
   ~MpiSession() { Finalize(); }
   void Finalize() {
@@ -118,18 +128,23 @@ void Agree(MpiSession& mpi, const std::optional<Failure>& failure) {
   std::exit(reported.exit_status);
 }
 
-// Returns once every rank has called it, without spinning: OpenMPI's blocking collectives poll
-// at full speed, which on a busy or oversubscribed machine takes the core from ranks still
-// compiling. A millisecond's sleep between tests costs nothing beside compiles of seconds.
+// Completes `request` without spinning: OpenMPI's blocking calls poll at full speed, which on a
+// busy or oversubscribed machine takes the core from ranks still compiling.
+void Await(MPI_Request& request, std::chrono::microseconds poll) {
+  int done = 0;
+  MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+  while (done == 0) {
+    std::this_thread::sleep_for(poll);
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+  }
+}
+
+// Returns once every rank has called it; a millisecond's sleep between tests costs nothing
+// beside compiles of seconds.
 void WaitForAllRanks() {
   MPI_Request request;
   MPI_Ibarrier(MPI_COMM_WORLD, &request);
-  int arrived = 0;
-  MPI_Test(&request, &arrived, MPI_STATUS_IGNORE);
-  while (arrived == 0) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    MPI_Test(&request, &arrived, MPI_STATUS_IGNORE);
-  }
+  Await(request, std::chrono::milliseconds(1));
 }
 
 // MPI counts are int: a larger message must be refused, not truncated.
@@ -177,6 +192,96 @@ std::vector<std::uint32_t> GatherToRoot(const std::vector<std::uint32_t>& mine, 
   return all;
 }
 
+constexpr int kRequestTag = 10;  // a rank asks rank 0 for a formation: 1 if it failed, else 0
+constexpr int kIndexTag = 11;    // rank 0's answer: a formation's index, or n for "none left"
+
+// Rank 0 hands the formations out one at a time, in file order, to whichever rank asks next
+// (itself included), as `--jobs` does: formations differ in cost by up to 100x, so a fixed split
+// leaves a rank idle at the end (0.8 s of 10 for the 233 peg formations on 2 ranks). Rank 0's
+// main thread serves the requests (the only thread that calls MPI: MPI_THREAD_FUNNELED) while a
+// second thread compiles its own share; a request waits at most one poll interval, nothing beside
+// a compile. After a failure nothing more is handed out, and since every index below the failing
+// one went out before it, the agreed failure is the first in file order, as in one process.
+// Returns every rank's owner of each formation (n if none compiled it), the same on all ranks.
+std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<ContactFormation>& hypotheses,
+                                            const CompileOptions& options, FormationShare& share,
+                                            std::optional<Failure>& failure) {
+  const std::size_t n = hypotheses.size();
+  const auto none = static_cast<std::uint64_t>(n);
+  std::vector<std::uint32_t> owner(n, static_cast<std::uint32_t>(n));
+  if (mpi.rank() != 0) {
+    for (;;) {
+      std::uint64_t index = none;
+      MPI_Request answer;
+      MPI_Irecv(&index, 1, MPI_UINT64_T, 0, kIndexTag, MPI_COMM_WORLD, &answer);
+      std::uint64_t request = failure.has_value() ? 1 : 0;
+      MPI_Send(&request, 1, MPI_UINT64_T, 0, kRequestTag, MPI_COMM_WORLD);
+      Await(answer, std::chrono::microseconds(50));
+      if (index >= none) break;
+      Try(failure, index, [&] { share.Compile(hypotheses[index], index, options); });
+    }
+  } else {
+    std::atomic<std::uint64_t> next{0};
+    std::atomic<bool> stopped{false};
+    std::atomic<std::size_t> compiled_here{0};
+    std::atomic<std::uint64_t> last_here{none};
+    std::atomic<bool> compiler_done{false};
+    const auto take = [&]() -> std::uint64_t {
+      if (stopped.load()) return none;
+      return std::min(next.fetch_add(1), none);
+    };
+    std::thread compiler([&] {
+      for (std::uint64_t i = take(); i < none; i = take()) {
+        owner[i] = 0;
+        Try(failure, i, [&] { share.Compile(hypotheses[i], i, options); });
+        if (failure.has_value()) stopped.store(true);
+        last_here.store(i);
+        compiled_here.fetch_add(1);
+      }
+      compiler_done.store(true);
+    });
+    // A request after the first from a rank means it finished the formation it held.
+    std::size_t compiled_elsewhere = 0;
+    std::size_t seen_here = 0;
+    std::size_t seen_elsewhere = 0;
+    std::uint64_t last_done = none;
+    std::vector<std::uint64_t> holding(static_cast<std::size_t>(mpi.size()), none);
+    int finished = 0;  // ranks told that none are left
+    while (finished < mpi.size() - 1 || !compiler_done.load()) {
+      int waiting = 0;
+      MPI_Status status;
+      MPI_Iprobe(MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &waiting, &status);
+      if (waiting != 0) {
+        std::uint64_t request = 0;
+        MPI_Recv(&request, 1, MPI_UINT64_T, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (request != 0) stopped.store(true);
+        std::uint64_t& held = holding[static_cast<std::size_t>(status.MPI_SOURCE)];
+        if (held < none) {
+          ++compiled_elsewhere;
+          last_done = held;
+        }
+        held = take();
+        if (held < none) owner[held] = static_cast<std::uint32_t>(status.MPI_SOURCE);
+        MPI_Send(&held, 1, MPI_UINT64_T, status.MPI_SOURCE, kIndexTag, MPI_COMM_WORLD);
+        if (held >= none) ++finished;
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      }
+      const std::size_t here = compiled_here.load();
+      if (here != seen_here) last_done = last_here.load();
+      if ((here != seen_here || compiled_elsewhere != seen_elsewhere) && options.progress) {
+        options.progress(here + compiled_elsewhere, n, hypotheses[last_done].name());
+      }
+      seen_here = here;
+      seen_elsewhere = compiled_elsewhere;
+    }
+    compiler.join();
+  }
+  WaitForAllRanks();
+  MPI_Bcast(owner.data(), Count(owner.size()), MPI_UINT32_T, 0, MPI_COMM_WORLD);
+  return owner;
+}
+
 // The compile itself. A failure inside Try is agreed on by all ranks at the next Agree; the
 // collectives stay outside Try, since a rank that failed before one would leave the others
 // waiting in it: such a failure leaves this function and aborts the job (CompileOnMpiRanks).
@@ -197,21 +302,11 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
   });
   Agree(mpi, failure);
 
-  // Round robin in file order: neighbouring formations of a generated set are alike, so each
-  // rank gets a like mix; a rank stops at its first failure, as a one-process compile would.
   FormationShare share;
-  for (std::size_t i = rank; i < hypotheses.size() && !failure.has_value(); i += ranks) {
-    Try(failure, i, [&] {
-      share.Compile(hypotheses[i], i, options);
-      if (rank == 0 && options.progress) {
-        options.progress(share.indices().size(), (hypotheses.size() + ranks - 1) / ranks, hypotheses[i].name());
-      }
-    });
-  }
-  WaitForAllRanks();
+  const std::vector<std::uint32_t> owner = CompileHandedOut(mpi, hypotheses, options, share, failure);
   Agree(mpi, failure);
 
-  // The formations in file order on every rank: rank r's k-th is formation r + k K.
+  // The formations in file order on every rank: rank r compiled those it owns, in file order.
   const std::vector<std::string> parts = AllGather(SerializeFormations(share.formations()), mpi.size());
   std::vector<CompiledFormation> all;
   Try(failure, kNoFormation, [&] {
@@ -219,8 +314,11 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
     for (std::size_t r = 0; r < ranks; ++r) {
       received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
     }
+    std::vector<std::size_t> taken(ranks, 0);
     all.reserve(hypotheses.size());
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) all.push_back(std::move(received[i % ranks].at(i / ranks)));
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+      all.push_back(std::move(received.at(owner[i]).at(taken[owner[i]]++)));
+    }
   });
   Agree(mpi, failure);
 

@@ -19,11 +19,12 @@ namespace cfid::app {
 }
 
 /// Compiles the hypotheses in `hypotheses_path` on every rank of MPI_COMM_WORLD and writes the
-/// library to `output` from rank 0: rank r compiles formations r, r + K, r + 2K, ... (K ranks)
-/// in one process each, the ranks exchange them in the library file's formation records, each
-/// decides the nesting's pairs whose outer cone it compiled, and rank 0 assembles and saves the
-/// library, byte for byte the one a single process writes. Rank 0 reports progress on its own
-/// share through `options.progress`.
+/// library to `output` from rank 0: rank 0 hands the formations out one at a time, in file
+/// order, to whichever rank is free (itself included, on a second thread), each rank compiling
+/// one at a time on one core; the ranks exchange them in the library file's formation records,
+/// each decides the nesting's pairs whose outer cone it compiled, and rank 0 assembles and saves
+/// the library, byte for byte the one a single process writes. Rank 0 reports the progress of
+/// all ranks through `options.progress`, from its main thread.
 ///
 /// A failure on any rank (the first failing formation in file order, as in a one-process
 /// compile) is printed by rank 0 as the one line a one-process compile prints, before any rank

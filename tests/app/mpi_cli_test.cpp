@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -48,13 +49,17 @@ std::vector<std::string> ErrorLines(const std::string& text) {
   return lines;
 }
 
-TEST(MpiCliTest, TwoRanksWriteTheOneProcessLibrary) {
-  for (const std::string& hypotheses : {kPaperHypotheses, testing::SmallGeneratedSet()}) {
-    SCOPED_TRACE(hypotheses);
+TEST(MpiCliTest, RanksWriteTheOneProcessLibrary) {
+  // Three ranks (two of them asking rank 0 for formations while its second thread compiles) on
+  // the generated set only, which keeps the test within seconds on two cores.
+  const std::vector<std::pair<std::string, int>> runs = {
+      {kPaperHypotheses, 2}, {testing::SmallGeneratedSet(), 2}, {testing::SmallGeneratedSet(), 3}};
+  for (const auto& [hypotheses, ranks] : runs) {
+    SCOPED_TRACE(hypotheses + " on " + std::to_string(ranks) + " ranks");
     const std::string one = TestPath("one.cfidlib");
     RunOk({"compile", hypotheses, "-o", one, "--jobs", "1"});
     const std::string shared = TestPath("mpi.cfidlib");
-    const Outcome o = RunMpi(2, {"compile", hypotheses, "-o", shared});
+    const Outcome o = RunMpi(ranks, {"compile", hypotheses, "-o", shared});
     ASSERT_TRUE(o.exited && o.status == 0) << o.err;
     EXPECT_EQ(ErrorLines(o.err), std::vector<std::string>{}) << o.err;
     EXPECT_EQ(ReadTestFile(shared), ReadTestFile(one));
@@ -69,10 +74,15 @@ TEST(MpiCliTest, AFailingFormationEndsEveryRankWithOneErrorLine) {
   serial_args.insert(serial_args.end(), {"--jobs", "1"});
   const Outcome serial = RunCfid(serial_args);
   ASSERT_EQ(serial.status, 2);
-  const Outcome o = RunMpi(2, args);
-  EXPECT_TRUE(o.exited && o.status != 0) << o.err;
-  // mpirun adds its own account of the nonzero exit; cfid's is one line, the serial one.
-  EXPECT_EQ(ErrorLines(o.err), std::vector<std::string>{WithoutProgress(serial.err)});
+  // With three ranks each of the three formations goes to another rank at once, and formation
+  // 6's failure (the first to arrive) must not hide formation 1's.
+  for (const int ranks : {2, 3}) {
+    SCOPED_TRACE(std::to_string(ranks) + " ranks");
+    const Outcome o = RunMpi(ranks, args);
+    EXPECT_TRUE(o.exited && o.status != 0) << o.err;
+    // mpirun adds its own account of the nonzero exit; cfid's is one line, the serial one.
+    EXPECT_EQ(ErrorLines(o.err), std::vector<std::string>{WithoutProgress(serial.err)});
+  }
 }
 
 TEST(MpiCliTest, JobsAreRefusedUnderMpi) {
