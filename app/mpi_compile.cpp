@@ -199,8 +199,9 @@ constexpr int kIndexTag = 11;    // rank 0's answer: a formation's index, or n f
 // (itself included), as `--jobs` does: formations differ in cost by up to 100x, so a fixed split
 // leaves a rank idle at the end (0.8 s of 10 for the 233 peg formations on 2 ranks). Rank 0's
 // main thread serves the requests (the only thread that calls MPI: MPI_THREAD_FUNNELED) while a
-// second thread compiles its own share; a request waits at most one poll interval, nothing beside
-// a compile. After a failure nothing more is handed out, and since every index below the failing
+// second thread compiles its own share. The main thread probes every millisecond: each wake-up
+// costs about 30 µs of CPU on this virtual machine (3% of rank 0's core; at 0.2 ms it was 7%),
+// and a request waits half a millisecond on average, under 1% of a formation's compile. After a failure nothing more is handed out, and since every index below the failing
 // one went out before it, the agreed failure is the first in file order, as in one process.
 // Returns every rank's owner of each formation (n if none compiled it), the same on all ranks.
 std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<ContactFormation>& hypotheses,
@@ -216,7 +217,7 @@ std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<C
       MPI_Irecv(&index, 1, MPI_UINT64_T, 0, kIndexTag, MPI_COMM_WORLD, &answer);
       std::uint64_t request = failure.has_value() ? 1 : 0;
       MPI_Send(&request, 1, MPI_UINT64_T, 0, kRequestTag, MPI_COMM_WORLD);
-      Await(answer, std::chrono::microseconds(50));
+      Await(answer, std::chrono::microseconds(100));
       if (index >= none) break;
       Try(failure, index, [&] { share.Compile(hypotheses[index], index, options); });
     }
@@ -265,7 +266,7 @@ std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<C
         MPI_Send(&held, 1, MPI_UINT64_T, status.MPI_SOURCE, kIndexTag, MPI_COMM_WORLD);
         if (held >= none) ++finished;
       } else {
-        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
       }
       const std::size_t here = compiled_here.load();
       if (here != seen_here) last_done = last_here.load();
