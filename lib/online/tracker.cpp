@@ -73,17 +73,18 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
   beta_.resize(static_cast<Eigen::Index>(n));
   scratch_.resize(static_cast<Eigen::Index>(n));
   result_.confidence.resize(static_cast<Eigen::Index>(n));
+  // An unranked tracker needs none of the ranking's buffers (Reset's loop is then empty).
   if (options.rank) {
     result_.ranked.resize(n);
     result_.feature_sets.resize(identifier.feature_set_count());
     result_.also_consistent.reserve(n);
+    rank_keys_.resize(n);
+    rank_buffer_.resize(n);
+    feature_set_buffer_.resize(identifier.feature_set_count());
+    sort_starts_.resize(internal::kConfidenceBuckets + 1);
+    rank_of_.resize(n);
+    feature_set_position_.resize(identifier.feature_set_count());
   }
-  rank_keys_.resize(n);
-  rank_buffer_.resize(n);
-  feature_set_buffer_.resize(identifier.feature_set_count());
-  sort_starts_.resize(internal::kConfidenceBuckets + 1);
-  rank_of_.resize(n);
-  feature_set_position_.resize(identifier.feature_set_count());
   Reset();
 }
 
