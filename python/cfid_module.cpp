@@ -122,8 +122,46 @@ class TrackerCall {
   std::unique_lock<std::mutex> lock_;
 };
 
+// An unranked answer (TrackOptions::rank = false), copied out of the tracker so that a batch can
+// run without the GIL; as a Python dict it has the posterior as an array in `names` order instead
+// of the ranked lists of a record, whose JSON costs more than the identification for hundreds of
+// formations.
+struct UnrankedAnswer {
+  explicit UnrankedAnswer(const TrackResult& tracked)
+      : index(tracked.index),
+        identify_case(tracked.identify_case),
+        best(tracked.best),
+        confidence(tracked.confidence),
+        single_case(tracked.single->identify_case),
+        single_best(tracked.single->ranked.front().hypothesis),
+        single_confidence(tracked.single->ranked.front().confidence) {}
+
+  py::dict ToDict(const Identifier& identifier) const {
+    py::dict d;
+    d["index"] = index;
+    d["case"] = to_string(identify_case);
+    d["best"] = identifier.name(best);
+    d["confidence"] = confidence;
+    d["single_case"] = to_string(single_case);
+    d["single_best"] = identifier.name(single_best);
+    d["single_confidence"] = single_confidence.has_value() ? py::object(py::float_(*single_confidence)) : py::none();
+    return d;
+  }
+
+  std::size_t index;
+  IdentifyCase identify_case;
+  std::size_t best;
+  Eigen::VectorXd confidence;
+  IdentifyCase single_case;
+  std::size_t single_best;
+  std::optional<double> single_confidence;
+};
+
+// A ranked tracker's answer is the record `cfid identify --track` writes; an unranked one's the
+// dict above.
 py::object OneRecord(const Identifier& identifier, const TrackResult* tracked, int top) {
   if (tracked == nullptr) return py::none();
+  if (tracked->ranked.empty()) return UnrankedAnswer(*tracked).ToDict(identifier);
   return py::module_::import("json").attr("loads")(app::TrackRecord(identifier, *tracked, top));
 }
 
@@ -308,17 +346,21 @@ PYBIND11_MODULE(cfid, m) {
                         "A hidden Markov model over an Identifier's formations, fed one reading at a time "
                         "(method specific). One per stream.")
       .def(py::init([](const PyIdentifier& identifier, double switch_rate, double jump_share,
-                       double outlier_probability, int lag) {
+                       double outlier_probability, int lag, bool rank) {
              TrackOptions options;
              options.switch_rate = switch_rate;
              options.jump_share = jump_share;
              options.outlier_probability = outlier_probability;
              options.lag = lag;
+             options.rank = rank;
              return std::make_unique<PyTracker>(identifier, options);
            }),
            py::arg("identifier"), py::arg("switch_rate") = kDefaultSwitchRate,
            py::arg("jump_share") = kDefaultJumpShare, py::arg("outlier_probability") = kDefaultOutlierProbability,
-           py::arg("lag") = 0, py::keep_alive<1, 2>())
+           py::arg("lag") = 0, py::arg("rank") = true, py::keep_alive<1, 2>(),
+           "rank=False answers with a dict of index, case, best, confidence (the posterior, in the "
+           "identifier's `names` order), single_case, single_best and single_confidence, without "
+           "ranking the formations (TrackOptions::rank): for hundreds of formations at sensor rate.")
       .def(
           "reset",
           [](PyTracker& t) {
@@ -335,8 +377,8 @@ PYBIND11_MODULE(cfid, m) {
             return OneRecord(t.identifier, t.tracker.Update(wrenches.front()), 0);
           },
           py::arg("reading"),
-          "The next reading: the record of reading t - lag (the fields of `cfid identify --track`), "
-          "or None while the lag fills.")
+          "The next reading: the record of reading t - lag (the fields of `cfid identify --track`; "
+          "with rank=False, the dict described at Tracker), or None while the lag fills.")
       .def(
           "flush",
           [](PyTracker& t) {
@@ -350,6 +392,20 @@ PYBIND11_MODULE(cfid, m) {
             const TrackerCall call(t);
             const std::vector<Wrench> wrenches = ToWrenches(readings, "readings");
             const Identifier& identifier = t.identifier;
+            if (!t.tracker.options().rank) {
+              std::vector<UnrankedAnswer> answers;
+              {
+                py::gil_scoped_release release;
+                CheckReadings(identifier, wrenches);
+                for (const Wrench& w : wrenches) {
+                  if (const TrackResult* r = t.tracker.Update(w)) answers.emplace_back(*r);
+                }
+                while (const TrackResult* r = t.tracker.Flush()) answers.emplace_back(*r);
+              }
+              py::list records;
+              for (const UnrankedAnswer& a : answers) records.append(a.ToDict(identifier));
+              return records;
+            }
             std::vector<std::string> lines;
             {
               py::gil_scoped_release release;
@@ -364,7 +420,7 @@ PYBIND11_MODULE(cfid, m) {
           py::arg("readings"),
           "The readings (n, 6) as the continuation of the tracker's sequence, then its end: a record "
           "per reading, the lag's included; after reset() (or on a new Tracker) the records `cfid "
-          "identify --input FILE --track` writes.")
+          "identify --input FILE --track` writes (with rank=False, the dicts of update()).")
       .def_property_readonly(
           "filtered",
           [](PyTracker& t) {

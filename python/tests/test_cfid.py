@@ -129,6 +129,32 @@ def test_tracker_gives_the_command_lines_tracked_records(paper_library, plate_re
         assert abs(tracker.filtered.sum() - 1) < 1e-12
 
 
+def test_an_unranked_tracker_gives_the_ranked_records_values(paper_library, plate_readings):
+    identifier = cfid.Identifier(cfid.Library.load(str(paper_library)), cfid.load_sensor(str(PLATE_SENSOR)))
+    readings = read_readings(plate_readings / "readings.csv")[:200]
+    column = {name: k for k, name in enumerate(identifier.names)}
+    for lag in (0, 3):
+        ranked = cfid.Tracker(identifier, lag=lag).track(readings)
+        unranked = cfid.Tracker(identifier, lag=lag, rank=False).track(readings)
+        assert len(unranked) == len(ranked) == len(readings)
+        for record, answer in zip(ranked, unranked):
+            assert set(answer) == {"index", "case", "best", "confidence", "single_case", "single_best",
+                                   "single_confidence"}
+            for field in ("index", "case", "best", "single_case", "single_best", "single_confidence"):
+                assert answer[field] == record[field], field
+            assert answer["confidence"].shape == (len(identifier.names),)
+            for h in record["hypotheses"]:
+                assert answer["confidence"][column[h["name"]]] == h["confidence"]
+        # One reading at a time: None while the lag fills, then the same answers.
+        tracker = cfid.Tracker(identifier, lag=lag, rank=False)
+        one_by_one = [a for a in map(tracker.update, readings) if a is not None]
+        while (a := tracker.flush()) is not None:
+            one_by_one.append(a)
+        assert [a["index"] for a in one_by_one] == list(range(len(readings)))
+        assert all((a["confidence"] == b["confidence"]).all() and a["best"] == b["best"]
+                   for a, b in zip(one_by_one, unranked))
+
+
 def test_a_tracker_refuses_a_second_thread(paper_library):
     # A Tracker is one stream's state: while one thread tracks a batch (the GIL released), a call
     # from another thread is refused with cfid.Error instead of racing on it.
