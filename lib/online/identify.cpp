@@ -583,6 +583,7 @@ const IdentifyResult& Identify(const Identifier& identifier, Workspace& workspac
                                const Wrench& g_hat_S, std::uint64_t index) {
   identifier.CheckReading(g_hat_S);
   workspace.identified_by_ = nullptr;  // until the result is complete
+  workspace.reading_S_ = g_hat_S;
   if (identifier.options_.method == IdentifyMethod::kPaper) {
     identifier.IdentifyPaper(workspace, g_hat_S, index);
   } else {

@@ -30,14 +30,41 @@ void CheckTrackOptions(const TrackOptions& options) {
   Require(options.lag >= 0 && options.lag <= kMaxLag,
           ("the lag must be a whole number of readings in [0, " + std::to_string(kMaxLag) + "]").c_str(),
           options.lag);
+  Require(options.window >= 1 && options.window <= kMaxWindow,
+          ("the window must be a whole number of readings in [1, " + std::to_string(kMaxWindow) + "]").c_str(),
+          options.window);
 }
 
-Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
-    : identifier_(identifier), options_(options), slots_(0) {
+std::unique_ptr<Identifier> MakeWindowModel(const Library& library, const std::vector<ContactFormation>& uncompiled,
+                                            const SensorModel& sensor, const IdentifyOptions& options, int window) {
+  if (window == 1 || sensor.sigma.has_value()) return nullptr;
+  CFID_THROW_UNLESS(sensor.bounds_S.has_value(),
+                    "a window needs the sensor's noise in the sensor frame (bounds, or sigma), not bounds_C");
+  SensorModel gaussian = sensor;
+  gaussian.sigma = *sensor.bounds_S / std::sqrt(3.0);
+  return std::make_unique<Identifier>(library, uncompiled, gaussian, options);
+}
+
+Tracker::Tracker(const Identifier& identifier, const TrackOptions& options) : Tracker(identifier, identifier, options) {}
+
+Tracker::Tracker(const Identifier& identifier, const Identifier& window_model, const TrackOptions& options)
+    : identifier_(identifier), window_model_(window_model), options_(options), slots_(0) {
   CFID_THROW_UNLESS(identifier.options().method == IdentifyMethod::kSpecific,
                     "tracking needs the specific method's likelihoods (the paper method has none)");
   CheckTrackOptions(options);
   const std::size_t n = identifier.size();
+  if (options.window > 1) {
+    CFID_THROW_UNLESS(window_model.sensor().sigma.has_value(),
+                      "a window needs a model of the mean with Gaussian noise (MakeWindowModel); this sensor's "
+                      "noise is uniform");
+    CFID_THROW_UNLESS(window_model.options().method == IdentifyMethod::kSpecific,
+                      "the window model must use the specific method");
+    bool same = window_model.size() == n;
+    for (std::size_t i = 0; same && i < n; ++i) same = window_model.name(i) == identifier.name(i);
+    CFID_THROW_UNLESS(same, "the window model must have the identifier's formations, in the same order");
+    window_.assign(static_cast<std::size_t>(options.window), Wrench::Zero());
+    window_workspace_.emplace(window_model);
+  }
   const NeighbourGraph& graph = identifier.neighbours();
   CFID_DEMAND(graph.size() == n);
   slots_ = static_cast<std::size_t>(options.lag) + 1;
@@ -91,6 +118,7 @@ Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
 void Tracker::Reset() {
   next_ = 0;
   answered_ = 0;
+  window_sum_.setZero();
   for (std::size_t i = 0; i < rank_keys_.size(); ++i) {
     rank_keys_[i] = {0.0, static_cast<std::uint64_t>(identifier_.dimension(i)) << 32 | i};
   }
@@ -137,23 +165,8 @@ const TrackResult* Tracker::Filter() {
   const std::size_t slot = Slot(t);
   const IdentifyResult& single = workspaces_[slot].result_;
   single_[slot] = &single;
-  // The emissions, scaled so that the largest is 1: the likelihoods, or where no cone explains
-  // any sample, the closed form that stands in for them (the single-reading confidences are
-  // then exactly those, normalised); each mixed with the outlier's flat emission.
   Eigen::VectorXd& e = emission_[slot];
-  double largest = -std::numeric_limits<double>::infinity();
-  for (const HypothesisResult& r : single.ranked) largest = std::max(largest, *r.log_likelihood);
-  const bool explained = largest > -std::numeric_limits<double>::infinity();
-  const double top = explained ? 1.0 : *single.ranked.front().confidence;
-  const double delta = options_.outlier_probability;
-  for (const HypothesisResult& r : single.ranked) {
-    double& emission = e[static_cast<Eigen::Index>(r.hypothesis)];
-    if (explained && !(*r.log_likelihood - largest > negligible_)) {
-      emission = delta;  // what (1 - δ) L + δ rounds to, without the exponential
-    } else {
-      emission = (1 - delta) * (explained ? std::exp(*r.log_likelihood - largest) : *r.confidence / top) + delta;
-    }
-  }
+  Emit(single, e);
   Eigen::VectorXd& alpha = alpha_[slot];
   if (t == 0) {
     alpha = uniform_.cwiseProduct(e);
@@ -165,6 +178,58 @@ const TrackResult* Tracker::Filter() {
   ++next_;
   if (t < static_cast<std::size_t>(options_.lag)) return nullptr;
   return Answer(t - static_cast<std::size_t>(options_.lag), t);
+}
+
+void Tracker::Emit(const IdentifyResult& single, Eigen::VectorXd& e) {
+  if (options_.window == 1) {
+    EmitFrom(single, 1.0, e);
+    return;
+  }
+  // The mean of the last m readings has error covariance Σ/m; scaled by √m it is a reading of
+  // the window model's own noise, and since a cone and its radial prior are invariant under
+  // scaling, its likelihood is the mean's up to a factor m³ common to every formation.
+  const std::size_t w = window_.size();
+  const std::size_t t = next_;
+  const Wrench& reading = workspaces_[Slot(t)].reading_S_;
+  Wrench& oldest = window_[t % w];
+  const std::size_t m = std::min(t + 1, w);
+  Wrench sum;
+  if (t % w == w - 1) {
+    // Every W readings from the readings themselves, so that rounding does not build up.
+    sum = reading;
+    for (std::size_t k = 0; k < w; ++k) {
+      if (k != t % w) sum += window_[k];
+    }
+  } else {
+    sum = window_sum_ + reading - (t >= w ? oldest : Wrench::Zero());
+  }
+  const double count = static_cast<double>(m);
+  const IdentifyResult& of_mean = Identify(window_model_, *window_workspace_, sum * (1 / std::sqrt(count)), t);
+  oldest = reading;
+  window_sum_ = sum;
+  EmitFrom(of_mean, 1 / count, e);
+}
+
+void Tracker::EmitFrom(const IdentifyResult& result, double power, Eigen::VectorXd& e) const {
+  // Scaled so that the largest is 1: the likelihoods, or where no cone explains any sample, the
+  // closed form that stands in for them (the result's confidences are then exactly those,
+  // normalised); each mixed with the outlier's flat emission.
+  double largest = -std::numeric_limits<double>::infinity();
+  for (const HypothesisResult& r : result.ranked) largest = std::max(largest, *r.log_likelihood);
+  const bool explained = largest > -std::numeric_limits<double>::infinity();
+  const double top = explained ? 1.0 : *result.ranked.front().confidence;
+  const double delta = options_.outlier_probability;
+  for (const HypothesisResult& r : result.ranked) {
+    double& emission = e[static_cast<Eigen::Index>(r.hypothesis)];
+    if (explained && !(power * (*r.log_likelihood - largest) > negligible_)) {
+      emission = delta;  // what (1 - δ) L + δ rounds to, without the exponential
+    } else if (explained) {
+      emission = (1 - delta) * std::exp(power * (*r.log_likelihood - largest)) + delta;
+    } else {
+      const double share = *r.confidence / top;
+      emission = (1 - delta) * (power == 1 ? share : std::pow(share, power)) + delta;
+    }
+  }
 }
 
 const TrackResult* Tracker::Flush() {

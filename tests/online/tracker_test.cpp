@@ -1,7 +1,8 @@
 // The tracker (tracker.hpp): its forward recursion against a brute-force sum over every path,
 // its sparse transitions against the dense matrix they stand for, its fixed-lag smoother against
 // forward-backward, a switch detected in a simulated sequence, no allocation per reading, the
-// caller's identifications (Update(Workspace&)) against its own, the ranking's sort, and
+// caller's identifications (Update(Workspace&)) against its own, the window's tempered
+// likelihood of the mean (and that it names persistent loads better), the ranking's sort, and
 // threads sharing one Identifier with a Workspace and a Tracker each.
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <new>
 #include <optional>
 #include <random>
@@ -287,15 +289,24 @@ TEST(TrackerTest, UpdateAllocatesNothing) {
   }
   g_counting = false;
   EXPECT_EQ(g_allocations.load(), 0);
+  // The allocations of every Update after the first.
+  auto allocations = [&](Tracker& other) {
+    (void)other.Update(readings[0]);
+    g_allocations = 0;
+    g_counting = true;
+    for (std::size_t t = 1; t < readings.size(); ++t) (void)other.Update(readings[t]);
+    g_counting = false;
+    return g_allocations.load();
+  };
   // And unranked.
   options.rank = false;
   Tracker unranked(identifier, options);
-  (void)unranked.Update(readings[0]);
-  g_allocations = 0;
-  g_counting = true;
-  for (std::size_t t = 1; t < readings.size(); ++t) (void)unranked.Update(readings[t]);
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(allocations(unranked), 0);
+  // And with a window, which identifies its mean in a workspace of its own.
+  const std::unique_ptr<Identifier> model = MakeWindowModel(testing::PlateLibrary(), {}, PlateSensor(), {}, 8);
+  options.window = 8;
+  Tracker windowed(identifier, *model, options);
+  EXPECT_EQ(allocations(windowed), 0);
 }
 
 TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
@@ -315,6 +326,136 @@ TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
   paper.method = IdentifyMethod::kPaper;
   const Identifier paper_identifier(ThreeFormations(), {}, PlateSensor(), paper);
   EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(paper_identifier); }, {"specific method"}));
+}
+
+// With a window of W readings, the emission of reading t is the window model's likelihood of
+// the mean of the last m = min(t + 1, W) readings (identified at √m times the mean), raised to
+// 1/m; the recursion is the same. Twelve readings with W = 4: the window fills, then slides
+// (its sum recomputed at every fourth reading, updated in between).
+TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
+  ASSERT_NE(model, nullptr);
+  ASSERT_TRUE(model->sensor().sigma.has_value());
+  EXPECT_TRUE(model->sensor().sigma->isApprox(*PlateSensor().bounds_S / std::sqrt(3.0), 1e-15));
+  TrackOptions options;
+  options.switch_rate = 0.2;
+  options.jump_share = 0.3;
+  options.window = 4;
+  Tracker tracker(identifier, *model, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  std::vector<Wrench> readings = ShortSequence();
+  for (const Wrench& w : Readings(ThreeFormations(), 1, 6, 20)) readings.push_back(w);
+  Workspace single(identifier), window(*model);
+  Eigen::VectorXd expected = Eigen::VectorXd::Constant(3, 1.0 / 3);
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const std::size_t m = std::min<std::size_t>(t + 1, 4);
+    Wrench sum = Wrench::Zero();
+    for (std::size_t k = t + 1 - m; k <= t; ++k) sum += readings[k];
+    const IdentifyResult& mean = Identify(*model, window, sum / std::sqrt(static_cast<double>(m)), t);
+    double largest = -std::numeric_limits<double>::infinity();
+    for (const HypothesisResult& r : mean.ranked) largest = std::max(largest, *r.log_likelihood);
+    ASSERT_GT(largest, -std::numeric_limits<double>::infinity()) << "reading " << t;
+    Eigen::VectorXd e(3);
+    for (const HypothesisResult& r : mean.ranked) {
+      e[static_cast<Eigen::Index>(r.hypothesis)] =
+          (1 - options.outlier_probability) * std::exp((*r.log_likelihood - largest) / static_cast<double>(m)) +
+          options.outlier_probability;
+    }
+    expected = (t == 0 ? expected : Eigen::VectorXd(T.transpose() * expected)).cwiseProduct(e);
+    expected /= expected.sum();
+    const TrackResult* result = tracker.Update(readings[t]);
+    ASSERT_NE(result, nullptr);
+    for (int x = 0; x < 3; ++x) {
+      EXPECT_NEAR(result->confidence[x], expected[x], 1e-12) << "reading " << t << ", formation " << x;
+    }
+    // The single-reading answer is still the reading's own, under the sensor's own noise.
+    const IdentifyResult& own = Identify(identifier, single, readings[t], t);
+    EXPECT_EQ(result->single->ranked.front().hypothesis, own.ranked.front().hypothesis);
+    EXPECT_EQ(result->single->ranked.front().confidence, own.ranked.front().confidence);
+  }
+  // Reset empties the window: the sequence again gives the same answers.
+  tracker.Reset();
+  Tracker fresh(identifier, *model, options);
+  for (const Wrench& w : readings) EXPECT_EQ(tracker.Update(w)->confidence, fresh.Update(w)->confidence);
+}
+
+// A window of one reading is the per-reading emission, whatever window model is given.
+TEST(TrackerTest, AWindowOfOneIsThePerReadingEmission) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
+  Tracker plain(identifier);
+  Tracker with_model(identifier, *model, TrackOptions{});
+  for (const Wrench& w : ShortSequence()) EXPECT_EQ(plain.Update(w)->confidence, with_model.Update(w)->confidence);
+}
+
+TEST(TrackerTest, AWindowNeedsAGaussianModelOfTheMeanOverTheSameFormations) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  TrackOptions options;
+  options.window = 4;
+  // The identifier's own noise is uniform: the mean needs another model.
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, options); }, {"Gaussian", "MakeWindowModel"}));
+  // No model is needed for a window of 1, or for a Gaussian sensor, which serves itself.
+  EXPECT_EQ(MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 1), nullptr);
+  const SensorModel gaussian = LoadSensorModel(testing::kPlateDir + "/sensor-gaussian.json");
+  EXPECT_EQ(MakeWindowModel(ThreeFormations(), {}, gaussian, {}, 4), nullptr);
+  const Identifier gaussian_identifier(ThreeFormations(), {}, gaussian);
+  EXPECT_NO_THROW(Tracker(gaussian_identifier, options));
+  // The model must have the same formations, in the same order, and the specific method.
+  const Identifier other(testing::PlateLibrary(), {}, gaussian);
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, other, options); }, {"same order"}));
+  IdentifyOptions paper;
+  paper.method = IdentifyMethod::kPaper;
+  const Identifier paper_model(ThreeFormations(), {}, gaussian, paper);
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, paper_model, options); }, {"specific method"}));
+  // Uniform noise given in C has no sensor-frame standard deviations to give the mean.
+  const std::string in_c = testing::WriteTestFile(
+      "sensor-bounds-c.json",
+      R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
+          "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)MakeWindowModel(ThreeFormations(), {}, LoadSensorModel(in_c), {}, 4); },
+                              {"bounds_C"}));
+  // The window's range.
+  for (const int window : {0, -1, kMaxWindow + 1}) {
+    options.window = window;
+    EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, options); }, {"window"}));
+  }
+}
+
+// The per-reading emission pays a nested formation's Occam factor on every reading, so a load
+// that sits near a nested cone for a whole dwell is named the nested formation; the window pays
+// it once per window. A simulated plate sequence (light loads drifting within dwells of about 500
+// readings, Gaussian noise): the window of 10 makes at most half the per-reading tracker's
+// errors on the settled readings (about a third, measured).
+TEST(TrackerTest, AWindowNamesPersistentLoadsBetter) {
+  const SensorModel sensor = LoadSensorModel(testing::kPlateDir + "/sensor-gaussian.json");
+  const Identifier identifier(testing::PlateLibrary(), {}, sensor);
+  TrajectoryOptions trajectory;
+  trajectory.simulation.trials = 6000;
+  trajectory.simulation.seed = 3;
+  trajectory.simulation.min_normal_force = 0.5;
+  trajectory.simulation.max_normal_force = 5;
+  const std::vector<SimulatedReading> sequence =
+      SimulateTrajectory(testing::PlateHypotheses(), identifier.neighbours(), sensor, trajectory);
+  auto settled_errors = [&](int window) {
+    TrackOptions options;
+    options.window = window;
+    Tracker tracker(identifier, options);
+    std::size_t errors = 0, settled = 0, since_switch = 0;
+    for (std::size_t t = 0; t < sequence.size(); ++t) {
+      since_switch = t > 0 && sequence[t].formation != sequence[t - 1].formation ? 0 : since_switch + 1;
+      const TrackResult& result = *tracker.Update(sequence[t].reading_S);
+      if (since_switch >= 50) {
+        ++settled;
+        errors += result.best != sequence[t].formation;
+      }
+    }
+    EXPECT_GT(settled, 4000u);
+    return errors;
+  };
+  const std::size_t per_reading = settled_errors(1), windowed = settled_errors(10);
+  EXPECT_GT(per_reading, 1000u);  // the sequence is hard for the per-reading emission
+  EXPECT_LT(windowed, per_reading / 2);
 }
 
 TEST(TrackerTest, ARefusedReadingLeavesTheStateAlone) {

@@ -355,6 +355,7 @@ class Workspace {
   std::vector<double> component_log_likelihood_;
   std::vector<double> d_noise_bound_;  // method specific, per hypothesis: a lower bound on d_noise
   Wrench reading_ = Wrench::Zero();    // the reading in C
+  Wrench reading_S_ = Wrench::Zero();  // and as given, in the sensor frame (a Tracker's window)
   std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked
   IdentifyResult result_;
 };

@@ -2,8 +2,8 @@
 /// @file
 /// Following the formation through a stream of readings (docs/tracking.md): a hidden Markov
 /// model over the formations whose emissions are the specific method's per-reading likelihoods
-/// and whose transitions follow the neighbour graph, filtered forward, or smoothed over a fixed
-/// lag.
+/// (or, with a window, the tempered likelihoods of the mean of the last readings) and whose
+/// transitions follow the neighbour graph, filtered forward, or smoothed over a fixed lag.
 ///
 /// The split is the Identifier's: the Identifier is shared and immutable, a Tracker holds one
 /// stream's state (its own Workspaces, the filter's vectors), so run one Tracker per thread
@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -37,6 +38,8 @@ inline constexpr double kDefaultOutlierProbability = 1e-3;
 /// answers (a Workspace each, some 100 kB for a few hundred formations) and its backward pass
 /// costs lag steps per reading, so a longer lag would cost memory and time without bound.
 inline constexpr int kMaxLag = 10'000;
+/// The largest window accepted (TrackOptions::window): ten seconds at 1 kHz, as kMaxLag.
+inline constexpr int kMaxWindow = 10'000;
 
 /// The hidden Markov model's parameters.
 struct TrackOptions {
@@ -56,11 +59,33 @@ struct TrackOptions {
   /// (TrackResult). Their cost grows with the formations (most of the answer's, docs/tracking.md);
   /// a control loop that needs only the posterior and the best formation can turn it off.
   bool rank = true;
+  /// W, the readings over which a formation's load is taken as persistent, in [1, kMaxWindow].
+  /// With W = 1 the emission of reading t is its own likelihood under the identification model.
+  /// With W > 1 it is the likelihood of the mean of the last m = min(t + 1, W) readings, whose
+  /// error has covariance Σ/m, raised to the power 1/m (docs/tracking.md): a load that persists
+  /// over a dwell then pays a nested formation's Occam factor once per window instead of once
+  /// per reading, while the evidence of its distance from a cone still adds up reading by
+  /// reading. The mean's likelihood comes from the window model (Tracker's constructor), one
+  /// more identification per reading.
+  int window = 1;
 };
 
 /// Checks the options.
 /// @throws cfid::Error naming the option out of range.
 void CheckTrackOptions(const TrackOptions& options);
+
+/// The window model a Tracker with TrackOptions::window > 1 needs for `sensor`: the mean of m
+/// readings has an error of covariance Σ/m that is close to Gaussian whatever the sensor's
+/// noise, so its likelihood is that of an Identifier over the same formations with Gaussian
+/// noise of the sensor's covariance Σ (for noise uniform within sensor-frame bounds b, standard
+/// deviations b/√3). Null when `window` is 1 or the sensor's noise is already Gaussian (the
+/// identifier itself serves).
+/// @throws cfid::Error if the sensor gives its bounds in C (`bounds_C`), whose uniform noise has
+///   no sensor-frame standard deviations, or as the Identifier's constructor.
+[[nodiscard]] std::unique_ptr<Identifier> MakeWindowModel(const Library& library,
+                                                          const std::vector<ContactFormation>& uncompiled,
+                                                          const SensorModel& sensor, const IdentifyOptions& options,
+                                                          int window);
 
 /// The tracker's answer for one reading.
 struct TrackResult {
@@ -96,10 +121,18 @@ struct TrackResult {
 class Tracker {
  public:
   /// @param identifier the formations, with their neighbour graph (Identifier::neighbours());
-  ///   must outlive the Tracker; method specific
+  ///   must outlive the Tracker; method specific. With TrackOptions::window > 1 it is also the
+  ///   window model, so its sensor's noise must be Gaussian.
   /// @throws cfid::Error if the method is not specific (the paper method has no likelihoods),
-  ///   or CheckTrackOptions refuses the options.
+  ///   CheckTrackOptions refuses the options, or a window needs a Gaussian model that this
+  ///   identifier is not (use the constructor with a window model, MakeWindowModel).
   Tracker(const Identifier& identifier, const TrackOptions& options = {});
+  /// As above, with the likelihoods of a window's mean from `window_model` (used only when
+  /// TrackOptions::window > 1): the same formations in the same order, with Gaussian noise of
+  /// the covariance of `identifier`'s sensor (MakeWindowModel); must outlive the Tracker.
+  /// @throws cfid::Error as above, or if `window_model` has other formations, another method,
+  ///   or noise that is not Gaussian.
+  Tracker(const Identifier& identifier, const Identifier& window_model, const TrackOptions& options);
   // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
   Tracker(const Tracker&) = delete;
   Tracker& operator=(const Tracker&) = delete;
@@ -111,8 +144,9 @@ class Tracker {
   /// Identifies the next reading (sensor frame) and updates the filter.
   /// @return the answer for reading t - lag, or nullptr while fewer than lag + 1 readings have
   ///   arrived since the last Reset; valid until the next call
-  /// @throws cfid::Error if Identifier::CheckReading refuses the reading (the state is then
-  ///   unchanged).
+  /// @throws cfid::Error if Identifier::CheckReading refuses the reading, or, with a window,
+  ///   the window model refuses √m times the window's mean (a reading beyond kMaxReadingBoxes /
+  ///   √W error boxes); the filter's state is then unchanged.
   const TrackResult* Update(const Wrench& g_hat_S);
 
   /// Updates the filter with the next reading, identified by the caller: `identified` holds
@@ -139,6 +173,12 @@ class Tracker {
   [[nodiscard]] std::size_t Slot(std::size_t t) const { return t % slots_; }
   // The filter's step for reading next_, identified in its slot's workspace.
   const TrackResult* Filter();
+  // The emissions of reading next_ into e: from its own identification, or with a window, from
+  // the window model's identification of its window's mean.
+  void Emit(const IdentifyResult& single, Eigen::VectorXd& e);
+  // e from `result`'s likelihoods raised to `power`, scaled so that the largest is 1, each mixed
+  // with the outlier's flat emission.
+  void EmitFrom(const IdentifyResult& result, double power, Eigen::VectorXd& e) const;
   // prediction = T^T p: one step of the chain from distribution p (p and prediction apart from
   // scratch_).
   void Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction);
@@ -152,8 +192,15 @@ class Tracker {
   std::size_t Rank(const Eigen::VectorXd& posterior);
 
   const Identifier& identifier_;
+  const Identifier& window_model_;
   TrackOptions options_;
   std::size_t slots_;
+  // With a window: the last W readings (sensor frame; reading t at t mod W), their sum
+  // (recomputed from them every W readings, so that rounding does not build up) and the window
+  // model's workspace.
+  std::vector<Wrench> window_;
+  Wrench window_sum_ = Wrench::Zero();
+  std::optional<Workspace> window_workspace_;
   // Per slot (reading t in slot t mod (lag + 1)): its single-reading answer, in its own
   // workspace, the filtered posterior, and the emissions.
   std::vector<Workspace> workspaces_;
