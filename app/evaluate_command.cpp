@@ -2,7 +2,7 @@
 //               [--method specific|paper] [--json] [--plot FILE.svg|FILE.png]
 //               [--ambiguity-radius R] [identification options]
 // cfid evaluate LIBRARY --sensor SENSOR.json --input readings.csv --truth truth.csv --track
-//               [--switch-rate r] [--jump-share s] [--outlier-probability d] [--lag L]
+//               [--switch-rate r] [--jump-share s] [--outlier-probability d] [--lag L] [--window W]
 //               [--settle k] [--json] [identification options]
 
 #include <cstdio>
@@ -227,7 +227,8 @@ nlohmann::ordered_json SequenceJson(const SequenceEvaluation& e, const SequenceE
            {{"switch_rate", options.track.switch_rate},
             {"jump_share", options.track.jump_share},
             {"outlier_probability", options.track.outlier_probability},
-            {"lag", options.track.lag}}},
+            {"lag", options.track.lag},
+            {"window", options.track.window}}},
           {"seconds", e.seconds},
           {"readings_per_second", e.seconds > 0 ? static_cast<double>(e.readings()) / e.seconds : 0.0},
           {"names", e.names},

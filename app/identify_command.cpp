@@ -2,7 +2,8 @@
 //               (--wrench fx,fy,fz,mx,my,mz | --input READINGS.csv | --input -)
 //               [--method specific|paper] [--significance A]
 //               [--samples N] [--seed S] [--tolerance T] [--top K] [--no-prune]
-//               [--track [--switch-rate R] [--jump-share S] [--outlier-probability D] [--lag L]]
+//               [--track [--switch-rate R] [--jump-share S] [--outlier-probability D] [--lag L]
+//                        [--window W]]
 
 #include <cstdio>
 #include <iostream>
@@ -40,11 +41,13 @@ struct IdentifyArgs {
 // Answers readings one at a time, alone or tracked, writing each record to standard output.
 class Answerer {
  public:
-  Answerer(const Identifier& identifier, const IdentifyArgs& args)
+  // `window_model`: the tracker's model of a window's mean (MakeWindowModel), null when the
+  // identifier serves.
+  Answerer(const Identifier& identifier, const Identifier* window_model, const IdentifyArgs& args)
       : identifier_(identifier), top_(args.top), workspace_(identifier) {
     if (!args.track) return;
     try {
-      tracker_.emplace(identifier, args.track_options);
+      tracker_.emplace(identifier, window_model != nullptr ? *window_model : identifier, args.track_options);
     } catch (const Error& e) {
       throw Error(std::string("--track: ") + e.what());
     }
@@ -81,9 +84,9 @@ void Write(std::string& out) {
 // `--input -`: readings from standard input, each answered (and flushed) as soon as its line
 // arrives, for a sensor driver piped into cfid. A bad line stops the stream there with exit
 // status 2, after the answers to the lines before it.
-void StreamIdentify(const Identifier& identifier, const IdentifyArgs& args) {
+void StreamIdentify(const Identifier& identifier, const Identifier* window_model, const IdentifyArgs& args) {
   ReadingsCsvStream stream(std::cin, "standard input");
-  Answerer answerer(identifier, args);
+  Answerer answerer(identifier, window_model, args);
   std::string out;
   try {
     for (std::size_t i = 0;; ++i) {
@@ -118,9 +121,18 @@ void RunIdentify(const IdentifyArgs& args) {
   const std::vector<ContactFormation> uncompiled =
       args.hypotheses.empty() ? std::vector<ContactFormation>() : LoadHypotheses(args.hypotheses);
   const SensorModel sensor = LoadSensorModel(args.sensor);
-  const Identifier identifier(library, uncompiled, sensor, WithMethod(args.options, args.method));
+  const IdentifyOptions options = WithMethod(args.options, args.method);
+  const Identifier identifier(library, uncompiled, sensor, options);
+  std::unique_ptr<Identifier> window_model;
+  if (args.track) {
+    try {
+      window_model = MakeWindowModel(library, uncompiled, sensor, options, args.track_options.window);
+    } catch (const Error& e) {
+      throw Error(std::string("--window: ") + e.what());
+    }
+  }
   if (args.input == "-") {
-    StreamIdentify(identifier, args);
+    StreamIdentify(identifier, window_model.get(), args);
     return;
   }
   const std::vector<Wrench> readings = args.input.empty()
@@ -134,7 +146,7 @@ void RunIdentify(const IdentifyArgs& args) {
       throw Error(where + ": " + e.what());
     }
   }
-  Answerer answerer(identifier, args);
+  Answerer answerer(identifier, window_model.get(), args);
   std::string out;
   for (std::size_t i = 0; i < readings.size(); ++i) {
     answerer.Answer(readings[i], i, out);

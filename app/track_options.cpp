@@ -19,18 +19,20 @@ CLI::Validator TrackCheck(T TrackOptions::*field) {
         // strtod, not stod: a subnormal value is a number too.
         const double value = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
         if (text.empty() || *end != '\0') return "not a number: " + text;
+        // A count that is not a whole number of int's range (whose conversion would be
+        // undefined) is refused with the option's own message, as -1, which every count refuses.
+        bool whole = true;
         if constexpr (std::is_integral_v<T>) {
-          // Checked before any conversion to an integer, which out of range is undefined.
-          if (!(value >= 0 && value <= kMaxLag && value == std::floor(value))) {
-            return "the lag must be a whole number of readings in [0, " + std::to_string(kMaxLag) + "] (got " +
-                   text + ")";
-          }
+          whole = value == std::floor(value) && std::abs(value) <= 1e9;
+          options.*field = whole ? static_cast<T>(value) : -1;
+        } else {
+          options.*field = static_cast<T>(value);
         }
-        options.*field = static_cast<T>(value);
         try {
           CheckTrackOptions(options);
         } catch (const Error& e) {
-          return e.what();
+          const std::string message = e.what();
+          return whole ? message : message.substr(0, message.rfind(" (got ")) + " (got " + text + ")";
         }
         return "";
       },
@@ -58,6 +60,12 @@ std::vector<CLI::Option*> AddTrackOptions(CLI::App& cmd, TrackOptions& options) 
           ->option_text("L")
           ->default_val(options.lag)
           ->check(TrackCheck(&TrackOptions::lag)),
+      cmd.add_option("--window", options.window,
+                     "With --track: emit the likelihood of the mean of the last W readings, tempered by 1/W "
+                     "(the load taken as persistent over W readings); 1 emits each reading's own")
+          ->option_text("W")
+          ->default_val(options.window)
+          ->check(TrackCheck(&TrackOptions::window)),
   };
 }
 

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "cfid/common/error.hpp"
@@ -334,7 +335,9 @@ SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& s
   // Every reading before the first: a bad one late in a long sequence fails at once, by number.
   for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(identifier, readings_S[k], k);
 
-  Tracker tracker(identifier, options.track);
+  const std::unique_ptr<Identifier> window_model =
+      MakeWindowModel(library, {}, sensor, options.identify, options.track.window);
+  Tracker tracker(identifier, window_model != nullptr ? *window_model : identifier, options.track);
   auto record = [&result](const TrackResult& r) {
     CFID_DEMAND(r.index == result.tracked.predicted.size());
     result.tracked.predicted.push_back(r.ranked.front());

@@ -743,7 +743,7 @@ TEST(EvaluateTrackCli, JsonScoresTheTrackedAndTheSingleAnswersSideBySide) {
   EXPECT_EQ(e["readings"], 2 * kSegment);
   EXPECT_EQ(e["settle"], 50);
   EXPECT_EQ(e["track"], json({{"switch_rate", 1e-3}, {"jump_share", 0.01},
-                              {"outlier_probability", 1e-3}, {"lag", 0}}));
+                              {"outlier_probability", 1e-3}, {"lag", 0}, {"window", 1}}));
   EXPECT_EQ(e["names"].get<std::vector<std::string>>(), HypothesisNames(kPlateHypotheses));
 
   std::map<std::string, std::size_t> index_of;
@@ -811,9 +811,9 @@ TEST(EvaluateTrackCli, SettleAndTrackingOptionsAreUsed) {
   EXPECT_EQ(all["tracked"]["pose"]["settled_readings"], 2 * kSegment);
   const json lagged = json::parse(RunOk(TrackArgs(
       library, dir, {"--lag", "20", "--switch-rate", "0.01", "--jump-share", "0.5",
-                     "--outlier-probability", "0", "--json"})));
+                     "--outlier-probability", "0", "--window", "3", "--json"})));
   EXPECT_EQ(lagged["track"], json({{"switch_rate", 0.01}, {"jump_share", 0.5},
-                                   {"outlier_probability", 0.0}, {"lag", 20}}));
+                                   {"outlier_probability", 0.0}, {"lag", 20}, {"window", 3}}));
   EXPECT_EQ(lagged["readings"], 2 * kSegment);
   // The single-reading answers do not depend on the tracker.
   for (const char* key : {"correct", "delays", "false_switches"}) {
@@ -836,7 +836,9 @@ TEST(EvaluateTrackCli, RefusesBadOptions) {
            {"--jump-share", "0", {"jump share must be in (0, 1]"}},
            {"--outlier-probability", "1", {"outlier probability must be in [0, 1)"}},
            {"--lag", "-1", {"lag"}},
-           {"--lag", "x", {"--lag"}}}) {
+           {"--lag", "x", {"--lag"}},
+           {"--window", "0", {"window must be a whole number of readings in [1, 10000] (got 0)"}},
+           {"--window", "1.5", {"window", "(got 1.5)"}}}) {
     EXPECT_TRUE(FailsWith(TrackArgs(library, dir, {option, value}), parts)) << option << " " << value;
   }
   // Options of the tracked report need --track; the plain report's options exclude it.
@@ -844,7 +846,7 @@ TEST(EvaluateTrackCli, RefusesBadOptions) {
   plain.pop_back();
   for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
            {"--settle", "5"}, {"--switch-rate", "0.01"}, {"--jump-share", "0.5"},
-           {"--outlier-probability", "0"}, {"--lag", "3"}}) {
+           {"--outlier-probability", "0"}, {"--lag", "3"}, {"--window", "3"}}) {
     std::vector<std::string> args = plain;
     args.insert(args.end(), {option, value});
     EXPECT_TRUE(FailsWith(args, {option + " needs --track"})) << option;

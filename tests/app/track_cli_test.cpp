@@ -117,7 +117,8 @@ TEST(TrackCliTest, OneFilteredRecordPerReadingWithTheSingleAnswerBeside) {
 
 TEST(TrackCliTest, StandardInputGivesTheFilesAnswersWithAndWithoutLag) {
   for (const std::vector<std::string>& extra :
-       {std::vector<std::string>{}, std::vector<std::string>{"--lag", "7", "--switch-rate", "0.01"}}) {
+       {std::vector<std::string>{}, std::vector<std::string>{"--lag", "7", "--switch-rate", "0.01"},
+        std::vector<std::string>{"--window", "10", "--lag", "3"}}) {
     const std::vector<std::string> args = Track(extra, "-");
     const Outcome piped = RunCfid(args, Sequence());
     ASSERT_TRUE(piped.exited && piped.status == 0) << Describe(args, piped);
@@ -127,6 +128,31 @@ TEST(TrackCliTest, StandardInputGivesTheFilesAnswersWithAndWithoutLag) {
     ASSERT_EQ(records.size(), 120u);
     for (std::size_t t = 0; t < records.size(); ++t) EXPECT_EQ(records[t]["index"], t);
   }
+}
+
+// --window W: the emissions come from the mean of the last W readings (identified with the
+// Gaussian noise of the uniform sensor's covariance), so the tracked confidences change; the
+// single-reading answers beside them do not. `evaluate --track --window` reports the window.
+TEST(TrackCliTest, AWindowChangesTheEmissionsAndNotTheSingleAnswers) {
+  const std::vector<json> plain = ParseLines(RunOk(Track({}, Sequence())));
+  const std::vector<json> windowed = ParseLines(RunOk(Track({"--window", "10"}, Sequence())));
+  ASSERT_EQ(windowed.size(), plain.size());
+  std::size_t differ = 0;
+  for (std::size_t t = 0; t < plain.size(); ++t) {
+    for (const char* field : {"single_case", "single_best", "single_confidence"}) {
+      EXPECT_EQ(windowed[t][field], plain[t][field]) << t << " " << field;
+    }
+    differ += windowed[t]["hypotheses"][0]["confidence"] != plain[t]["hypotheses"][0]["confidence"];
+  }
+  EXPECT_GT(differ, 60u);
+  const std::string truth = WriteTestFile("sequence-truth.csv", [] {
+    std::string csv = "index,name\n";
+    for (int t = 0; t < 120; ++t) csv += std::to_string(t) + "," + (t < 60 ? "face-face" : "edge-face-x+") + "\n";
+    return csv;
+  }());
+  const json report = json::parse(RunOk({"evaluate", Library(), "--sensor", kSensor, "--input", Sequence(),
+                                         "--truth", truth, "--track", "--window", "10", "--json"}));
+  EXPECT_EQ(report["track"]["window"], 10);
 }
 
 // The smoother answers reading t from readings up to t + L: not the filter's answers, and with a
@@ -248,11 +274,25 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
            {"--lag", "10001", "lag must be a whole number of readings in [0, 10000]"},
            {"--lag", "x", "--lag"},
            {"--lag", "3000000000", "lag must be a whole number of readings in [0, 10000] (got 3000000000)"},
-           {"--lag", "99999999999999999999", "(got 99999999999999999999)"}}) {
+           {"--lag", "99999999999999999999", "(got 99999999999999999999)"},
+           {"--window", "0", "window must be a whole number of readings in [1, 10000] (got 0)"},
+           {"--window", "-3", "window"},
+           {"--window", "2.5", "window must be a whole number of readings in [1, 10000] (got 2.5)"},
+           {"--window", "10001", "window"},
+           {"--window", "x", "--window"}}) {
     EXPECT_TRUE(FailsWith(Track({option, value}, input), {message})) << option << " " << value;
   }
   EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--lag", "3"},
                         {"--lag needs --track"}));
+  EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--window", "3"},
+                        {"--window needs --track"}));
+  // Uniform noise given in C has no sensor-frame standard deviations for the mean's model.
+  const std::string in_c = WriteTestFile(
+      "sensor-bounds-c.json",
+      R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
+          "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
+  EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", in_c, "--input", input, "--track", "--window", "3"},
+                        {"--window: a window needs the sensor's noise in the sensor frame"}));
   EXPECT_TRUE(FailsWith(Track({"--method", "paper"}, input), {"--track", "specific method"}));
   EXPECT_TRUE(FailsWith(Track({"--switch-rate", "1e-300", "--jump-share", "1e-30"}, input), {"too small"}));
   RunOk(Track({"--outlier-probability", "1e-320"}, input));  // a subnormal is a number
