@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -297,18 +298,22 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
 // (timed apart: counter `identify_us`) and then given to a Tracker with the default options
 // (Tracker::Update(Workspace&)), the specific method with N samples. The time is that of the
 // Update alone: the filter and its answer, in the cache state that the identification leaves;
-// `unranked` is the answer without its rankings (TrackOptions::rank = false).
+// `unranked` is the answer without its rankings (TrackOptions::rank = false), `window5` the
+// ranked one with a window of 5 readings (TrackOptions::window), whose Update identifies the
+// window's mean too.
 void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
-                   int samples, bool rank) {
+                   int samples, bool rank, int window) {
   const ScaleSet set(library_path, sensor_path);
   const std::vector<cfid::Wrench>& readings = set.readings;
   cfid::IdentifyOptions options;
   options.samples = samples;
   const cfid::Identifier identifier(set.library, {}, set.sensor, options);
+  const std::unique_ptr<cfid::Identifier> model = cfid::MakeWindowModel(set.library, {}, set.sensor, options, window);
   cfid::Workspace workspace(identifier);
   cfid::TrackOptions track_options;
   track_options.rank = rank;
-  cfid::Tracker tracker(identifier, track_options);
+  track_options.window = window;
+  cfid::Tracker tracker(identifier, model != nullptr ? *model : identifier, track_options);
   using Clock = std::chrono::steady_clock;
   Clock::duration identify{};
   std::size_t k = 0;
@@ -350,12 +355,18 @@ void RegisterScale() {
       for (bool rank : {true, false}) {
         benchmark::RegisterBenchmark(
             ("BM_TrackScale/" + stem + "/N" + std::to_string(samples) + (rank ? "" : "/unranked")).c_str(),
-            BM_TrackScale, library, sensor, samples, rank)
+            BM_TrackScale, library, sensor, samples, rank, 1)
             ->Unit(benchmark::kMicrosecond)
             ->UseManualTime()
             ->MinTime(0.02);
       }
     }
+    benchmark::RegisterBenchmark(
+        ("BM_TrackScale/" + stem + "/N" + std::to_string(cfid::kDefaultSpecificSamples) + "/window5").c_str(),
+        BM_TrackScale, library, sensor, cfid::kDefaultSpecificSamples, true, 5)
+        ->Unit(benchmark::kMicrosecond)
+        ->UseManualTime()
+        ->MinTime(0.02);
   }
 }
 
