@@ -79,6 +79,8 @@ Failure Caught(std::uint64_t key) {
     return Failure{key, 2, "out of memory"};
   } catch (const std::exception& e) {
     return Failure{key, 3, e.what()};
+  } catch (...) {
+    return Failure{key, 3, "an exception that is not a std::exception"};
   }
 }
 
@@ -231,6 +233,8 @@ std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<C
       if (stopped.load()) return none;
       return std::min(next.fetch_add(1), none);
     };
+    // A request after the first from a rank means it finished the formation it held.
+    std::vector<std::uint64_t> holding(static_cast<std::size_t>(mpi.size()), none);
     std::thread compiler([&] {
       for (std::uint64_t i = take(); i < none; i = take()) {
         owner[i] = 0;
@@ -241,40 +245,48 @@ std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<C
       }
       compiler_done.store(true);
     });
-    // A request after the first from a rank means it finished the formation it held.
     std::size_t compiled_elsewhere = 0;
     std::size_t seen_here = 0;
     std::size_t seen_elsewhere = 0;
     std::uint64_t last_done = none;
-    std::vector<std::uint64_t> holding(static_cast<std::size_t>(mpi.size()), none);
     int finished = 0;  // ranks told that none are left
-    while (finished < mpi.size() - 1 || !compiler_done.load()) {
-      int waiting = 0;
-      MPI_Status status;
-      MPI_Iprobe(MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &waiting, &status);
-      if (waiting != 0) {
-        std::uint64_t request = 0;
-        MPI_Recv(&request, 1, MPI_UINT64_T, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        if (request != 0) stopped.store(true);
-        std::uint64_t& held = holding[static_cast<std::size_t>(status.MPI_SOURCE)];
-        if (held < none) {
-          ++compiled_elsewhere;
-          last_done = held;
+    try {
+      // Whether the compiler was done is read before its count, so that its last formation is
+      // reported before the loop ends.
+      for (bool compiler_was_done = false; finished < mpi.size() - 1 || !compiler_was_done;) {
+        compiler_was_done = compiler_done.load();
+        int waiting = 0;
+        MPI_Status status;
+        MPI_Iprobe(MPI_ANY_SOURCE, kRequestTag, MPI_COMM_WORLD, &waiting, &status);
+        if (waiting != 0) {
+          std::uint64_t request = 0;
+          MPI_Recv(&request, 1, MPI_UINT64_T, status.MPI_SOURCE, kRequestTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+          if (request != 0) stopped.store(true);
+          std::uint64_t& held = holding[static_cast<std::size_t>(status.MPI_SOURCE)];
+          if (held < none) {
+            ++compiled_elsewhere;
+            last_done = held;
+          }
+          held = take();
+          if (held < none) owner[held] = static_cast<std::uint32_t>(status.MPI_SOURCE);
+          MPI_Send(&held, 1, MPI_UINT64_T, status.MPI_SOURCE, kIndexTag, MPI_COMM_WORLD);
+          if (held >= none) ++finished;
+        } else {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
         }
-        held = take();
-        if (held < none) owner[held] = static_cast<std::uint32_t>(status.MPI_SOURCE);
-        MPI_Send(&held, 1, MPI_UINT64_T, status.MPI_SOURCE, kIndexTag, MPI_COMM_WORLD);
-        if (held >= none) ++finished;
-      } else {
-        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        const std::size_t here = compiled_here.load();
+        if (here != seen_here) last_done = last_here.load();
+        if ((here != seen_here || compiled_elsewhere != seen_elsewhere) && options.progress) {
+          options.progress(here + compiled_elsewhere, n, hypotheses[last_done].name());
+        }
+        seen_here = here;
+        seen_elsewhere = compiled_elsewhere;
       }
-      const std::size_t here = compiled_here.load();
-      if (here != seen_here) last_done = last_here.load();
-      if ((here != seen_here || compiled_elsewhere != seen_elsewhere) && options.progress) {
-        options.progress(here + compiled_elsewhere, n, hypotheses[last_done].name());
-      }
-      seen_here = here;
-      seen_elsewhere = compiled_elsewhere;
+    } catch (...) {
+      // A joinable thread's destructor would end the process before the job can be aborted.
+      stopped.store(true);
+      compiler.join();
+      throw;
     }
     compiler.join();
   }
