@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "cfid/common/error.hpp"
+#include "cfid/io/sensor.hpp"
 #include "online/feature_sets.hpp"
 
 namespace cfid {
@@ -62,6 +63,11 @@ Tracker::Tracker(const Identifier& identifier, const Identifier& window_model, c
     bool same = window_model.size() == n;
     for (std::size_t i = 0; same && i < n; ++i) same = window_model.name(i) == identifier.name(i);
     CFID_THROW_UNLESS(same, "the window model must have the identifier's formations, in the same order");
+    // The mean's error is Σ/m of the identifier's own Σ, so the model must have that Σ (and,
+    // through it, the same sensor frame).
+    const Eigen::Matrix<double, 6, 6> sigma = NoiseCovariance(identifier.sensor());
+    CFID_THROW_UNLESS((NoiseCovariance(window_model.sensor()) - sigma).norm() <= 1e-9 * sigma.norm(),
+                      "the window model's noise covariance must be the identifier's (MakeWindowModel)");
     window_.assign(static_cast<std::size_t>(options.window), Wrench::Zero());
     window_workspace_.emplace(window_model);
   }
@@ -157,7 +163,14 @@ const TrackResult* Tracker::Update(Workspace& identified) {
                     "Tracker::Update: the workspace holds no identification by this tracker's identifier");
   std::swap(identified, workspaces_[Slot(next_)]);
   identified.identified_by_ = nullptr;  // the reading it holds has been filtered, or is stale
-  return Filter();
+  try {
+    return Filter();
+  } catch (...) {
+    // Refused (the window's mean): the caller keeps its identification, to try again or not.
+    std::swap(identified, workspaces_[Slot(next_)]);
+    identified.identified_by_ = &identifier_;
+    throw;
+  }
 }
 
 const TrackResult* Tracker::Filter() {

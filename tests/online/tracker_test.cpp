@@ -380,6 +380,30 @@ TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
   for (const Wrench& w : readings) EXPECT_EQ(tracker.Update(w)->confidence, fresh.Update(w)->confidence);
 }
 
+// The window model refuses √m times a window's mean beyond kMaxReadingBoxes error boxes, which
+// readings each within the limit can reach: the filter's state is then unchanged, and a caller's
+// identification stays the caller's (Update(Workspace&)).
+TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
+  TrackOptions options;
+  options.window = 4;
+  Tracker tracker(identifier, *model, options);
+  Wrench huge = Wrench::Zero();
+  huge[2] = -0.9 * kMaxReadingBoxes * PlateSensor().box.half_widths()[2];
+  (void)tracker.Update(huge);
+  const Eigen::VectorXd before = tracker.filtered();
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(huge); }, {"out of range"}));
+  EXPECT_EQ(tracker.filtered(), before);
+  Workspace workspace(identifier);
+  (void)Identify(identifier, workspace, huge, 1);
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {"out of range"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {"out of range"}));  // still identified
+  EXPECT_EQ(tracker.filtered(), before);
+  // A reading the window can take is then the second one.
+  EXPECT_EQ(tracker.Update(ShortSequence()[0])->index, 1u);
+}
+
 // A window of one reading is the per-reading emission, whatever window model is given.
 TEST(TrackerTest, AWindowOfOneIsThePerReadingEmission) {
   const Identifier identifier(ThreeFormations(), {}, PlateSensor());
@@ -404,6 +428,11 @@ TEST(TrackerTest, AWindowNeedsAGaussianModelOfTheMeanOverTheSameFormations) {
   // The model must have the same formations, in the same order, and the specific method.
   const Identifier other(testing::PlateLibrary(), {}, gaussian);
   EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, other, options); }, {"same order"}));
+  // And the identifier's noise covariance: the mean's error is Σ/m of that Σ.
+  SensorModel wider = gaussian;
+  *wider.sigma *= 2;
+  const Identifier wider_model(ThreeFormations(), {}, wider);
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, wider_model, options); }, {"covariance"}));
   IdentifyOptions paper;
   paper.method = IdentifyMethod::kPaper;
   const Identifier paper_model(ThreeFormations(), {}, gaussian, paper);

@@ -131,7 +131,7 @@ class Tracker {
   /// TrackOptions::window > 1): the same formations in the same order, with Gaussian noise of
   /// the covariance of `identifier`'s sensor (MakeWindowModel); must outlive the Tracker.
   /// @throws cfid::Error as above, or if `window_model` has other formations, another method,
-  ///   or noise that is not Gaussian.
+  ///   noise that is not Gaussian or another noise covariance.
   Tracker(const Identifier& identifier, const Identifier& window_model, const TrackOptions& options);
   // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
   Tracker(const Tracker&) = delete;
@@ -157,7 +157,8 @@ class Tracker {
   /// Identify into the Tracker's own workspace, then this.
   /// @return as Update(g_hat_S)
   /// @throws cfid::Error if `identified` holds no complete identification by this Tracker's
-  ///   Identifier (never identified, by another Identifier, or handed back by a Tracker since).
+  ///   Identifier (never identified, by another Identifier, or handed back by a Tracker since),
+  ///   or, with a window, as Update(g_hat_S); `identified` then still holds its identification.
   const TrackResult* Update(Workspace& identified);
 
   /// At the end of a sequence: the answer for the oldest reading not yet answered, smoothed
