@@ -1,6 +1,7 @@
-#include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <string>
+#include <type_traits>
 
 #include "cfid/common/error.hpp"
 #include "commands.hpp"
@@ -19,11 +20,13 @@ CLI::Validator TrackCheck(T TrackOptions::*field) {
         // strtod, not stod: a subnormal value is a number too.
         const double value = text.empty() ? 0.0 : std::strtod(text.c_str(), &end);
         if (text.empty() || *end != '\0') return "not a number: " + text;
-        // A count that is not a whole number of int's range (whose conversion would be
-        // undefined) is refused with the option's own message, as -1, which every count refuses.
-        bool whole = true;
         if constexpr (std::is_integral_v<T>) {
-          whole = value == std::floor(value) && std::abs(value) <= 1e9;
+          // A count is decimal digits without a leading zero (CLI11 would read 010 as octal),
+          // at most nine of them (a larger one's conversion could be undefined); any other
+          // text is refused with the option's own message, as -1, which every count refuses.
+          const std::size_t digits = text[0] == '-' || text[0] == '+' ? 1 : 0;
+          const bool whole = text == "0" || (text.size() > digits && text.size() <= digits + 9 && text[digits] != '0' &&
+                                             text.find_first_not_of("0123456789", digits) == std::string::npos);
           options.*field = whole ? static_cast<T>(value) : -1;
         } else {
           options.*field = static_cast<T>(value);
@@ -31,8 +34,9 @@ CLI::Validator TrackCheck(T TrackOptions::*field) {
         try {
           CheckTrackOptions(options);
         } catch (const Error& e) {
+          // The value as typed: CheckTrackOptions prints a number as a double, 1.23457e+06.
           const std::string message = e.what();
-          return whole ? message : message.substr(0, message.rfind(" (got ")) + " (got " + text + ")";
+          return message.substr(0, message.rfind(" (got ")) + " (got " + text + ")";
         }
         return "";
       },

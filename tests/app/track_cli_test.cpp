@@ -279,7 +279,12 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
            {"--window", "-3", "window"},
            {"--window", "2.5", "window must be a whole number of readings in [1, 10000] (got 2.5)"},
            {"--window", "10001", "window"},
-           {"--window", "x", "--window"}}) {
+           {"--window", "x", "--window"},
+           // A count as typed, decimal only (CLI11 would read 010 as octal 8).
+           {"--lag", "1234567", "lag must be a whole number of readings in [0, 10000] (got 1234567)"},
+           {"--lag", "010", "lag must be a whole number of readings in [0, 10000] (got 010)"},
+           {"--window", "1e1", "window must be a whole number of readings in [1, 10000] (got 1e1)"},
+           {"--window", "10.0", "(got 10.0)"}}) {
     EXPECT_TRUE(FailsWith(Track({option, value}, input), {message})) << option << " " << value;
   }
   EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--lag", "3"},
