@@ -3,6 +3,7 @@
 // fields; batch calls release the GIL; every cfid::Error is raised as cfid.Error with the
 // command line's one-line message.
 
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -87,25 +88,44 @@ IdentifyOptions MakeIdentifyOptions(const std::string& method, int samples, std:
   return options;
 }
 
-// An Identifier (it copies what it needs of the Library, which may go).
+// An Identifier, with what it was built from for a Tracker's window model (built on first use,
+// once: threads may share the Identifier).
 struct PyIdentifier {
   PyIdentifier(const Library& library, const SensorModel& sensor, const IdentifyOptions& options,
                const std::vector<ContactFormation>& uncompiled)
-      : identifier(library, uncompiled, sensor, options) {}
+      : library(library), uncompiled(uncompiled), sensor(sensor), options(options),
+        identifier(library, uncompiled, sensor, options) {}
+  Library library;
+  std::vector<ContactFormation> uncompiled;
+  SensorModel sensor;
+  IdentifyOptions options;
   Identifier identifier;
+
+  // The model of a window's mean (MakeWindowModel): the identifier itself for Gaussian noise.
+  const Identifier& WindowModel() const {
+    // (A window of 2 stands for any window: MakeWindowModel builds nothing for 1.)
+    std::call_once(window_once_, [this] { window_model_ = MakeWindowModel(library, uncompiled, sensor, options, 2); });
+    return window_model_ != nullptr ? *window_model_ : identifier;
+  }
 
   std::vector<std::string> Names() const {
     std::vector<std::string> names;
     for (std::size_t i = 0; i < identifier.size(); ++i) names.push_back(identifier.name(i));
     return names;
   }
+
+ private:
+  mutable std::once_flag window_once_;
+  mutable std::unique_ptr<Identifier> window_model_;
 };
 
 // One stream's tracker, over an identifier that the Python object keeps alive. A Tracker is one
 // stream's state: its calls (some with the GIL released) take `busy`, and a second thread calling
 // meanwhile gets an error instead of a data race.
 struct PyTracker {
-  PyTracker(const PyIdentifier& owner, const TrackOptions& options) : identifier(owner.identifier), tracker(identifier, options) {}
+  PyTracker(const PyIdentifier& owner, const TrackOptions& options)
+      : identifier(owner.identifier),
+        tracker(identifier, options.window > 1 ? owner.WindowModel() : owner.identifier, options) {}
   const Identifier& identifier;
   Tracker tracker;
   std::mutex busy;
@@ -346,21 +366,26 @@ PYBIND11_MODULE(cfid, m) {
                         "A hidden Markov model over an Identifier's formations, fed one reading at a time "
                         "(method specific). One per stream.")
       .def(py::init([](const PyIdentifier& identifier, double switch_rate, double jump_share,
-                       double outlier_probability, int lag, bool rank) {
+                       double outlier_probability, int lag, bool rank, int window) {
              TrackOptions options;
              options.switch_rate = switch_rate;
              options.jump_share = jump_share;
              options.outlier_probability = outlier_probability;
              options.lag = lag;
              options.rank = rank;
+             options.window = window;
+             CheckTrackOptions(options);
+             py::gil_scoped_release release;  // a window model may be built (as long as the Identifier)
              return std::make_unique<PyTracker>(identifier, options);
            }),
            py::arg("identifier"), py::arg("switch_rate") = kDefaultSwitchRate,
            py::arg("jump_share") = kDefaultJumpShare, py::arg("outlier_probability") = kDefaultOutlierProbability,
-           py::arg("lag") = 0, py::arg("rank") = true, py::keep_alive<1, 2>(),
+           py::arg("lag") = 0, py::arg("rank") = true, py::arg("window") = 1, py::keep_alive<1, 2>(),
            "rank=False answers with a dict of index, case, best, confidence (the posterior, in the "
            "identifier's `names` order), single_case, single_best and single_confidence, without "
-           "ranking the formations (TrackOptions::rank): for hundreds of formations at sensor rate.")
+           "ranking the formations (TrackOptions::rank): for hundreds of formations at sensor rate. "
+           "window=W emits the likelihood of the mean of the last W readings (`--window`); the "
+           "identifier builds its model of the mean on first use.")
       .def(
           "reset",
           [](PyTracker& t) {

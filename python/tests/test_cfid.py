@@ -116,12 +116,12 @@ def test_confidences_are_the_records_in_name_order(paper_library, plate_readings
 def test_tracker_gives_the_command_lines_tracked_records(paper_library, plate_readings):
     readings_csv = plate_readings / "readings.csv"
     identifier = cfid.Identifier(cfid.Library.load(str(paper_library)), cfid.load_sensor(str(PLATE_SENSOR)))
-    for lag in (0, 5):
+    for lag, window in ((0, 1), (5, 1), (3, 10)):
         expected = json_lines(run("identify", paper_library, "--sensor", PLATE_SENSOR, "--input", readings_csv,
-                                  "--track", "--lag", lag).stdout)
-        assert cfid.Tracker(identifier, lag=lag).track(read_readings(readings_csv)) == expected
+                                  "--track", "--lag", lag, "--window", window).stdout)
+        assert cfid.Tracker(identifier, lag=lag, window=window).track(read_readings(readings_csv)) == expected
         # One reading at a time gives the same records.
-        tracker = cfid.Tracker(identifier, lag=lag)
+        tracker = cfid.Tracker(identifier, lag=lag, window=window)
         one_by_one = [r for r in map(tracker.update, read_readings(readings_csv)) if r is not None]
         while (r := tracker.flush()) is not None:
             one_by_one.append(r)
@@ -255,6 +255,8 @@ def test_bad_arguments_raise_cfid_error(paper_library):
         cfid.compile_library(library.hypotheses, arithmetic="decimal")
     with pytest.raises(cfid.Error):
         cfid.Tracker(identifier, switch_rate=2)
+    with pytest.raises(cfid.Error, match="window must be a whole number of readings"):
+        cfid.Tracker(identifier, window=0)
     with pytest.raises(cfid.Error, match="resolution"):
         cfid.hypothesize(str(SOURCE / "examples" / "scenes" / "peg-in-hole.json"), resolution=2)
 
