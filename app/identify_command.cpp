@@ -47,7 +47,7 @@ class Answerer {
       : identifier_(identifier), top_(args.top), workspace_(identifier) {
     if (!args.track) return;
     try {
-      tracker_.emplace(identifier, window_model != nullptr ? *window_model : identifier, args.track_options);
+      tracker_.emplace(identifier, window_model, args.track_options);
     } catch (const Error& e) {
       throw Error(std::string("--track: ") + e.what());
     }

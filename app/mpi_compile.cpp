@@ -203,8 +203,9 @@ constexpr int kIndexTag = 11;    // rank 0's answer: a formation's index, or n f
 // main thread serves the requests (the only thread that calls MPI: MPI_THREAD_FUNNELED) while a
 // second thread compiles its own share. The main thread probes every millisecond: each wake-up
 // costs about 30 µs of CPU on this virtual machine (3% of rank 0's core; at 0.2 ms it was 7%),
-// and a request waits half a millisecond on average, under 1% of a formation's compile. After a failure nothing more is handed out, and since every index below the failing
-// one went out before it, the agreed failure is the first in file order, as in one process.
+// and a request waits half a millisecond on average, under 1% of a formation's compile. After
+// a failure nothing more is handed out, and since every index below the failing one went out
+// before it, the agreed failure is the first in file order, as in one process.
 // Returns every rank's owner of each formation (n if none compiled it), the same on all ranks.
 std::vector<std::uint32_t> CompileHandedOut(MpiSession& mpi, const std::vector<ContactFormation>& hypotheses,
                                             const CompileOptions& options, FormationShare& share,

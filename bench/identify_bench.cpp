@@ -313,7 +313,7 @@ void BM_TrackScale(benchmark::State& state, const std::string& library_path, con
   cfid::TrackOptions track_options;
   track_options.rank = rank;
   track_options.window = window;
-  cfid::Tracker tracker(identifier, model != nullptr ? *model : identifier, track_options);
+  cfid::Tracker tracker(identifier, model.get(), track_options);
   using Clock = std::chrono::steady_clock;
   Clock::duration identify{};
   std::size_t k = 0;

@@ -101,11 +101,12 @@ struct PyIdentifier {
   IdentifyOptions options;
   Identifier identifier;
 
-  // The model of a window's mean (MakeWindowModel): the identifier itself for Gaussian noise.
-  const Identifier& WindowModel() const {
-    // (A window of 2 stands for any window: MakeWindowModel builds nothing for 1.)
-    std::call_once(window_once_, [this] { window_model_ = MakeWindowModel(library, uncompiled, sensor, options, 2); });
-    return window_model_ != nullptr ? *window_model_ : identifier;
+  // The model of a window's mean for a window > 1 (MakeWindowModel: the same for every such
+  // window, and null for Gaussian noise, where the identifier serves).
+  const Identifier* WindowModel(int window) const {
+    std::call_once(window_once_,
+                   [&] { window_model_ = MakeWindowModel(library, uncompiled, sensor, options, window); });
+    return window_model_.get();
   }
 
   std::vector<std::string> Names() const {
@@ -125,7 +126,7 @@ struct PyIdentifier {
 struct PyTracker {
   PyTracker(const PyIdentifier& owner, const TrackOptions& options)
       : identifier(owner.identifier),
-        tracker(identifier, options.window > 1 ? owner.WindowModel() : owner.identifier, options) {}
+        tracker(identifier, options.window > 1 ? owner.WindowModel(options.window) : nullptr, options) {}
   const Identifier& identifier;
   Tracker tracker;
   std::mutex busy;

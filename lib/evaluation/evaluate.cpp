@@ -337,7 +337,7 @@ SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& s
 
   const std::unique_ptr<Identifier> window_model =
       MakeWindowModel(library, {}, sensor, options.identify, options.track.window);
-  Tracker tracker(identifier, window_model != nullptr ? *window_model : identifier, options.track);
+  Tracker tracker(identifier, window_model.get(), options.track);
   auto record = [&result](const TrackResult& r) {
     CFID_DEMAND(r.index == result.tracked.predicted.size());
     result.tracked.predicted.push_back(r.ranked.front());

@@ -46,30 +46,33 @@ std::unique_ptr<Identifier> MakeWindowModel(const Library& library, const std::v
   return std::make_unique<Identifier>(library, uncompiled, gaussian, options);
 }
 
-Tracker::Tracker(const Identifier& identifier, const TrackOptions& options) : Tracker(identifier, identifier, options) {}
+Tracker::Tracker(const Identifier& identifier, const TrackOptions& options) : Tracker(identifier, nullptr, options) {}
 
-Tracker::Tracker(const Identifier& identifier, const Identifier& window_model, const TrackOptions& options)
-    : identifier_(identifier), window_model_(window_model), options_(options), slots_(0) {
+Tracker::Tracker(const Identifier& identifier, const Identifier* window_model, const TrackOptions& options)
+    : identifier_(identifier),
+      window_model_(window_model != nullptr ? *window_model : identifier),
+      options_(options),
+      slots_(0) {
   CFID_THROW_UNLESS(identifier.options().method == IdentifyMethod::kSpecific,
                     "tracking needs the specific method's likelihoods (the paper method has none)");
   CheckTrackOptions(options);
   const std::size_t n = identifier.size();
   if (options.window > 1) {
-    CFID_THROW_UNLESS(window_model.sensor().sigma.has_value(),
+    CFID_THROW_UNLESS(window_model_.sensor().sigma.has_value(),
                       "a window needs a model of the mean with Gaussian noise (MakeWindowModel); this sensor's "
                       "noise is uniform");
-    CFID_THROW_UNLESS(window_model.options().method == IdentifyMethod::kSpecific,
+    CFID_THROW_UNLESS(window_model_.options().method == IdentifyMethod::kSpecific,
                       "the window model must use the specific method");
-    bool same = window_model.size() == n;
-    for (std::size_t i = 0; same && i < n; ++i) same = window_model.name(i) == identifier.name(i);
+    bool same = window_model_.size() == n;
+    for (std::size_t i = 0; same && i < n; ++i) same = window_model_.name(i) == identifier.name(i);
     CFID_THROW_UNLESS(same, "the window model must have the identifier's formations, in the same order");
     // The mean's error is Σ/m of the identifier's own Σ, so the model must have that Σ (and,
     // through it, the same sensor frame).
     const Eigen::Matrix<double, 6, 6> sigma = NoiseCovariance(identifier.sensor());
-    CFID_THROW_UNLESS((NoiseCovariance(window_model.sensor()) - sigma).norm() <= 1e-9 * sigma.norm(),
+    CFID_THROW_UNLESS((NoiseCovariance(window_model_.sensor()) - sigma).norm() <= 1e-9 * sigma.norm(),
                       "the window model's noise covariance must be the identifier's (MakeWindowModel)");
     window_.assign(static_cast<std::size_t>(options.window), Wrench::Zero());
-    window_workspace_.emplace(window_model);
+    window_workspace_.emplace(window_model_);
   }
   const NeighbourGraph& graph = identifier.neighbours();
   CFID_DEMAND(graph.size() == n);

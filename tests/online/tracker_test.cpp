@@ -305,7 +305,7 @@ TEST(TrackerTest, UpdateAllocatesNothing) {
   // And with a window, which identifies its mean in a workspace of its own.
   const std::unique_ptr<Identifier> model = MakeWindowModel(testing::PlateLibrary(), {}, PlateSensor(), {}, 8);
   options.window = 8;
-  Tracker windowed(identifier, *model, options);
+  Tracker windowed(identifier, model.get(), options);
   EXPECT_EQ(allocations(windowed), 0);
 }
 
@@ -342,7 +342,7 @@ TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
   options.switch_rate = 0.2;
   options.jump_share = 0.3;
   options.window = 4;
-  Tracker tracker(identifier, *model, options);
+  Tracker tracker(identifier, model.get(), options);
   const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
   std::vector<Wrench> readings = ShortSequence();
   for (const Wrench& w : Readings(ThreeFormations(), 1, 6, 20)) readings.push_back(w);
@@ -376,7 +376,7 @@ TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
   }
   // Reset empties the window: the sequence again gives the same answers.
   tracker.Reset();
-  Tracker fresh(identifier, *model, options);
+  Tracker fresh(identifier, model.get(), options);
   for (const Wrench& w : readings) EXPECT_EQ(tracker.Update(w)->confidence, fresh.Update(w)->confidence);
 }
 
@@ -388,7 +388,7 @@ TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
   const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
   TrackOptions options;
   options.window = 4;
-  Tracker tracker(identifier, *model, options);
+  Tracker tracker(identifier, model.get(), options);
   Wrench huge = Wrench::Zero();
   huge[2] = -0.9 * kMaxReadingBoxes * PlateSensor().box.half_widths()[2];
   (void)tracker.Update(huge);
@@ -409,7 +409,7 @@ TEST(TrackerTest, AWindowOfOneIsThePerReadingEmission) {
   const Identifier identifier(ThreeFormations(), {}, PlateSensor());
   const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
   Tracker plain(identifier);
-  Tracker with_model(identifier, *model, TrackOptions{});
+  Tracker with_model(identifier, model.get(), TrackOptions{});
   for (const Wrench& w : ShortSequence()) EXPECT_EQ(plain.Update(w)->confidence, with_model.Update(w)->confidence);
 }
 
@@ -427,16 +427,16 @@ TEST(TrackerTest, AWindowNeedsAGaussianModelOfTheMeanOverTheSameFormations) {
   EXPECT_NO_THROW(Tracker(gaussian_identifier, options));
   // The model must have the same formations, in the same order, and the specific method.
   const Identifier other(testing::PlateLibrary(), {}, gaussian);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, other, options); }, {"same order"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, &other, options); }, {"same order"}));
   // And the identifier's noise covariance: the mean's error is Σ/m of that Σ.
   SensorModel wider = gaussian;
   *wider.sigma *= 2;
   const Identifier wider_model(ThreeFormations(), {}, wider);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, wider_model, options); }, {"covariance"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, &wider_model, options); }, {"covariance"}));
   IdentifyOptions paper;
   paper.method = IdentifyMethod::kPaper;
   const Identifier paper_model(ThreeFormations(), {}, gaussian, paper);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, paper_model, options); }, {"specific method"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, &paper_model, options); }, {"specific method"}));
   // Uniform noise given in C has no sensor-frame standard deviations to give the mean.
   const std::string in_c = testing::WriteTestFile(
       "sensor-bounds-c.json",

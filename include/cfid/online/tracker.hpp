@@ -129,10 +129,11 @@ class Tracker {
   Tracker(const Identifier& identifier, const TrackOptions& options = {});
   /// As above, with the likelihoods of a window's mean from `window_model` (used only when
   /// TrackOptions::window > 1): the same formations in the same order, with Gaussian noise of
-  /// the covariance of `identifier`'s sensor (MakeWindowModel); must outlive the Tracker.
+  /// the covariance of `identifier`'s sensor, as MakeWindowModel returns it (null: `identifier`
+  /// itself, as MakeWindowModel returns for a Gaussian sensor); must outlive the Tracker.
   /// @throws cfid::Error as above, or if `window_model` has other formations, another method,
   ///   noise that is not Gaussian or another noise covariance.
-  Tracker(const Identifier& identifier, const Identifier& window_model, const TrackOptions& options);
+  Tracker(const Identifier& identifier, const Identifier* window_model, const TrackOptions& options);
   // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
   Tracker(const Tracker&) = delete;
   Tracker& operator=(const Tracker&) = delete;
