@@ -52,6 +52,14 @@ class Answerer {
       throw Error(std::string("--track: ") + e.what());
     }
   }
+  // Refuses a reading that the identifier or, tracked, the tracker would refuse.
+  void Check(const Wrench& reading) const {
+    if (tracker_) {
+      tracker_->CheckReading(reading);
+    } else {
+      identifier_.CheckReading(reading);
+    }
+  }
   // Answers reading i (tracked: the reading `lag` before it, if any), into `out`.
   void Answer(const Wrench& reading, std::size_t i, std::string& out) {
     if (!tracker_) {
@@ -93,7 +101,7 @@ void StreamIdentify(const Identifier& identifier, const Identifier* window_model
       const std::optional<Wrench> reading = stream.Next();
       if (!reading.has_value()) break;
       try {
-        identifier.CheckReading(*reading);
+        answerer.Check(*reading);
       } catch (const Error& e) {
         throw Error("standard input: line " + std::to_string(stream.line()) + ": " + e.what());
       }
@@ -138,15 +146,15 @@ void RunIdentify(const IdentifyArgs& args) {
   const std::vector<Wrench> readings = args.input.empty()
                                            ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
                                            : LoadReadingsCsv(args.input);
+  Answerer answerer(identifier, window_model.get(), args);
   for (std::size_t i = 0; i < readings.size(); ++i) {  // all refused before any is answered
     try {
-      identifier.CheckReading(readings[i]);
+      answerer.Check(readings[i]);
     } catch (const Error& e) {
       const std::string where = args.input.empty() ? "--wrench" : args.input + ": reading " + std::to_string(i);
       throw Error(where + ": " + e.what());
     }
   }
-  Answerer answerer(identifier, window_model.get(), args);
   std::string out;
   for (std::size_t i = 0; i < readings.size(); ++i) {
     answerer.Answer(readings[i], i, out);

@@ -57,11 +57,13 @@ py::array_t<double> ToArray(const std::vector<Wrench>& wrenches) {
   return out;
 }
 
-// Checks every reading before any is answered, naming the first bad one, as the command does.
-void CheckReadings(const Identifier& identifier, const std::vector<Wrench>& readings) {
+// Checks every reading before any is answered, naming the first bad one, as the command does;
+// `checker` is the Identifier, or the Tracker that will take the readings.
+template <typename Checker>
+void CheckReadings(const Checker& checker, const std::vector<Wrench>& readings) {
   for (std::size_t i = 0; i < readings.size(); ++i) {
     try {
-      identifier.CheckReading(readings[i]);
+      checker.CheckReading(readings[i]);
     } catch (const Error& e) {
       throw Error("reading " + std::to_string(i) + ": " + e.what());
     }
@@ -422,7 +424,7 @@ PYBIND11_MODULE(cfid, m) {
               std::vector<UnrankedAnswer> answers;
               {
                 py::gil_scoped_release release;
-                CheckReadings(identifier, wrenches);
+                CheckReadings(t.tracker, wrenches);
                 for (const Wrench& w : wrenches) {
                   if (const TrackResult* r = t.tracker.Update(w)) answers.emplace_back(*r);
                 }
@@ -435,7 +437,7 @@ PYBIND11_MODULE(cfid, m) {
             std::vector<std::string> lines;
             {
               py::gil_scoped_release release;
-              CheckReadings(identifier, wrenches);
+              CheckReadings(t.tracker, wrenches);
               for (const Wrench& w : wrenches) {
                 if (const TrackResult* r = t.tracker.Update(w)) lines.push_back(app::TrackRecord(identifier, *r, 0));
               }

@@ -66,10 +66,11 @@ std::vector<std::size_t> TrueFormations(const Identifier& identifier,
   return true_index;
 }
 
-// Identifier::CheckReading, its message naming reading k.
-void CheckReadingNumbered(const Identifier& identifier, const Wrench& g_hat_S, std::size_t k) {
+// The CheckReading of an Identifier or a Tracker, its message naming reading k.
+template <typename Checker>
+void CheckReadingNumbered(const Checker& checker, const Wrench& g_hat_S, std::size_t k) {
   try {
-    identifier.CheckReading(g_hat_S);
+    checker.CheckReading(g_hat_S);
   } catch (const Error& e) {
     throw Error("reading " + std::to_string(k) + ": " + e.what());
   }
@@ -332,12 +333,11 @@ SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& s
   }
   result.truth = TrueFormations(identifier, truth);
   for (const std::size_t t : result.truth) result.true_feature_set.push_back(identifier.feature_set(t));
-  // Every reading before the first: a bad one late in a long sequence fails at once, by number.
-  for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(identifier, readings_S[k], k);
-
   const std::unique_ptr<Identifier> window_model =
       MakeWindowModel(library, {}, sensor, options.identify, options.track.window);
   Tracker tracker(identifier, window_model.get(), options.track);
+  // Every reading before the first: a bad one late in a long sequence fails at once, by number.
+  for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(tracker, readings_S[k], k);
   auto record = [&result](const TrackResult& r) {
     CFID_DEMAND(r.index == result.tracked.predicted.size());
     result.tracked.predicted.push_back(r.ranked.front());

@@ -156,20 +156,42 @@ void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
   }
 }
 
+void Tracker::CheckReading(const Wrench& g_hat_S) const {
+  identifier_.CheckReading(g_hat_S);
+  if (options_.window == 1) return;
+  static constexpr const char* kNames[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
+  const double boxes = kMaxReadingBoxes / std::sqrt(static_cast<double>(options_.window));
+  const Wrench g = window_model_.sensor().frame.ToC(g_hat_S);
+  const Wrench& half_widths = window_model_.sensor().box.half_widths();
+  for (int i = 0; i < 6; ++i) {
+    // Less a relative margin for the rounding of the window's sum and of its scaling.
+    if (!(std::abs(g[i]) <= boxes * (1 - 1e-9) * half_widths[i])) {
+      std::ostringstream out;
+      out << "reading component " << kNames[i] << " is out of range for a window of " << options_.window
+          << " readings (" << g[i] << " in C, more than " << kMaxReadingBoxes << " / sqrt(" << options_.window
+          << ") error-box half widths of " << half_widths[i] << ")";
+      throw Error(out.str());
+    }
+  }
+}
+
 const TrackResult* Tracker::Update(const Wrench& g_hat_S) {
-  Identify(identifier_, workspaces_[Slot(next_)], g_hat_S, next_);  // checks the reading first
+  CheckReading(g_hat_S);
+  Identify(identifier_, workspaces_[Slot(next_)], g_hat_S, next_);
   return Filter();
 }
 
 const TrackResult* Tracker::Update(Workspace& identified) {
   CFID_THROW_UNLESS(identified.identified_by_ == &identifier_,
                     "Tracker::Update: the workspace holds no identification by this tracker's identifier");
+  CheckReading(identified.reading_S_);
   std::swap(identified, workspaces_[Slot(next_)]);
   identified.identified_by_ = nullptr;  // the reading it holds has been filtered, or is stale
   try {
     return Filter();
   } catch (...) {
-    // Refused (the window's mean): the caller keeps its identification, to try again or not.
+    // Refused (the window's mean, beyond what CheckReading bounds): the caller keeps its
+    // identification, to try again or not.
     std::swap(identified, workspaces_[Slot(next_)]);
     identified.identified_by_ = &identifier_;
     throw;

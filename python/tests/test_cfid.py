@@ -257,6 +257,11 @@ def test_bad_arguments_raise_cfid_error(paper_library):
         cfid.Tracker(identifier, switch_rate=2)
     with pytest.raises(cfid.Error, match="window must be a whole number of readings"):
         cfid.Tracker(identifier, window=0)
+    # fz at 0.9e12 half widths: the identifier takes it alone, a window of 5 readings not.
+    large = np.array([[0, 0, -1, 0, 0, 0], [0, 0, -0.9e12 * sensor.half_widths[2], 0, 0, 0]])
+    cfid.Tracker(identifier).track(large)
+    with pytest.raises(cfid.Error, match="reading 1: reading component fz is out of range for a window of 5"):
+        cfid.Tracker(identifier, window=5).track(large)
     with pytest.raises(cfid.Error, match="resolution"):
         cfid.hypothesize(str(SOURCE / "examples" / "scenes" / "peg-in-hole.json"), resolution=2)
 

@@ -323,5 +323,30 @@ TEST(TrackCliTest, ABadLineEndsTheStreamAfterEveryEarlierAnswer) {
   }
 }
 
+// A reading the identifier takes alone but a window's mean could not (beyond 1e12 / sqrt(W)
+// error boxes) is refused by number before any answer from a file, and ends the stream at its
+// line from standard input.
+TEST(TrackCliTest, AReadingBeyondTheWindowsRangeIsRefusedByNumber) {
+  const std::string csv = ReadTestFile(Sequence());
+  std::size_t start = 0;
+  for (int lines = 0; lines < 4; ++lines) start = csv.find('\n', start) + 1;  // the header and three readings
+  // fz at 0.9e12 of the sensor's half width 0.0445: within 1e12 boxes, beyond 1e12 / sqrt(5).
+  const std::string large = WriteTestFile("large-track.csv", csv.substr(0, start) + "0,0,-4.005e10,0,0,0\n" + csv.substr(start));
+  RunOk(Track({}, large));
+  const Outcome file = RunCfid(Track({"--window", "5"}, large));
+  EXPECT_TRUE(FailsWith(Track({"--window", "5"}, large),
+                        {"large-track.csv: reading 3: reading component fz is out of range for a window of 5 readings"}))
+      << Describe(Track({"--window", "5"}, large), file);
+  EXPECT_EQ(file.out, "");
+  const std::vector<std::string> args = Track({"--window", "5"}, "-");
+  const Outcome stream = RunCfid(args, large);
+  EXPECT_TRUE(stream.exited && stream.status == 2) << Describe(args, stream);
+  EXPECT_EQ(ParseLines(stream.out).size(), 3u);
+  EXPECT_NE(stream.err.find("standard input: line 5: reading component fz is out of range for a window of 5"),
+            std::string::npos)
+      << stream.err;
+  EXPECT_EQ(stream.err.find('\n'), stream.err.size() - 1) << stream.err;
+}
+
 }  // namespace
 }  // namespace cfid

@@ -389,19 +389,32 @@ TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
   TrackOptions options;
   options.window = 4;
   Tracker tracker(identifier, model.get(), options);
+  const double limit = kMaxReadingBoxes * PlateSensor().box.half_widths()[2];
+  // Within limit / sqrt(4): the window's mean scaled by sqrt(m) stays in range as the ring fills
+  // and slides.
+  Wrench large = Wrench::Zero();
+  large[2] = -0.49 * limit;
+  for (int t = 0; t < 6; ++t) (void)tracker.Update(large);
+  // The identifier takes this one alone; the window could not.
   Wrench huge = Wrench::Zero();
-  huge[2] = -0.9 * kMaxReadingBoxes * PlateSensor().box.half_widths()[2];
-  (void)tracker.Update(huge);
+  huge[2] = -0.9 * limit;
+  identifier.CheckReading(huge);
+  EXPECT_TRUE(ThrowsErrorWith([&] { tracker.CheckReading(huge); }, {"fz is out of range for a window of 4 readings"}));
   const Eigen::VectorXd before = tracker.filtered();
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(huge); }, {"out of range"}));
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(huge); }, {"out of range for a window of 4"}));
   EXPECT_EQ(tracker.filtered(), before);
   Workspace workspace(identifier);
-  (void)Identify(identifier, workspace, huge, 1);
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {"out of range"}));
+  (void)Identify(identifier, workspace, huge, 6);
+  EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {"out of range for a window of 4"}));
   EXPECT_TRUE(ThrowsErrorWith([&] { (void)tracker.Update(workspace); }, {"out of range"}));  // still identified
   EXPECT_EQ(tracker.filtered(), before);
-  // A reading the window can take is then the second one.
-  EXPECT_EQ(tracker.Update(ShortSequence()[0])->index, 1u);
+  // A reading the window can take is then the seventh.
+  EXPECT_EQ(tracker.Update(ShortSequence()[0])->index, 6u);
+  // Without a window the bound is the identifier's own.
+  Tracker plain(identifier);
+  plain.CheckReading(huge);
+  huge[2] = -1.1 * limit;
+  EXPECT_TRUE(ThrowsErrorWith([&] { plain.CheckReading(huge); }, {"fz is out of range (", "1e+12 error-box"}));
 }
 
 // A window of one reading is the per-reading emission, whatever window model is given.

@@ -142,12 +142,19 @@ class Tracker {
   /// Starts a new sequence: every formation equally likely before its first reading.
   void Reset();
 
+  /// Refuses what Identifier::CheckReading refuses and, with a window of W readings, a reading
+  /// with a component beyond kMaxReadingBoxes / √W error-box half widths in C: the window's mean
+  /// scaled by √m (Update) is at most √W times its largest reading, so every reading within
+  /// this bound keeps it in the window model's range. Update checks each reading so; a command
+  /// checks a whole file first, to name the bad reading before answering any.
+  /// @throws cfid::Error saying which component is wrong.
+  void CheckReading(const Wrench& g_hat_S) const;
+
   /// Identifies the next reading (sensor frame) and updates the filter.
   /// @return the answer for reading t - lag, or nullptr while fewer than lag + 1 readings have
   ///   arrived since the last Reset; valid until the next call
-  /// @throws cfid::Error if Identifier::CheckReading refuses the reading, or, with a window,
-  ///   the window model refuses √m times the window's mean (a reading beyond kMaxReadingBoxes /
-  ///   √W error boxes); the filter's state is then unchanged.
+  /// @throws cfid::Error if CheckReading refuses the reading; the filter's state is then
+  ///   unchanged.
   const TrackResult* Update(const Wrench& g_hat_S);
 
   /// Updates the filter with the next reading, identified by the caller: `identified` holds
@@ -159,7 +166,9 @@ class Tracker {
   /// @return as Update(g_hat_S)
   /// @throws cfid::Error if `identified` holds no complete identification by this Tracker's
   ///   Identifier (never identified, by another Identifier, or handed back by a Tracker since),
-  ///   or, with a window, as Update(g_hat_S); `identified` then still holds its identification.
+  ///   or if CheckReading refuses its reading, or the window model refuses the window's mean
+  ///   (non-finite, once the sum of W readings overflows); `identified` then still holds its
+  ///   identification.
   const TrackResult* Update(Workspace& identified);
 
   /// At the end of a sequence: the answer for the oldest reading not yet answered, smoothed
