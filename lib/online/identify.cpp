@@ -454,10 +454,8 @@ void Identifier::SolveFit(Workspace& workspace, HypothesisResult& r, bool bounde
   r.fit = ChiSquareUpperTail(dof, d * d);
 }
 
-void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
-  const Wrench g = sensor_.frame.ToC(g_hat_S);
+void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) const {
   workspace.reading_ = g;
-  const double lp_tolerance = LpTolerance(g);
   const double norm = std::sqrt(g.dot(noise_weight_ * g));
   const double minus_infinity = -std::numeric_limits<double>::infinity();
   // Each cone's likelihood (docs/identification.md): under Gaussian noise the share of the noise
@@ -493,8 +491,6 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     r = HypothesisResult{};
     r.hypothesis = i;
     r.dimension = h.hull.dimension();
-    r.nominal_in_cone = Contains(h, g, lp_tolerance);
-    if (!options_.prune) SolveFit(workspace, r, false);
     // log Σ w_c L_c over the mixture, scaled by its largest term.
     double largest = minus_infinity;
     for (const MixtureTerm& t : h.mixture) {
@@ -511,8 +507,22 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
     r.log_likelihood = log_likelihood;
     best = std::max(best, log_likelihood);
   }
+  workspace.largest_log_likelihood_ = best;
+}
+
+void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
+  const Wrench g = sensor_.frame.ToC(g_hat_S);
+  ComputeLogLikelihoods(workspace, g);
+  const double lp_tolerance = LpTolerance(g);
+  const double norm = std::sqrt(g.dot(noise_weight_ * g));
+  auto& ranked = workspace.result_.ranked;
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    ranked[i].nominal_in_cone = Contains(hypotheses_[i], g, lp_tolerance);
+    if (!options_.prune) SolveFit(workspace, ranked[i], false);
+  }
+  double best = workspace.largest_log_likelihood_;
   // No sample of F explained by any cone: the closed form stands in for the confidences.
-  const bool explained = best > minus_infinity;
+  const bool explained = best > -std::numeric_limits<double>::infinity();
   if (!explained) {
     for (HypothesisResult& r : ranked) {
       SolveFit(workspace, r, false);

@@ -201,10 +201,9 @@ const TrackResult* Tracker::Update(Workspace& identified) {
 const TrackResult* Tracker::Filter() {
   const std::size_t t = next_;
   const std::size_t slot = Slot(t);
-  const IdentifyResult& single = workspaces_[slot].result_;
-  single_[slot] = &single;
+  single_[slot] = &workspaces_[slot].result_;
   Eigen::VectorXd& e = emission_[slot];
-  Emit(single, e);
+  Emit(e);
   Eigen::VectorXd& alpha = alpha_[slot];
   if (t == 0) {
     alpha = uniform_.cwiseProduct(e);
@@ -218,9 +217,9 @@ const TrackResult* Tracker::Filter() {
   return Answer(t - static_cast<std::size_t>(options_.lag), t);
 }
 
-void Tracker::Emit(const IdentifyResult& single, Eigen::VectorXd& e) {
+void Tracker::Emit(Eigen::VectorXd& e) {
   if (options_.window == 1) {
-    EmitFrom(single, 1.0, e);
+    EmitFrom(workspaces_[Slot(next_)], 1.0, e);
     return;
   }
   // The mean of the last m readings has error covariance Σ/m; scaled by √m it is a reading of
@@ -242,18 +241,26 @@ void Tracker::Emit(const IdentifyResult& single, Eigen::VectorXd& e) {
     sum = window_sum_ + reading - (t >= w ? oldest : Wrench::Zero());
   }
   const double count = static_cast<double>(m);
-  const IdentifyResult& of_mean = Identify(window_model_, *window_workspace_, sum * (1 / std::sqrt(count)), t);
+  // The likelihoods are all the emission needs (not the ranking, fits and feature sets of an
+  // answer), unless no cone explains any sample: then the closed form of a whole answer.
+  const Wrench scaled = sum * (1 / std::sqrt(count));
+  window_model_.CheckReading(scaled);
+  Workspace& model = *window_workspace_;
+  window_model_.ComputeLogLikelihoods(model, window_model_.sensor().frame.ToC(scaled));
+  if (model.largest_log_likelihood_ == -std::numeric_limits<double>::infinity()) {
+    Identify(window_model_, model, scaled, t);
+  }
   oldest = reading;
   window_sum_ = sum;
-  EmitFrom(of_mean, 1 / count, e);
+  EmitFrom(model, 1 / count, e);
 }
 
-void Tracker::EmitFrom(const IdentifyResult& result, double power, Eigen::VectorXd& e) const {
+void Tracker::EmitFrom(const Workspace& identified, double power, Eigen::VectorXd& e) const {
   // Scaled so that the largest is 1: the likelihoods, or where no cone explains any sample, the
   // closed form that stands in for them (the result's confidences are then exactly those,
-  // normalised); each mixed with the outlier's flat emission.
-  double largest = -std::numeric_limits<double>::infinity();
-  for (const HypothesisResult& r : result.ranked) largest = std::max(largest, *r.log_likelihood);
+  // normalised, and ranked); each mixed with the outlier's flat emission.
+  const IdentifyResult& result = identified.result_;
+  const double largest = identified.largest_log_likelihood_;
   const bool explained = largest > -std::numeric_limits<double>::infinity();
   const double top = explained ? 1.0 : *result.ranked.front().confidence;
   const double delta = options_.outlier_probability;

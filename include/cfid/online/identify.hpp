@@ -9,6 +9,7 @@
 /// nothing on the compiled route.
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -263,6 +264,10 @@ class Identifier {
   [[nodiscard]] bool Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const;
   void IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S, std::uint64_t index) const;
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
+  // Method specific, the first step of IdentifySpecific: every hypothesis's log likelihood of
+  // reading g (in C), into the workspace's result in the library's order (every other field
+  // empty) and its largest_log_likelihood_. All a Tracker's window needs of its mean.
+  void ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) const;
   // Fills the result's also_consistent list for the best formation.
   void ListAlsoConsistent(Workspace& workspace) const;
   // Whether hypothesis i fits the workspace's reading (method specific: its goodness of fit,
@@ -354,6 +359,9 @@ class Workspace {
   std::vector<std::uint32_t> sort_starts_;
   std::vector<double> component_log_likelihood_;
   std::vector<double> d_noise_bound_;  // method specific, per hypothesis: a lower bound on d_noise
+  // Method specific: the largest of result_'s log likelihoods (-infinity when no cone explains a
+  // sample), which a Tracker's emissions are scaled by.
+  double largest_log_likelihood_ = -std::numeric_limits<double>::infinity();
   Wrench reading_ = Wrench::Zero();    // the reading in C
   Wrench reading_S_ = Wrench::Zero();  // and as given, in the sensor frame (a Tracker's window)
   std::vector<std::size_t> rank_of_;  // a hypothesis's place in result_.ranked

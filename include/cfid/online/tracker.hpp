@@ -186,10 +186,11 @@ class Tracker {
   const TrackResult* Filter();
   // The emissions of reading next_ into e: from its own identification, or with a window, from
   // the window model's identification of its window's mean.
-  void Emit(const IdentifyResult& single, Eigen::VectorXd& e);
-  // e from `result`'s likelihoods raised to `power`, scaled so that the largest is 1, each mixed
-  // with the outlier's flat emission.
-  void EmitFrom(const IdentifyResult& result, double power, Eigen::VectorXd& e) const;
+  void Emit(Eigen::VectorXd& e);
+  // e from the log likelihoods in `identified` (Identifier::ComputeLogLikelihoods, or a whole
+  // identification) raised to `power`, scaled so that the largest is 1, each mixed with the
+  // outlier's flat emission.
+  void EmitFrom(const Workspace& identified, double power, Eigen::VectorXd& e) const;
   // prediction = T^T p: one step of the chain from distribution p (p and prediction apart from
   // scratch_).
   void Predict(const Eigen::VectorXd& p, Eigen::VectorXd& prediction);
