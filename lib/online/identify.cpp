@@ -328,18 +328,24 @@ Workspace::Workspace(const Identifier& identifier)
   result_.also_consistent.reserve(max_containers);
 }
 
-void Identifier::CheckReading(const Wrench& g_hat_S) const {
+void Identifier::CheckReading(const Wrench& g_hat_S) const { CheckReadingIn(g_hat_S, 1); }
+
+void Identifier::CheckReadingIn(const Wrench& g_hat_S, int window) const {
   static constexpr const char* kNames[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
   for (int i = 0; i < 6; ++i) {
     CFID_THROW_UNLESS(std::isfinite(g_hat_S[i]),
                       std::string("reading component ") + kNames[i] + " is not finite");
   }
   const Wrench g = sensor_.frame.ToC(g_hat_S);
+  const double boxes = window == 1 ? kMaxReadingBoxes : kMaxReadingBoxes / std::sqrt(window) * (1 - 1e-9);
   for (int i = 0; i < 6; ++i) {
-    if (!(std::abs(g[i]) <= kMaxReadingBoxes * sensor_.box.half_widths()[i])) {
+    if (!(std::abs(g[i]) <= boxes * sensor_.box.half_widths()[i])) {
       std::ostringstream out;
-      out << "reading component " << kNames[i] << " is out of range (" << g[i] << " in C, more than "
-          << kMaxReadingBoxes << " error-box half widths of " << sensor_.box.half_widths()[i] << ")";
+      out << "reading component " << kNames[i] << " is out of range";
+      if (window > 1) out << " for a window of " << window << " readings";
+      out << " (" << g[i] << " in C, more than " << kMaxReadingBoxes;
+      if (window > 1) out << " / sqrt(" << window << ")";
+      out << " error-box half widths of " << sensor_.box.half_widths()[i] << ")";
       throw Error(out.str());
     }
   }

@@ -158,21 +158,7 @@ void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
 
 void Tracker::CheckReading(const Wrench& g_hat_S) const {
   identifier_.CheckReading(g_hat_S);
-  if (options_.window == 1) return;
-  static constexpr const char* kNames[6] = {"fx", "fy", "fz", "mx", "my", "mz"};
-  const double boxes = kMaxReadingBoxes / std::sqrt(static_cast<double>(options_.window));
-  const Wrench g = window_model_.sensor().frame.ToC(g_hat_S);
-  const Wrench& half_widths = window_model_.sensor().box.half_widths();
-  for (int i = 0; i < 6; ++i) {
-    // Less a relative margin for the rounding of the window's sum and of its scaling.
-    if (!(std::abs(g[i]) <= boxes * (1 - 1e-9) * half_widths[i])) {
-      std::ostringstream out;
-      out << "reading component " << kNames[i] << " is out of range for a window of " << options_.window
-          << " readings (" << g[i] << " in C, more than " << kMaxReadingBoxes << " / sqrt(" << options_.window
-          << ") error-box half widths of " << half_widths[i] << ")";
-      throw Error(out.str());
-    }
-  }
+  if (options_.window > 1) window_model_.CheckReadingIn(g_hat_S, options_.window);
 }
 
 const TrackResult* Tracker::Update(const Wrench& g_hat_S) {

@@ -264,6 +264,10 @@ class Identifier {
   [[nodiscard]] bool Contains(const Hypothesis& h, const Wrench& x, double lp_tolerance) const;
   void IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S, std::uint64_t index) const;
   void IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const;
+  // CheckReading for a reading that a Tracker's window of `window` readings will average: the
+  // window's mean scaled by √m is at most √window times its largest reading, so each must be
+  // within kMaxReadingBoxes / √window half widths (less a margin for the sum's rounding).
+  void CheckReadingIn(const Wrench& g_hat_S, int window) const;
   // Method specific, the first step of IdentifySpecific: every hypothesis's log likelihood of
   // reading g (in C), into the workspace's result in the library's order (every other field
   // empty) and its largest_log_likelihood_. All a Tracker's window needs of its mean.
