@@ -41,13 +41,11 @@ struct IdentifyArgs {
 // Answers readings one at a time, alone or tracked, writing each record to standard output.
 class Answerer {
  public:
-  // `window_model`: the tracker's model of a window's mean (MakeWindowModel), null when the
-  // identifier serves.
-  Answerer(const Identifier& identifier, const Identifier* window_model, const IdentifyArgs& args)
+  Answerer(const Identifier& identifier, const IdentifyArgs& args)
       : identifier_(identifier), top_(args.top), workspace_(identifier) {
     if (!args.track) return;
     try {
-      tracker_.emplace(identifier, window_model, args.track_options);
+      tracker_.emplace(identifier, args.track_options);
     } catch (const Error& e) {
       throw Error(std::string("--track: ") + e.what());
     }
@@ -92,9 +90,9 @@ void Write(std::string& out) {
 // `--input -`: readings from standard input, each answered (and flushed) as soon as its line
 // arrives, for a sensor driver piped into cfid. A bad line stops the stream there with exit
 // status 2, after the answers to the lines before it.
-void StreamIdentify(const Identifier& identifier, const Identifier* window_model, const IdentifyArgs& args) {
+void StreamIdentify(const Identifier& identifier, const IdentifyArgs& args) {
   ReadingsCsvStream stream(std::cin, "standard input");
-  Answerer answerer(identifier, window_model, args);
+  Answerer answerer(identifier, args);
   std::string out;
   try {
     for (std::size_t i = 0;; ++i) {
@@ -131,22 +129,14 @@ void RunIdentify(const IdentifyArgs& args) {
   const SensorModel sensor = LoadSensorModel(args.sensor);
   const IdentifyOptions options = WithMethod(args.options, args.method);
   const Identifier identifier(library, uncompiled, sensor, options);
-  std::unique_ptr<Identifier> window_model;
-  if (args.track) {
-    try {
-      window_model = MakeWindowModel(library, uncompiled, sensor, options, args.track_options.window);
-    } catch (const Error& e) {
-      throw Error(std::string("--window: ") + e.what());
-    }
-  }
   if (args.input == "-") {
-    StreamIdentify(identifier, window_model.get(), args);
+    StreamIdentify(identifier, args);
     return;
   }
   const std::vector<Wrench> readings = args.input.empty()
                                            ? std::vector<Wrench>{ParseWrench(args.wrench, "--wrench")}
                                            : LoadReadingsCsv(args.input);
-  Answerer answerer(identifier, window_model.get(), args);
+  Answerer answerer(identifier, args);
   for (std::size_t i = 0; i < readings.size(); ++i) {  // all refused before any is answered
     try {
       answerer.Check(readings[i]);

@@ -299,8 +299,8 @@ void BM_IdentifyScale(benchmark::State& state, const std::string& library_path, 
 // (Tracker::Update(Workspace&)), the specific method with N samples. The time is that of the
 // Update alone: the filter and its answer, in the cache state that the identification leaves;
 // `unranked` is the answer without its rankings (TrackOptions::rank = false), `window5` the
-// ranked one with a window of 5 readings (TrackOptions::window), whose Update identifies the
-// window's mean too.
+// ranked one with a window of 5 readings (TrackOptions::window), whose Update counts the
+// likelihoods of the window's mean too.
 void BM_TrackScale(benchmark::State& state, const std::string& library_path, const std::string& sensor_path,
                    int samples, bool rank, int window) {
   const ScaleSet set(library_path, sensor_path);
@@ -308,12 +308,11 @@ void BM_TrackScale(benchmark::State& state, const std::string& library_path, con
   cfid::IdentifyOptions options;
   options.samples = samples;
   const cfid::Identifier identifier(set.library, {}, set.sensor, options);
-  const std::unique_ptr<cfid::Identifier> model = cfid::MakeWindowModel(set.library, {}, set.sensor, options, window);
   cfid::Workspace workspace(identifier);
   cfid::TrackOptions track_options;
   track_options.rank = rank;
   track_options.window = window;
-  cfid::Tracker tracker(identifier, model.get(), track_options);
+  cfid::Tracker tracker(identifier, track_options);
   using Clock = std::chrono::steady_clock;
   Clock::duration identify{};
   std::size_t k = 0;

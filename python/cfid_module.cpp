@@ -90,36 +90,18 @@ IdentifyOptions MakeIdentifyOptions(const std::string& method, int samples, std:
   return options;
 }
 
-// An Identifier, with what it was built from for a Tracker's window model (built on first use,
-// once: threads may share the Identifier).
+// An Identifier, and the names of its hypotheses for Python.
 struct PyIdentifier {
   PyIdentifier(const Library& library, const SensorModel& sensor, const IdentifyOptions& options,
                const std::vector<ContactFormation>& uncompiled)
-      : library(library), uncompiled(uncompiled), sensor(sensor), options(options),
-        identifier(library, uncompiled, sensor, options) {}
-  Library library;
-  std::vector<ContactFormation> uncompiled;
-  SensorModel sensor;
-  IdentifyOptions options;
+      : identifier(library, uncompiled, sensor, options) {}
   Identifier identifier;
-
-  // The model of a window's mean for a window > 1 (MakeWindowModel: the same for every such
-  // window, and null for Gaussian noise, where the identifier serves).
-  const Identifier* WindowModel(int window) const {
-    std::call_once(window_once_,
-                   [&] { window_model_ = MakeWindowModel(library, uncompiled, sensor, options, window); });
-    return window_model_.get();
-  }
 
   std::vector<std::string> Names() const {
     std::vector<std::string> names;
     for (std::size_t i = 0; i < identifier.size(); ++i) names.push_back(identifier.name(i));
     return names;
   }
-
- private:
-  mutable std::once_flag window_once_;
-  mutable std::unique_ptr<Identifier> window_model_;
 };
 
 // One stream's tracker, over an identifier that the Python object keeps alive. A Tracker is one
@@ -128,7 +110,7 @@ struct PyIdentifier {
 struct PyTracker {
   PyTracker(const PyIdentifier& owner, const TrackOptions& options)
       : identifier(owner.identifier),
-        tracker(identifier, options.window > 1 ? owner.WindowModel(options.window) : nullptr, options) {}
+        tracker(identifier, options) {}
   const Identifier& identifier;
   Tracker tracker;
   std::mutex busy;
@@ -378,7 +360,6 @@ PYBIND11_MODULE(cfid, m) {
              options.rank = rank;
              options.window = window;
              CheckTrackOptions(options);
-             py::gil_scoped_release release;  // a window model may be built (as long as the Identifier)
              return std::make_unique<PyTracker>(identifier, options);
            }),
            py::arg("identifier"), py::arg("switch_rate") = kDefaultSwitchRate,
@@ -387,8 +368,7 @@ PYBIND11_MODULE(cfid, m) {
            "rank=False answers with a dict of index, case, best, confidence (the posterior, in the "
            "identifier's `names` order), single_case, single_best and single_confidence, without "
            "ranking the formations (TrackOptions::rank): for hundreds of formations at sensor rate. "
-           "window=W emits the likelihood of the mean of the last W readings (`--window`); the "
-           "identifier builds its model of the mean on first use.")
+           "window=W emits the likelihood of the mean of the last W readings (`--window`).")
       .def(
           "reset",
           [](PyTracker& t) {

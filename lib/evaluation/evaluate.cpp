@@ -333,9 +333,7 @@ SequenceEvaluation EvaluateSequence(const Library& library, const SensorModel& s
   }
   result.truth = TrueFormations(identifier, truth);
   for (const std::size_t t : result.truth) result.true_feature_set.push_back(identifier.feature_set(t));
-  const std::unique_ptr<Identifier> window_model =
-      MakeWindowModel(library, {}, sensor, options.identify, options.track.window);
-  Tracker tracker(identifier, window_model.get(), options.track);
+  Tracker tracker(identifier, options.track);
   // Every reading before the first: a bad one late in a long sequence fails at once, by number.
   for (std::size_t k = 0; k < readings_S.size(); ++k) CheckReadingNumbered(tracker, readings_S[k], k);
   auto record = [&result](const TrackResult& r) {

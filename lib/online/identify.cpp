@@ -214,11 +214,11 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     Component c{std::move(name), WeightedHull(span.generators, noise_weight_, face.dimension()),
                 BatchedFaceForm(), HullSlice(), SolidAngle(), 0.0, EnclosingCircularCone()};
     c.bound = EnclosingCircularCone(span.generators, c.noise_hull);
-    if (gaussian_noise_ || face.dimension() == 6) {
-      // Every sample's projection onto the hull is tested (the hull distance's density is in
-      // closed form for Gaussian noise, and there is none for a full-dimensional cone).
-      c.projected = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(), kUnboundedTolerance);
-    } else {
+    // Every sample's projection onto the hull is tested (the hull distance's density is in
+    // closed form for Gaussian noise, and there is none for a full-dimensional cone); bounded
+    // noise slices a lower-dimensional cone's hull.
+    c.projected = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(), kUnboundedTolerance);
+    if (!gaussian_noise_ && face.dimension() < 6) {
       c.slice = HullSlice(face, c.noise_hull.basis(), box_rows, sensor_.box.half_widths());
     }
     // Thin cones (a dominant-contact cone of many contacts is a sliver) get more directions,
@@ -278,13 +278,24 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     }
     hypotheses_[i].mixture = LoadMixture(prior, i, contacts, dominant, nested);
   }
-  MonteCarloSet drawn(options_.samples);
-  drawn.Draw(sensor_, Wrench::Zero(), options_.samples, options_.seed);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, drawn.size());
-  for (Eigen::Index s = 0; s < drawn.size(); ++s) errors.col(s) = drawn.sample(s);
-  noise_ = MonteCarloSet::FromSamples(InSpatialOrder(errors));
-  noise_reach_ = std::sqrt((errors.transpose() * noise_weight_).cwiseProduct(errors.transpose()).rowwise().sum().maxCoeff());
+  // The noise set, in spatial order, and its reach.
+  auto draw_errors = [&](const SensorModel& sensor, MonteCarloSet& set, double& reach) {
+    MonteCarloSet drawn(options_.samples);
+    drawn.Draw(sensor, Wrench::Zero(), options_.samples, options_.seed);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> errors(6, drawn.size());
+    for (Eigen::Index s = 0; s < drawn.size(); ++s) errors.col(s) = drawn.sample(s);
+    set = MonteCarloSet::FromSamples(InSpatialOrder(errors));
+    reach = std::sqrt((errors.transpose() * noise_weight_).cwiseProduct(errors.transpose()).rowwise().sum().maxCoeff());
+  };
+  draw_errors(sensor_, noise_, noise_reach_);
+  gaussian_reach_ = noise_reach_;
   if (!gaussian_noise_) {
+    // Standard deviations b/√3 where the noise is uniform within ±b: in the sensor frame when the
+    // bounds are given there, else in C.
+    SensorModel gaussian = sensor_;
+    if (!sensor_.bounds_S.has_value()) gaussian.frame = SensorFrame();
+    gaussian.sigma = (sensor_.bounds_S.has_value() ? *sensor_.bounds_S : sensor_.box.half_widths()) / std::sqrt(3.0);
+    draw_errors(gaussian, gaussian_errors_, gaussian_reach_);
     hull_ball_reach_ = kHullBallRadius;
     internal::RandomStream random(options_.seed ^ kHullBallStream);
     for (int k = 0; k < 6; ++k) {
@@ -426,14 +437,17 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   }
 }
 
-double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, Workspace& workspace) const {
+double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, Noise noise,
+                                      Workspace& workspace) const {
   const int k = c.noise_hull.dimension();
+  const bool gaussian = gaussian_noise_ || noise == Noise::kGaussian;
   Eigen::Index count, points;
   double log_measure;
-  if (gaussian_noise_ || k == 6) {
-    count = c.projected.CountContained(noise_, g, workspace.scratch_);
-    points = noise_.size();
-    log_measure = gaussian_noise_ ? LogGaussianDensity(6 - k, c.noise_hull.Distance(g)) : 0.0;
+  if (gaussian || k == 6) {
+    const MonteCarloSet& errors = gaussian_noise_ || noise == Noise::kSensor ? noise_ : gaussian_errors_;
+    count = c.projected.CountContained(errors, g, workspace.scratch_);
+    points = errors.size();
+    log_measure = gaussian ? LogGaussianDensity(6 - k, c.noise_hull.Distance(g)) : 0.0;
   } else {
     // The slice's measure: the ball's volume times the share of its points in it, over the
     // error box's volume (2 sqrt 3)^6 in whitened units.
@@ -460,8 +474,10 @@ void Identifier::SolveFit(Workspace& workspace, HypothesisResult& r, bool bounde
   r.fit = ChiSquareUpperTail(dof, d * d);
 }
 
-void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) const {
+void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g, Noise noise) const {
   workspace.reading_ = g;
+  const bool gaussian = gaussian_noise_ || noise == Noise::kGaussian;
+  const double reach = noise == Noise::kSensor ? noise_reach_ : gaussian_reach_;
   const double norm = std::sqrt(g.dot(noise_weight_ * g));
   const double minus_infinity = -std::numeric_limits<double>::infinity();
   // Each cone's likelihood (docs/identification.md): under Gaussian noise the share of the noise
@@ -475,18 +491,18 @@ void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) co
     bool reachable = true;
     if (options_.prune) {
       const double within = c.bound.WithinHull(-g);
-      const bool projected = gaussian_noise_ || c.noise_hull.dimension() == 6;
+      const bool projected = gaussian || c.noise_hull.dimension() == 6;
       // The hull distance counts for the slice's reach, and for a hypothesis's own cone in the
       // bound on its d_noise; the projected samples' reach ignores it.
       const double to_hull = !projected || k < hypotheses_.size()
                                  ? std::max(0.0, c.noise_hull.Distance(g) - kHullDistanceMargin * norm)
                                  : 0.0;
-      reachable = projected ? within <= noise_reach_
+      reachable = projected ? within <= reach
                             : to_hull * to_hull + within * within <= hull_ball_reach_ * hull_ball_reach_;
       if (k < hypotheses_.size()) workspace.d_noise_bound_[k] = std::sqrt(to_hull * to_hull + within * within);
     }
     workspace.component_log_likelihood_[k] =
-        reachable ? LogNoiseLikelihood(c, g, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm)
+        reachable ? LogNoiseLikelihood(c, g, noise, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm)
                   : minus_infinity;
   }
   auto& ranked = workspace.result_.ranked;
@@ -516,20 +532,14 @@ void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) co
   workspace.largest_log_likelihood_ = best;
 }
 
-void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
-  const Wrench g = sensor_.frame.ToC(g_hat_S);
-  ComputeLogLikelihoods(workspace, g);
-  const double lp_tolerance = LpTolerance(g);
-  const double norm = std::sqrt(g.dot(noise_weight_ * g));
+void Identifier::ComputeConfidences(Workspace& workspace) const {
   auto& ranked = workspace.result_.ranked;
-  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
-    ranked[i].nominal_in_cone = Contains(hypotheses_[i], g, lp_tolerance);
-    if (!options_.prune) SolveFit(workspace, ranked[i], false);
-  }
   double best = workspace.largest_log_likelihood_;
-  // No sample of F explained by any cone: the closed form stands in for the confidences.
+  // No sample of F explained by any cone: the closed form stands in for the likelihoods.
   const bool explained = best > -std::numeric_limits<double>::infinity();
   if (!explained) {
+    const Wrench& g = workspace.reading_;
+    const double norm = std::sqrt(g.dot(noise_weight_ * g));
     for (HypothesisResult& r : ranked) {
       SolveFit(workspace, r, false);
       const Component& c = components_[r.hypothesis];
@@ -537,12 +547,23 @@ void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) c
       best = std::max(best, *r.confidence);
     }
   }
-  double total = 0;
-  for (HypothesisResult& r : ranked) {
-    r.confidence = std::exp((explained ? *r.log_likelihood : *r.confidence) - best);
-    total += *r.confidence;
+  for (HypothesisResult& r : ranked) r.confidence = std::exp((explained ? *r.log_likelihood : *r.confidence) - best);
+}
+
+void Identifier::IdentifySpecific(Workspace& workspace, const Wrench& g_hat_S) const {
+  const Wrench g = sensor_.frame.ToC(g_hat_S);
+  ComputeLogLikelihoods(workspace, g, Noise::kSensor);
+  const double lp_tolerance = LpTolerance(g);
+  auto& ranked = workspace.result_.ranked;
+  for (std::size_t i = 0; i < hypotheses_.size(); ++i) {
+    ranked[i].nominal_in_cone = Contains(hypotheses_[i], g, lp_tolerance);
+    if (!options_.prune) SolveFit(workspace, ranked[i], false);
   }
+  ComputeConfidences(workspace);
+  double total = 0;
+  for (HypothesisResult& r : ranked) total += *r.confidence;
   for (HypothesisResult& r : ranked) r.confidence = *r.confidence / total;
+  const bool explained = workspace.largest_log_likelihood_ > -std::numeric_limits<double>::infinity();
   std::sort(ranked.begin(), ranked.end(), [](const HypothesisResult& a, const HypothesisResult& b) {
     if (*a.confidence != *b.confidence) return *a.confidence > *b.confidence;
     if (a.dimension != b.dimension) return a.dimension < b.dimension;

@@ -36,43 +36,15 @@ void CheckTrackOptions(const TrackOptions& options) {
           options.window);
 }
 
-std::unique_ptr<Identifier> MakeWindowModel(const Library& library, const std::vector<ContactFormation>& uncompiled,
-                                            const SensorModel& sensor, const IdentifyOptions& options, int window) {
-  if (window == 1 || sensor.sigma.has_value()) return nullptr;
-  CFID_THROW_UNLESS(sensor.bounds_S.has_value(),
-                    "a window needs the sensor's noise in the sensor frame (bounds, or sigma), not bounds_C");
-  SensorModel gaussian = sensor;
-  gaussian.sigma = *sensor.bounds_S / std::sqrt(3.0);
-  return std::make_unique<Identifier>(library, uncompiled, gaussian, options);
-}
-
-Tracker::Tracker(const Identifier& identifier, const TrackOptions& options) : Tracker(identifier, nullptr, options) {}
-
-Tracker::Tracker(const Identifier& identifier, const Identifier* window_model, const TrackOptions& options)
-    : identifier_(identifier),
-      window_model_(window_model != nullptr ? *window_model : identifier),
-      options_(options),
-      slots_(0) {
+Tracker::Tracker(const Identifier& identifier, const TrackOptions& options)
+    : identifier_(identifier), options_(options), slots_(0) {
   CFID_THROW_UNLESS(identifier.options().method == IdentifyMethod::kSpecific,
                     "tracking needs the specific method's likelihoods (the paper method has none)");
   CheckTrackOptions(options);
   const std::size_t n = identifier.size();
   if (options.window > 1) {
-    CFID_THROW_UNLESS(window_model_.sensor().sigma.has_value(),
-                      "a window needs a model of the mean with Gaussian noise (MakeWindowModel); this sensor's "
-                      "noise is uniform");
-    CFID_THROW_UNLESS(window_model_.options().method == IdentifyMethod::kSpecific,
-                      "the window model must use the specific method");
-    bool same = window_model_.size() == n;
-    for (std::size_t i = 0; same && i < n; ++i) same = window_model_.name(i) == identifier.name(i);
-    CFID_THROW_UNLESS(same, "the window model must have the identifier's formations, in the same order");
-    // The mean's error is Σ/m of the identifier's own Σ, so the model must have that Σ (and,
-    // through it, the same sensor frame).
-    const Eigen::Matrix<double, 6, 6> sigma = NoiseCovariance(identifier.sensor());
-    CFID_THROW_UNLESS((NoiseCovariance(window_model_.sensor()) - sigma).norm() <= 1e-9 * sigma.norm(),
-                      "the window model's noise covariance must be the identifier's (MakeWindowModel)");
     window_.assign(static_cast<std::size_t>(options.window), Wrench::Zero());
-    window_workspace_.emplace(window_model_);
+    window_workspace_.emplace(identifier);
   }
   const NeighbourGraph& graph = identifier.neighbours();
   CFID_DEMAND(graph.size() == n);
@@ -158,7 +130,7 @@ void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
 
 void Tracker::CheckReading(const Wrench& g_hat_S) const {
   identifier_.CheckReading(g_hat_S);
-  if (options_.window > 1) window_model_.CheckReadingIn(g_hat_S, options_.window);
+  if (options_.window > 1) identifier_.CheckReadingIn(g_hat_S, options_.window);
 }
 
 const TrackResult* Tracker::Update(const Wrench& g_hat_S) {
@@ -208,9 +180,10 @@ void Tracker::Emit(Eigen::VectorXd& e) {
     EmitFrom(workspaces_[Slot(next_)], 1.0, e);
     return;
   }
-  // The mean of the last m readings has error covariance Σ/m; scaled by √m it is a reading of
-  // the window model's own noise, and since a cone and its radial prior are invariant under
-  // scaling, its likelihood is the mean's up to a factor m³ common to every formation.
+  // The mean of the last m readings has error covariance Σ/m, close to Gaussian whatever the
+  // sensor's noise; scaled by √m it is a reading with Gaussian noise of covariance Σ, and since a
+  // cone and its radial prior are invariant under scaling, its likelihood is the mean's up to a
+  // factor m³ common to every formation.
   const std::size_t w = window_.size();
   const std::size_t t = next_;
   const Wrench& reading = workspaces_[Slot(t)].reading_S_;
@@ -228,14 +201,12 @@ void Tracker::Emit(Eigen::VectorXd& e) {
   }
   const double count = static_cast<double>(m);
   // The likelihoods are all the emission needs (not the ranking, fits and feature sets of an
-  // answer), unless no cone explains any sample: then the closed form of a whole answer.
+  // answer), unless no cone explains any sample: then the closed form's confidences.
   const Wrench scaled = sum * (1 / std::sqrt(count));
-  window_model_.CheckReading(scaled);
+  identifier_.CheckReading(scaled);
   Workspace& model = *window_workspace_;
-  window_model_.ComputeLogLikelihoods(model, window_model_.sensor().frame.ToC(scaled));
-  if (model.largest_log_likelihood_ == -std::numeric_limits<double>::infinity()) {
-    Identify(window_model_, model, scaled, t);
-  }
+  identifier_.ComputeLogLikelihoods(model, identifier_.sensor().frame.ToC(scaled), Identifier::Noise::kGaussian);
+  if (model.largest_log_likelihood_ == -std::numeric_limits<double>::infinity()) identifier_.ComputeConfidences(model);
   oldest = reading;
   window_sum_ = sum;
   EmitFrom(model, 1 / count, e);
@@ -248,7 +219,11 @@ void Tracker::EmitFrom(const Workspace& identified, double power, Eigen::VectorX
   const IdentifyResult& result = identified.result_;
   const double largest = identified.largest_log_likelihood_;
   const bool explained = largest > -std::numeric_limits<double>::infinity();
-  const double top = explained ? 1.0 : *result.ranked.front().confidence;
+  double top = 1;
+  if (!explained) {
+    top = 0;
+    for (const HypothesisResult& r : result.ranked) top = std::max(top, *r.confidence);
+  }
   const double delta = options_.outlier_probability;
   for (const HypothesisResult& r : result.ranked) {
     double& emission = e[static_cast<Eigen::Index>(r.hypothesis)];

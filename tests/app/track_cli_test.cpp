@@ -291,13 +291,13 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
                         {"--lag needs --track"}));
   EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--window", "3"},
                         {"--window needs --track"}));
-  // Uniform noise given in C has no sensor-frame standard deviations for the mean's model.
+  // Uniform noise given in C takes a window too: the mean's Gaussian noise has its standard
+  // deviations in C.
   const std::string in_c = WriteTestFile(
       "sensor-bounds-c.json",
       R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
           "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
-  EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", in_c, "--input", input, "--track", "--window", "3"},
-                        {"--window: a window needs the sensor's noise in the sensor frame"}));
+  EXPECT_FALSE(RunOk({"identify", Library(), "--sensor", in_c, "--input", input, "--track", "--window", "3"}).empty());
   EXPECT_TRUE(FailsWith(Track({"--method", "paper"}, input), {"--track", "specific method"}));
   EXPECT_TRUE(FailsWith(Track({"--switch-rate", "1e-300", "--jump-share", "1e-30"}, input), {"too small"}));
   RunOk(Track({"--outlier-probability", "1e-320"}, input));  // a subnormal is a number

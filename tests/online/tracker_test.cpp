@@ -302,10 +302,9 @@ TEST(TrackerTest, UpdateAllocatesNothing) {
   options.rank = false;
   Tracker unranked(identifier, options);
   EXPECT_EQ(allocations(unranked), 0);
-  // And with a window, which identifies its mean in a workspace of its own.
-  const std::unique_ptr<Identifier> model = MakeWindowModel(testing::PlateLibrary(), {}, PlateSensor(), {}, 8);
+  // And with a window, which counts its mean's likelihoods in a workspace of its own.
   options.window = 8;
-  Tracker windowed(identifier, model.get(), options);
+  Tracker windowed(identifier, options);
   EXPECT_EQ(allocations(windowed), 0);
 }
 
@@ -328,31 +327,51 @@ TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
   EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(paper_identifier); }, {"specific method"}));
 }
 
-// With a window of W readings, the emission of reading t is the window model's likelihood of
-// the mean of the last m = min(t + 1, W) readings (identified at √m times the mean), raised to
-// 1/m; the recursion is the same. Twelve readings with W = 4: the window fills, then slides
-// (its sum recomputed at every fourth reading, updated in between).
-TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
-  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
-  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
-  ASSERT_NE(model, nullptr);
-  ASSERT_TRUE(model->sensor().sigma.has_value());
-  EXPECT_TRUE(model->sensor().sigma->isApprox(*PlateSensor().bounds_S / std::sqrt(3.0), 1e-15));
+// A sensor with uniform noise, and the sensor with Gaussian noise of the same covariance that
+// the mean of a window of its readings has: standard deviations b/√3 for bounds ±b (in the sensor
+// frame, or in C for bounds_C). A Gaussian sensor is its own.
+SensorModel GaussianOfTheSameCovariance(const SensorModel& sensor) {
+  if (sensor.sigma.has_value()) return sensor;
+  SensorModel gaussian = sensor;
+  gaussian.sigma = (sensor.bounds_S.has_value() ? *sensor.bounds_S : sensor.box.half_widths()) / std::sqrt(3.0);
+  return gaussian;
+}
+
+// With a window of W readings, the emission of reading t is the likelihood of the mean of the
+// last m = min(t + 1, W) readings under Gaussian noise of the sensor's covariance (that of an
+// Identifier built with that noise, at √m times the mean), raised to 1/m; the recursion is the
+// same. Twelve readings with W = 4: the window fills, then slides (its sum recomputed at every
+// fourth reading, updated in between). For uniform noise in the sensor frame and in C, and for
+// Gaussian noise.
+class WindowedTrackerTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(WindowedTrackerTest, AWindowEmitsTheTemperedGaussianLikelihoodOfItsMean) {
+  const SensorModel sensor = GetParam() == "bounds_C"
+                                 ? LoadSensorModel(testing::WriteTestFile(
+                                       "sensor-bounds-c.json",
+                                       R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                                           "translation": [0, 0, 0],
+                                           "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})"))
+                                 : LoadSensorModel(testing::kPlateDir + "/sensor-" + GetParam() + ".json");
+  const Identifier identifier(ThreeFormations(), {}, sensor);
+  const SensorModel gaussian = GaussianOfTheSameCovariance(sensor);
+  ASSERT_LE((NoiseCovariance(gaussian) - NoiseCovariance(sensor)).norm(), 1e-12 * NoiseCovariance(sensor).norm());
+  const Identifier model(ThreeFormations(), {}, gaussian);
   TrackOptions options;
   options.switch_rate = 0.2;
   options.jump_share = 0.3;
   options.window = 4;
-  Tracker tracker(identifier, model.get(), options);
+  Tracker tracker(identifier, options);
   const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
   std::vector<Wrench> readings = ShortSequence();
   for (const Wrench& w : Readings(ThreeFormations(), 1, 6, 20)) readings.push_back(w);
-  Workspace single(identifier), window(*model);
+  Workspace single(identifier), window(model);
   Eigen::VectorXd expected = Eigen::VectorXd::Constant(3, 1.0 / 3);
   for (std::size_t t = 0; t < readings.size(); ++t) {
     const std::size_t m = std::min<std::size_t>(t + 1, 4);
     Wrench sum = Wrench::Zero();
     for (std::size_t k = t + 1 - m; k <= t; ++k) sum += readings[k];
-    const IdentifyResult& mean = Identify(*model, window, sum / std::sqrt(static_cast<double>(m)), t);
+    const IdentifyResult& mean = Identify(model, window, sum / std::sqrt(static_cast<double>(m)), t);
     double largest = -std::numeric_limits<double>::infinity();
     for (const HypothesisResult& r : mean.ranked) largest = std::max(largest, *r.log_likelihood);
     ASSERT_GT(largest, -std::numeric_limits<double>::infinity()) << "reading " << t;
@@ -376,19 +395,18 @@ TEST(TrackerTest, AWindowEmitsTheTemperedLikelihoodOfItsMean) {
   }
   // Reset empties the window: the sequence again gives the same answers.
   tracker.Reset();
-  Tracker fresh(identifier, model.get(), options);
+  Tracker fresh(identifier, options);
   for (const Wrench& w : readings) EXPECT_EQ(tracker.Update(w)->confidence, fresh.Update(w)->confidence);
 }
 
-// The window model refuses √m times a window's mean beyond kMaxReadingBoxes error boxes, which
+// The identifier refuses √m times a window's mean beyond kMaxReadingBoxes error boxes, which
 // readings each within the limit can reach: the filter's state is then unchanged, and a caller's
 // identification stays the caller's (Update(Workspace&)).
 TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
   const Identifier identifier(ThreeFormations(), {}, PlateSensor());
-  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
   TrackOptions options;
   options.window = 4;
-  Tracker tracker(identifier, model.get(), options);
+  Tracker tracker(identifier, options);
   const double limit = kMaxReadingBoxes * PlateSensor().box.half_widths()[2];
   // Within limit / sqrt(4): the window's mean scaled by sqrt(m) stays in range as the ring fills
   // and slides.
@@ -417,51 +435,17 @@ TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
   EXPECT_TRUE(ThrowsErrorWith([&] { plain.CheckReading(huge); }, {"fz is out of range (", "1e+12 error-box"}));
 }
 
-// A window of one reading is the per-reading emission, whatever window model is given.
-TEST(TrackerTest, AWindowOfOneIsThePerReadingEmission) {
-  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
-  const std::unique_ptr<Identifier> model = MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 4);
-  Tracker plain(identifier);
-  Tracker with_model(identifier, model.get(), TrackOptions{});
-  for (const Wrench& w : ShortSequence()) EXPECT_EQ(plain.Update(w)->confidence, with_model.Update(w)->confidence);
-}
+INSTANTIATE_TEST_SUITE_P(Sensors, WindowedTrackerTest, ::testing::Values("uniform", "bounds_C", "gaussian"));
 
-TEST(TrackerTest, AWindowNeedsAGaussianModelOfTheMeanOverTheSameFormations) {
+TEST(TrackerTest, RefusesAWindowOutOfRange) {
   const Identifier identifier(ThreeFormations(), {}, PlateSensor());
   TrackOptions options;
-  options.window = 4;
-  // The identifier's own noise is uniform: the mean needs another model.
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, options); }, {"Gaussian", "MakeWindowModel"}));
-  // No model is needed for a window of 1, or for a Gaussian sensor, which serves itself.
-  EXPECT_EQ(MakeWindowModel(ThreeFormations(), {}, PlateSensor(), {}, 1), nullptr);
-  const SensorModel gaussian = LoadSensorModel(testing::kPlateDir + "/sensor-gaussian.json");
-  EXPECT_EQ(MakeWindowModel(ThreeFormations(), {}, gaussian, {}, 4), nullptr);
-  const Identifier gaussian_identifier(ThreeFormations(), {}, gaussian);
-  EXPECT_NO_THROW(Tracker(gaussian_identifier, options));
-  // The model must have the same formations, in the same order, and the specific method.
-  const Identifier other(testing::PlateLibrary(), {}, gaussian);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, &other, options); }, {"same order"}));
-  // And the identifier's noise covariance: the mean's error is Σ/m of that Σ.
-  SensorModel wider = gaussian;
-  *wider.sigma *= 2;
-  const Identifier wider_model(ThreeFormations(), {}, wider);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, &wider_model, options); }, {"covariance"}));
-  IdentifyOptions paper;
-  paper.method = IdentifyMethod::kPaper;
-  const Identifier paper_model(ThreeFormations(), {}, gaussian, paper);
-  EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, &paper_model, options); }, {"specific method"}));
-  // Uniform noise given in C has no sensor-frame standard deviations to give the mean.
-  const std::string in_c = testing::WriteTestFile(
-      "sensor-bounds-c.json",
-      R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
-          "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
-  EXPECT_TRUE(ThrowsErrorWith([&] { (void)MakeWindowModel(ThreeFormations(), {}, LoadSensorModel(in_c), {}, 4); },
-                              {"bounds_C"}));
-  // The window's range.
   for (const int window : {0, -1, kMaxWindow + 1}) {
     options.window = window;
-    EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(gaussian_identifier, options); }, {"window"}));
+    EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(identifier, options); }, {"window must be a whole number"}));
   }
+  options.window = kMaxWindow;
+  EXPECT_NO_THROW(Tracker(identifier, options));
 }
 
 // The per-reading emission pays a nested formation's Occam factor on every reading, so a load

@@ -268,10 +268,18 @@ class Identifier {
   // window's mean scaled by √m is at most √window times its largest reading, so each must be
   // within kMaxReadingBoxes / √window half widths (less a margin for the sum's rounding).
   void CheckReadingIn(const Wrench& g_hat_S, int window) const;
+  // Whose noise a likelihood is under: the sensor's own, or Gaussian noise of the sensor's
+  // covariance, which is what the mean of a Tracker's window of readings has whatever the
+  // sensor's noise (a Gaussian sensor's are the same).
+  enum class Noise { kSensor, kGaussian };
   // Method specific, the first step of IdentifySpecific: every hypothesis's log likelihood of
-  // reading g (in C), into the workspace's result in the library's order (every other field
-  // empty) and its largest_log_likelihood_. All a Tracker's window needs of its mean.
-  void ComputeLogLikelihoods(Workspace& workspace, const Wrench& g) const;
+  // reading g (in C) under `noise`, into the workspace's result in the library's order (every
+  // other field empty) and its largest_log_likelihood_. All a Tracker's window needs of its mean.
+  void ComputeLogLikelihoods(Workspace& workspace, const Wrench& g, Noise noise) const;
+  // Method specific, after ComputeLogLikelihoods: every hypothesis's confidence, in the library's
+  // order, from the log likelihoods or, when no cone explains any sample, from the closed form
+  // (which solves each hypothesis's fit); the largest is 1 before they are normalised.
+  void ComputeConfidences(Workspace& workspace) const;
   // Fills the result's also_consistent list for the best formation.
   void ListAlsoConsistent(Workspace& workspace) const;
   // Whether hypothesis i fits the workspace's reading (method specific: its goodness of fit,
@@ -289,7 +297,7 @@ class Identifier {
     std::string name;
     WeightedHull noise_hull;  // the hull in the whitened noise metric
     // Its face form for the samples of F whose projection onto the hull is in the cone (Gaussian
-    // noise, and a full-dimensional cone under bounded noise).
+    // noise, and every cone for Noise::kGaussian).
     BatchedFaceForm projected;
     // Bounded noise, a lower-dimensional cone: the slice of the error box by its hull.
     HullSlice slice;
@@ -315,7 +323,8 @@ class Identifier {
   // log p(reading | cone c) up to the prior density's part: from the share of the noise set
   // (Gaussian noise, full-dimensional cones) or of the ball of hull points (bounded noise) that
   // the cone explains; -infinity when it explains none.
-  [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, Workspace& workspace) const;
+  [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, Noise noise,
+                                          Workspace& workspace) const;
   void BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
                           const Library& library);
 
@@ -325,13 +334,18 @@ class Identifier {
   std::vector<std::size_t> feature_set_;
   std::vector<Component> components_;
   MonteCarloSet noise_;  // method specific: sensor errors in C, shifted to each reading
+  // Uniform noise: Gaussian errors in C of the same covariance, for Noise::kGaussian (with
+  // Gaussian noise noise_ serves).
+  MonteCarloSet gaussian_errors_;
   // Bounded noise: per hull dimension k < 6, points uniform in the k-ball that holds the slice
   // of any error box by a hull through its reading's projection (radius sqrt 18 whitened).
   std::vector<MonteCarloSet> hull_balls_;
   bool gaussian_noise_ = false;
-  // The largest whitened norm of a sample of noise_, and its hull balls' radius: no sample
-  // reaches a cone farther than that from the reading (with no hull ball, 0).
+  // The largest whitened norm of a sample of noise_ (and of gaussian_errors_), and the hull
+  // balls' radius: no sample reaches a cone farther than that from the reading (with no hull
+  // ball, 0).
   double noise_reach_ = 0;
+  double gaussian_reach_ = 0;
   double hull_ball_reach_ = 0;
   double dominant_share_ = kDefaultDominantShare;  // the library's
   std::vector<std::string> feature_set_names_;

@@ -12,7 +12,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <vector>
 
@@ -65,27 +64,15 @@ struct TrackOptions {
   /// error has covariance Σ/m, raised to the power 1/m (docs/tracking.md): a load that persists
   /// over a dwell then pays a nested formation's Occam factor once per window instead of once
   /// per reading, while the evidence of its distance from a cone still adds up reading by
-  /// reading. The mean's likelihood comes from the window model (Tracker's constructor), one
-  /// more identification per reading.
+  /// reading. The mean's error is close to Gaussian whatever the sensor's noise, so its
+  /// likelihoods are those of Gaussian noise of the sensor's covariance: one more count of the
+  /// cones per reading (no fits or rankings).
   int window = 1;
 };
 
 /// Checks the options.
 /// @throws cfid::Error naming the option out of range.
 void CheckTrackOptions(const TrackOptions& options);
-
-/// The window model a Tracker with TrackOptions::window > 1 needs for `sensor`: the mean of m
-/// readings has an error of covariance Σ/m that is close to Gaussian whatever the sensor's
-/// noise, so its likelihood is that of an Identifier over the same formations with Gaussian
-/// noise of the sensor's covariance Σ (for noise uniform within sensor-frame bounds b, standard
-/// deviations b/√3). Null when `window` is 1 or the sensor's noise is already Gaussian (the
-/// identifier itself serves).
-/// @throws cfid::Error if the sensor gives its bounds in C (`bounds_C`), whose uniform noise has
-///   no sensor-frame standard deviations, or as the Identifier's constructor.
-[[nodiscard]] std::unique_ptr<Identifier> MakeWindowModel(const Library& library,
-                                                          const std::vector<ContactFormation>& uncompiled,
-                                                          const SensorModel& sensor, const IdentifyOptions& options,
-                                                          int window);
 
 /// The tracker's answer for one reading.
 struct TrackResult {
@@ -121,19 +108,10 @@ struct TrackResult {
 class Tracker {
  public:
   /// @param identifier the formations, with their neighbour graph (Identifier::neighbours());
-  ///   must outlive the Tracker; method specific. With TrackOptions::window > 1 it is also the
-  ///   window model, so its sensor's noise must be Gaussian.
-  /// @throws cfid::Error if the method is not specific (the paper method has no likelihoods),
-  ///   CheckTrackOptions refuses the options, or a window needs a Gaussian model that this
-  ///   identifier is not (use the constructor with a window model, MakeWindowModel).
-  Tracker(const Identifier& identifier, const TrackOptions& options = {});
-  /// As above, with the likelihoods of a window's mean from `window_model` (used only when
-  /// TrackOptions::window > 1): the same formations in the same order, with Gaussian noise of
-  /// the covariance of `identifier`'s sensor, as MakeWindowModel returns it (null: `identifier`
-  /// itself, as MakeWindowModel returns for a Gaussian sensor); must outlive the Tracker.
-  /// @throws cfid::Error as above, or if `window_model` has other formations, another method,
-  ///   noise that is not Gaussian or another noise covariance.
-  Tracker(const Identifier& identifier, const Identifier* window_model, const TrackOptions& options);
+  ///   must outlive the Tracker; method specific.
+  /// @throws cfid::Error if the method is not specific (the paper method has no likelihoods) or
+  ///   CheckTrackOptions refuses the options.
+  explicit Tracker(const Identifier& identifier, const TrackOptions& options = {});
   // Its answers point into its own Workspaces: moved, they stay valid; a copy would not be.
   Tracker(const Tracker&) = delete;
   Tracker& operator=(const Tracker&) = delete;
@@ -145,7 +123,7 @@ class Tracker {
   /// Refuses what Identifier::CheckReading refuses and, with a window of W readings, a reading
   /// with a component beyond kMaxReadingBoxes / √W error-box half widths in C: the window's mean
   /// scaled by √m (Update) is at most √W times its largest reading, so every reading within
-  /// this bound keeps it in the window model's range. Update checks each reading so; a command
+  /// this bound keeps it in the identifier's range. Update checks each reading so; a command
   /// checks a whole file first, to name the bad reading before answering any.
   /// @throws cfid::Error saying which component is wrong.
   void CheckReading(const Wrench& g_hat_S) const;
@@ -166,7 +144,7 @@ class Tracker {
   /// @return as Update(g_hat_S)
   /// @throws cfid::Error if `identified` holds no complete identification by this Tracker's
   ///   Identifier (never identified, by another Identifier, or handed back by a Tracker since),
-  ///   or if CheckReading refuses its reading, or the window model refuses the window's mean
+  ///   or if CheckReading refuses its reading, or the identifier refuses the window's mean
   ///   (non-finite, once the sum of W readings overflows); `identified` then still holds its
   ///   identification.
   const TrackResult* Update(Workspace& identified);
@@ -185,10 +163,10 @@ class Tracker {
   // The filter's step for reading next_, identified in its slot's workspace.
   const TrackResult* Filter();
   // The emissions of reading next_ into e: from its own identification, or with a window, from
-  // the window model's identification of its window's mean.
+  // the likelihoods of its window's mean under Gaussian noise.
   void Emit(Eigen::VectorXd& e);
   // e from the log likelihoods in `identified` (Identifier::ComputeLogLikelihoods, or a whole
-  // identification) raised to `power`, scaled so that the largest is 1, each mixed with the
+  // identification; the confidences where no cone explains any sample) raised to `power`, scaled so that the largest is 1, each mixed with the
   // outlier's flat emission.
   void EmitFrom(const Workspace& identified, double power, Eigen::VectorXd& e) const;
   // prediction = T^T p: one step of the chain from distribution p (p and prediction apart from
@@ -204,12 +182,11 @@ class Tracker {
   std::size_t Rank(const Eigen::VectorXd& posterior);
 
   const Identifier& identifier_;
-  const Identifier& window_model_;
   TrackOptions options_;
   std::size_t slots_;
   // With a window: the last W readings (sensor frame; reading t at t mod W), their sum
-  // (recomputed from them every W readings, so that rounding does not build up) and the window
-  // model's workspace.
+  // (recomputed from them every W readings, so that rounding does not build up) and the
+  // workspace of its mean's likelihoods.
   std::vector<Wrench> window_;
   Wrench window_sum_ = Wrench::Zero();
   std::optional<Workspace> window_workspace_;
