@@ -5,7 +5,6 @@
 #include <cstddef>
 #include <cmath>
 #include <map>
-#include <memory>
 #include <sstream>
 
 #include "cfid/common/error.hpp"

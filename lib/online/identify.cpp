@@ -216,7 +216,8 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     c.bound = EnclosingCircularCone(span.generators, c.noise_hull);
     // Every sample's projection onto the hull is tested (the hull distance's density is in
     // closed form for Gaussian noise, and there is none for a full-dimensional cone); bounded
-    // noise slices a lower-dimensional cone's hull.
+    // noise slices a lower-dimensional cone's hull, and has the projection too for the Gaussian
+    // errors of a Tracker window's mean (Noise::kGaussian).
     c.projected = BatchedFaceForm(face, c.noise_hull, sensor_.box.half_widths(), kUnboundedTolerance);
     if (!gaussian_noise_ && face.dimension() < 6) {
       c.slice = HullSlice(face, c.noise_hull.basis(), box_rows, sensor_.box.half_widths());

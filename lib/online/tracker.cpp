@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <utility>
 
 #include "cfid/common/error.hpp"
-#include "cfid/io/sensor.hpp"
 #include "online/feature_sets.hpp"
 
 namespace cfid {
@@ -214,8 +214,9 @@ void Tracker::Emit(Eigen::VectorXd& e) {
 
 void Tracker::EmitFrom(const Workspace& identified, double power, Eigen::VectorXd& e) const {
   // Scaled so that the largest is 1: the likelihoods, or where no cone explains any sample, the
-  // closed form that stands in for them (the result's confidences are then exactly those,
-  // normalised, and ranked); each mixed with the outlier's flat emission.
+  // closed form that stands in for them (the result's confidences: normalised and ranked after
+  // an identification, with the largest 1 and in the library's order after a window's
+  // Identifier::ComputeConfidences); each mixed with the outlier's flat emission.
   const IdentifyResult& result = identified.result_;
   const double largest = identified.largest_log_likelihood_;
   const bool explained = largest > -std::numeric_limits<double>::infinity();

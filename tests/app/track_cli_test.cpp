@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -256,6 +257,22 @@ TEST(TrackCliTest, StandardInputIsAnsweredAsItArrives) {
   EXPECT_EQ(smoother.Lines(3, 60), 3u);
 }
 
+// Uniform noise given in C takes a window too, its mean's Gaussian errors drawn in C: with the
+// sensor frame at C, the same bounds given as `bounds_C` and as `bounds` are the same sensor, and
+// the records are the same bytes.
+TEST(TrackCliTest, AWindowTakesBoundsGivenInC) {
+  const std::string input = Sequence();
+  const std::string in_c = WriteTestFile(
+      "sensor-bounds-c.json",
+      R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
+          "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
+  const std::string by_c =
+      RunOk({"identify", Library(), "--sensor", in_c, "--input", input, "--track", "--window", "3", "--lag", "2"});
+  EXPECT_EQ(std::count(by_c.begin(), by_c.end(), '\n'), 120);
+  EXPECT_EQ(by_c, RunOk({"identify", Library(), "--sensor", kSensor, "--input", input, "--track", "--window", "3",
+                         "--lag", "2"}));
+}
+
 TEST(TrackCliTest, RefusesBadTrackingOptions) {
   const std::string input = Sequence();
   for (const auto& [option, value, message] :
@@ -291,13 +308,6 @@ TEST(TrackCliTest, RefusesBadTrackingOptions) {
                         {"--lag needs --track"}));
   EXPECT_TRUE(FailsWith({"identify", Library(), "--sensor", kSensor, "--input", input, "--window", "3"},
                         {"--window needs --track"}));
-  // Uniform noise given in C takes a window too: the mean's Gaussian noise has its standard
-  // deviations in C.
-  const std::string in_c = WriteTestFile(
-      "sensor-bounds-c.json",
-      R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "translation": [0, 0, 0],
-          "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})");
-  EXPECT_FALSE(RunOk({"identify", Library(), "--sensor", in_c, "--input", input, "--track", "--window", "3"}).empty());
   EXPECT_TRUE(FailsWith(Track({"--method", "paper"}, input), {"--track", "specific method"}));
   EXPECT_TRUE(FailsWith(Track({"--switch-rate", "1e-300", "--jump-share", "1e-30"}, input), {"too small"}));
   RunOk(Track({"--outlier-probability", "1e-320"}, input));  // a subnormal is a number

@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <functional>
 #include <limits>
-#include <memory>
 #include <new>
 #include <optional>
 #include <random>
@@ -89,7 +88,7 @@ Eigen::VectorXd Emission(const IdentifyResult& single, double delta) {
 
 // Readings of `formation` (its index in `library`), simulated with light loads.
 std::vector<Wrench> Readings(const Library& library, std::size_t formation, int count, std::uint64_t seed,
-                             double min_force = 0.5, double max_force = 5) {
+                             double min_force = 0.5, double max_force = 5, const SensorModel& sensor = PlateSensor()) {
   std::vector<ContactFormation> formations;
   for (const CompiledFormation& f : library.formations()) formations.push_back(f.formation);
   SimulationOptions options;
@@ -99,15 +98,15 @@ std::vector<Wrench> Readings(const Library& library, std::size_t formation, int 
   options.max_normal_force = max_force;
   options.formations = {formation};
   std::vector<Wrench> readings;
-  for (const SimulatedReading& r : Simulate(formations, PlateSensor(), options)) readings.push_back(r.reading_S);
+  for (const SimulatedReading& r : Simulate(formations, sensor, options)) readings.push_back(r.reading_S);
   return readings;
 }
 
 // A short sequence over the three formations: two of each, in turn.
-std::vector<Wrench> ShortSequence() {
+std::vector<Wrench> ShortSequence(const SensorModel& sensor = PlateSensor()) {
   std::vector<Wrench> readings;
   for (std::size_t f = 0; f < 3; ++f) {
-    for (const Wrench& w : Readings(ThreeFormations(), f, 2, 10 + f)) readings.push_back(w);
+    for (const Wrench& w : Readings(ThreeFormations(), f, 2, 10 + f, 0.5, 5, sensor)) readings.push_back(w);
   }
   return readings;
 }
@@ -327,12 +326,26 @@ TEST(TrackerTest, RefusesBadOptionsAndThePaperMethod) {
   EXPECT_TRUE(ThrowsErrorWith([&] { Tracker tracker(paper_identifier); }, {"specific method"}));
 }
 
-// A sensor with uniform noise, and the sensor with Gaussian noise of the same covariance that
-// the mean of a window of its readings has: standard deviations b/√3 for bounds ±b (in the sensor
-// frame, or in C for bounds_C). A Gaussian sensor is its own.
+// The window's sensors: the plate's (uniform and Gaussian noise, S = C), and uniform noise of the
+// same bounds given in a turned and shifted sensor frame (bounds) or in C (bounds_C), so that the
+// Gaussian errors of the mean are drawn in the frame the bounds are given in.
+SensorModel WindowSensor(const std::string& name) {
+  if (name == "uniform" || name == "gaussian") return LoadSensorModel(testing::kPlateDir + "/sensor-" + name + ".json");
+  const std::string bounds = name == "turned_bounds" ? "bounds" : "bounds_C";
+  return LoadSensorModel(testing::WriteTestFile(
+      "sensor-" + name + ".json",
+      R"({"format": "cfid-sensor/1", "rotation": [[0, -1, 0], [1, 0, 0], [0, 0, 1]], "translation": [0.5, -0.25, 2],
+          ")" + bounds + R"(": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})"));
+}
+
+// The sensor with Gaussian noise of the covariance that the mean of a window of `sensor`'s
+// readings has, and readings of it: for uniform noise within bounds ±b, standard deviations b/√3
+// in the sensor frame; for bounds given in C, in C, so a sensor whose frame is C (readings then
+// in C). A Gaussian sensor is its own.
 SensorModel GaussianOfTheSameCovariance(const SensorModel& sensor) {
   if (sensor.sigma.has_value()) return sensor;
   SensorModel gaussian = sensor;
+  if (!sensor.bounds_S.has_value()) gaussian.frame = SensorFrame();
   gaussian.sigma = (sensor.bounds_S.has_value() ? *sensor.bounds_S : sensor.box.half_widths()) / std::sqrt(3.0);
   return gaussian;
 }
@@ -340,46 +353,58 @@ SensorModel GaussianOfTheSameCovariance(const SensorModel& sensor) {
 // With a window of W readings, the emission of reading t is the likelihood of the mean of the
 // last m = min(t + 1, W) readings under Gaussian noise of the sensor's covariance (that of an
 // Identifier built with that noise, at √m times the mean), raised to 1/m; the recursion is the
-// same. Twelve readings with W = 4: the window fills, then slides (its sum recomputed at every
-// fourth reading, updated in between). For uniform noise in the sensor frame and in C, and for
-// Gaussian noise.
+// same. Thirty readings with W = 4: the window fills, then slides (its sum recomputed at every
+// fourth reading, updated in between).
 class WindowedTrackerTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WindowedTrackerTest, AWindowEmitsTheTemperedGaussianLikelihoodOfItsMean) {
-  const SensorModel sensor = GetParam() == "bounds_C"
-                                 ? LoadSensorModel(testing::WriteTestFile(
-                                       "sensor-bounds-c.json",
-                                       R"({"format": "cfid-sensor/1", "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
-                                           "translation": [0, 0, 0],
-                                           "bounds_C": [0.0445, 0.0445, 0.0445, 1.356, 1.356, 1.356]})"))
-                                 : LoadSensorModel(testing::kPlateDir + "/sensor-" + GetParam() + ".json");
+  const SensorModel sensor = WindowSensor(GetParam());
   const Identifier identifier(ThreeFormations(), {}, sensor);
   const SensorModel gaussian = GaussianOfTheSameCovariance(sensor);
   ASSERT_LE((NoiseCovariance(gaussian) - NoiseCovariance(sensor)).norm(), 1e-12 * NoiseCovariance(sensor).norm());
   const Identifier model(ThreeFormations(), {}, gaussian);
+  // The same cones in the same metric: the same solid angles (to rounding; a difference here,
+  // not in the kernel, would explain a failure below).
+  ASSERT_EQ(model.cone_count(), identifier.cone_count());
+  for (std::size_t c = 0; c < model.cone_count(); ++c) {
+    const double fraction = identifier.cone_solid_angle(c).fraction;
+    ASSERT_NEAR(model.cone_solid_angle(c).fraction, fraction, 1e-12 * fraction) << identifier.cone_name(c);
+  }
   TrackOptions options;
   options.switch_rate = 0.2;
   options.jump_share = 0.3;
   options.window = 4;
   Tracker tracker(identifier, options);
   const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
-  std::vector<Wrench> readings = ShortSequence();
-  for (const Wrench& w : Readings(ThreeFormations(), 1, 6, 20)) readings.push_back(w);
+  std::vector<Wrench> readings = ShortSequence(sensor);
+  for (const Wrench& w : Readings(ThreeFormations(), 1, 6, 20, 0.5, 5, sensor)) readings.push_back(w);
+  // Then readings no contact can produce (a load pulling where the contacts push): windows that
+  // no cone explains at all take the closed form's confidences, as a single reading does.
+  for (int k = 0; k < 5; ++k) readings.push_back(-readings[2]);
   Workspace single(identifier), window(model);
   Eigen::VectorXd expected = Eigen::VectorXd::Constant(3, 1.0 / 3);
+  int unexplained = 0;
   for (std::size_t t = 0; t < readings.size(); ++t) {
     const std::size_t m = std::min<std::size_t>(t + 1, 4);
     Wrench sum = Wrench::Zero();
     for (std::size_t k = t + 1 - m; k <= t; ++k) sum += readings[k];
-    const IdentifyResult& mean = Identify(model, window, sum / std::sqrt(static_cast<double>(m)), t);
-    double largest = -std::numeric_limits<double>::infinity();
-    for (const HypothesisResult& r : mean.ranked) largest = std::max(largest, *r.log_likelihood);
-    ASSERT_GT(largest, -std::numeric_limits<double>::infinity()) << "reading " << t;
+    // The model's readings are in its own frame (C for bounds given in C).
+    const Wrench scaled = sum / std::sqrt(static_cast<double>(m));
+    const bool in_c = !sensor.bounds_S.has_value() && !sensor.sigma.has_value();
+    const IdentifyResult& mean = Identify(model, window, in_c ? sensor.frame.ToC(scaled) : scaled, t);
+    double largest = -std::numeric_limits<double>::infinity(), top = 0;
+    for (const HypothesisResult& r : mean.ranked) {
+      largest = std::max(largest, *r.log_likelihood);
+      top = std::max(top, *r.confidence);
+    }
+    const bool explained = largest > -std::numeric_limits<double>::infinity();
+    unexplained += !explained;
     Eigen::VectorXd e(3);
     for (const HypothesisResult& r : mean.ranked) {
+      const double tempered = explained ? std::exp((*r.log_likelihood - largest) / static_cast<double>(m))
+                                        : std::pow(*r.confidence / top, 1 / static_cast<double>(m));
       e[static_cast<Eigen::Index>(r.hypothesis)] =
-          (1 - options.outlier_probability) * std::exp((*r.log_likelihood - largest) / static_cast<double>(m)) +
-          options.outlier_probability;
+          (1 - options.outlier_probability) * tempered + options.outlier_probability;
     }
     expected = (t == 0 ? expected : Eigen::VectorXd(T.transpose() * expected)).cwiseProduct(e);
     expected /= expected.sum();
@@ -393,6 +418,8 @@ TEST_P(WindowedTrackerTest, AWindowEmitsTheTemperedGaussianLikelihoodOfItsMean) 
     EXPECT_EQ(result->single->ranked.front().hypothesis, own.ranked.front().hypothesis);
     EXPECT_EQ(result->single->ranked.front().confidence, own.ranked.front().confidence);
   }
+  EXPECT_GE(unexplained, 2);
+  EXPECT_LT(unexplained, 5);  // the first of them still averaged with readings that are explained
   // Reset empties the window: the sequence again gives the same answers.
   tracker.Reset();
   Tracker fresh(identifier, options);
@@ -435,7 +462,34 @@ TEST(TrackerTest, ARefusedWindowLeavesTheStateAndTheCallersIdentification) {
   EXPECT_TRUE(ThrowsErrorWith([&] { plain.CheckReading(huge); }, {"fz is out of range (", "1e+12 error-box"}));
 }
 
-INSTANTIATE_TEST_SUITE_P(Sensors, WindowedTrackerTest, ::testing::Values("uniform", "bounds_C", "gaussian"));
+INSTANTIATE_TEST_SUITE_P(Sensors, WindowedTrackerTest,
+                         ::testing::Values("uniform", "gaussian", "turned_bounds", "turned_bounds_C"));
+
+// A reading that no cone explains (no sample of the noise set reaches any cone) has no
+// likelihoods: its emission is the closed form that its single-reading confidences come from,
+// scaled so that the largest is 1, and the tracked case is the single reading's `none`.
+TEST(TrackerTest, AReadingNoConeExplainsEmitsItsClosedForm) {
+  const Identifier identifier(ThreeFormations(), {}, PlateSensor());
+  Tracker tracker(identifier);
+  const Wrench pull = -ShortSequence()[2];  // a load where the contacts can only push
+  const TrackResult* result = tracker.Update(pull);
+  ASSERT_NE(result, nullptr);
+  double top = 0;
+  for (const HypothesisResult& r : result->single->ranked) {
+    ASSERT_EQ(*r.log_likelihood, -std::numeric_limits<double>::infinity());
+    top = std::max(top, *r.confidence);
+  }
+  const double delta = tracker.options().outlier_probability;
+  Eigen::VectorXd expected(3);
+  for (const HypothesisResult& r : result->single->ranked) {
+    expected[static_cast<Eigen::Index>(r.hypothesis)] = (1 - delta) * *r.confidence / top + delta;
+  }
+  expected /= expected.sum();  // from the uniform start
+  for (int x = 0; x < 3; ++x) EXPECT_NEAR(result->confidence[x], expected[x], 1e-12) << "formation " << x;
+  EXPECT_GT(expected.maxCoeff() - expected.minCoeff(), 1e-3);  // the closed form tells them apart
+  EXPECT_EQ(result->single->identify_case, IdentifyCase::kNone);
+  EXPECT_EQ(result->identify_case, IdentifyCase::kNone);
+}
 
 TEST(TrackerTest, RefusesAWindowOutOfRange) {
   const Identifier identifier(ThreeFormations(), {}, PlateSensor());

@@ -296,8 +296,9 @@ class Identifier {
   struct Component {
     std::string name;
     WeightedHull noise_hull;  // the hull in the whitened noise metric
-    // Its face form for the samples of F whose projection onto the hull is in the cone (Gaussian
-    // noise, and every cone for Noise::kGaussian).
+    // Its face form for the samples of F whose projection onto the hull is in the cone: every
+    // cone under Gaussian noise (the sensor's, or Noise::kGaussian), and a full-dimensional cone
+    // under bounded noise.
     BatchedFaceForm projected;
     // Bounded noise, a lower-dimensional cone: the slice of the error box by its hull.
     HullSlice slice;
@@ -320,9 +321,10 @@ class Identifier {
     std::vector<MixtureTerm> mixture;     // its prior (specific)
     std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
-  // log p(reading | cone c) up to the prior density's part: from the share of the noise set
-  // (Gaussian noise, full-dimensional cones) or of the ball of hull points (bounded noise) that
-  // the cone explains; -infinity when it explains none.
+  // log p(reading | cone c) up to the prior density's part, under `noise` (Noise::kGaussian
+  // counts gaussian_errors_ for a sensor with uniform noise, else noise_): from the share of the
+  // noise set (Gaussian noise, full-dimensional cones) or of the ball of hull points (bounded
+  // noise) that the cone explains; -infinity when it explains none.
   [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, Noise noise,
                                           Workspace& workspace) const;
   void BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
@@ -341,10 +343,11 @@ class Identifier {
   // of any error box by a hull through its reading's projection (radius sqrt 18 whitened).
   std::vector<MonteCarloSet> hull_balls_;
   bool gaussian_noise_ = false;
-  // The largest whitened norm of a sample of noise_ (and of gaussian_errors_), and the hull
-  // balls' radius: no sample reaches a cone farther than that from the reading (with no hull
-  // ball, 0).
+  // The largest whitened norm of a sample of noise_, and the hull balls' radius: no sample
+  // reaches a cone farther than that from the reading (with no hull ball, 0).
   double noise_reach_ = 0;
+  // The largest whitened norm of a sample of the Gaussian errors (gaussian_errors_, or noise_
+  // when the sensor's noise is Gaussian).
   double gaussian_reach_ = 0;
   double hull_ball_reach_ = 0;
   double dominant_share_ = kDefaultDominantShare;  // the library's

@@ -166,8 +166,8 @@ class Tracker {
   // the likelihoods of its window's mean under Gaussian noise.
   void Emit(Eigen::VectorXd& e);
   // e from the log likelihoods in `identified` (Identifier::ComputeLogLikelihoods, or a whole
-  // identification; the confidences where no cone explains any sample) raised to `power`, scaled so that the largest is 1, each mixed with the
-  // outlier's flat emission.
+  // identification; the confidences where no cone explains any sample) raised to `power`,
+  // scaled so that the largest is 1, each mixed with the outlier's flat emission.
   void EmitFrom(const Workspace& identified, double power, Eigen::VectorXd& e) const;
   // prediction = T^T p: one step of the chain from distribution p (p and prediction apart from
   // scratch_).
