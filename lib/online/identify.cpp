@@ -289,7 +289,6 @@ void Identifier::BuildSpecificModel(const Nesting& nesting, const std::vector<Co
     reach = std::sqrt((errors.transpose() * noise_weight_).cwiseProduct(errors.transpose()).rowwise().sum().maxCoeff());
   };
   draw_errors(sensor_, noise_, noise_reach_);
-  gaussian_reach_ = noise_reach_;
   if (!gaussian_noise_) {
     // Standard deviations b/√3 where the noise is uniform within ±b: in the sensor frame when the
     // bounds are given there, else in C.
@@ -438,14 +437,12 @@ void Identifier::IdentifyPaper(Workspace& workspace, const Wrench& g_hat_S,
   }
 }
 
-double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, Noise noise,
-                                      Workspace& workspace) const {
+double Identifier::LogNoiseLikelihood(const Component& c, const Wrench& g, const MonteCarloSet& errors,
+                                      bool gaussian, Workspace& workspace) const {
   const int k = c.noise_hull.dimension();
-  const bool gaussian = gaussian_noise_ || noise == Noise::kGaussian;
   Eigen::Index count, points;
   double log_measure;
   if (gaussian || k == 6) {
-    const MonteCarloSet& errors = gaussian_noise_ || noise == Noise::kSensor ? noise_ : gaussian_errors_;
     count = c.projected.CountContained(errors, g, workspace.scratch_);
     points = errors.size();
     log_measure = gaussian ? LogGaussianDensity(6 - k, c.noise_hull.Distance(g)) : 0.0;
@@ -477,8 +474,11 @@ void Identifier::SolveFit(Workspace& workspace, HypothesisResult& r, bool bounde
 
 void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g, Noise noise) const {
   workspace.reading_ = g;
+  // The noise set and its reach: the sensor's own, unless a uniform sensor's Gaussian one.
   const bool gaussian = gaussian_noise_ || noise == Noise::kGaussian;
-  const double reach = noise == Noise::kSensor ? noise_reach_ : gaussian_reach_;
+  const bool own = gaussian_noise_ || noise == Noise::kSensor;
+  const MonteCarloSet& errors = own ? noise_ : gaussian_errors_;
+  const double reach = own ? noise_reach_ : gaussian_reach_;
   const double norm = std::sqrt(g.dot(noise_weight_ * g));
   const double minus_infinity = -std::numeric_limits<double>::infinity();
   // Each cone's likelihood (docs/identification.md): under Gaussian noise the share of the noise
@@ -503,7 +503,7 @@ void Identifier::ComputeLogLikelihoods(Workspace& workspace, const Wrench& g, No
       if (k < hypotheses_.size()) workspace.d_noise_bound_[k] = std::sqrt(to_hull * to_hull + within * within);
     }
     workspace.component_log_likelihood_[k] =
-        reachable ? LogNoiseLikelihood(c, g, noise, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm)
+        reachable ? LogNoiseLikelihood(c, g, errors, gaussian, workspace) + c.log_density + LogRadialDensity(c.noise_hull.dimension(), norm)
                   : minus_infinity;
   }
   auto& ranked = workspace.result_.ranked;

@@ -129,8 +129,7 @@ void Tracker::Propagate(const Eigen::VectorXd& v, Eigen::VectorXd& back) const {
 }
 
 void Tracker::CheckReading(const Wrench& g_hat_S) const {
-  identifier_.CheckReading(g_hat_S);
-  if (options_.window > 1) identifier_.CheckReadingIn(g_hat_S, options_.window);
+  identifier_.CheckReadingIn(g_hat_S, options_.window);
 }
 
 const TrackResult* Tracker::Update(const Wrench& g_hat_S) {

@@ -321,12 +321,12 @@ class Identifier {
     std::vector<MixtureTerm> mixture;     // its prior (specific)
     std::vector<std::size_t> containers;  // hypotheses whose cones strictly contain its
   };
-  // log p(reading | cone c) up to the prior density's part, under `noise` (Noise::kGaussian
-  // counts gaussian_errors_ for a sensor with uniform noise, else noise_): from the share of the
-  // noise set (Gaussian noise, full-dimensional cones) or of the ball of hull points (bounded
-  // noise) that the cone explains; -infinity when it explains none.
-  [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, Noise noise,
-                                          Workspace& workspace) const;
+  // log p(reading | cone c) up to the prior density's part, with `errors` the noise set (noise_,
+  // or for Noise::kGaussian under uniform noise gaussian_errors_) and `gaussian` whether it is
+  // Gaussian: from the share of the noise set (Gaussian noise, full-dimensional cones) or of the
+  // ball of hull points (bounded noise) that the cone explains; -infinity when it explains none.
+  [[nodiscard]] double LogNoiseLikelihood(const Component& c, const Wrench& g, const MonteCarloSet& errors,
+                                          bool gaussian, Workspace& workspace) const;
   void BuildSpecificModel(const Nesting& nesting, const std::vector<ContactFormation>& uncompiled,
                           const Library& library);
 
@@ -346,8 +346,7 @@ class Identifier {
   // The largest whitened norm of a sample of noise_, and the hull balls' radius: no sample
   // reaches a cone farther than that from the reading (with no hull ball, 0).
   double noise_reach_ = 0;
-  // The largest whitened norm of a sample of the Gaussian errors (gaussian_errors_, or noise_
-  // when the sensor's noise is Gaussian).
+  // The largest whitened norm of a sample of gaussian_errors_.
   double gaussian_reach_ = 0;
   double hull_ball_reach_ = 0;
   double dominant_share_ = kDefaultDominantShare;  // the library's
