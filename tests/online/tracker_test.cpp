@@ -174,6 +174,53 @@ TEST(TrackerTest, SparseTransitionsAreTheDenseMatrix) {
   }
 }
 
+// The smoother's backward steps over the same generated set (formations of 0 to many neighbours,
+// so that the sums over neighbours run in several passes), against dense forward-backward.
+TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
+  const Identifier identifier(testing::PegLibrary(), {}, LoadSensorModel(testing::kPegDir + "/sensor-uniform.json"));
+  std::size_t fewest = identifier.size(), most = 0;
+  for (std::size_t i = 0; i < identifier.size(); ++i) {
+    fewest = std::min(fewest, identifier.neighbours().neighbours(i).size());
+    most = std::max(most, identifier.neighbours().neighbours(i).size());
+  }
+  ASSERT_LT(fewest + 2, most);
+  TrackOptions options;
+  options.switch_rate = 0.05;
+  options.lag = 3;
+  Tracker tracker(identifier, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  std::vector<ContactFormation> formations;
+  for (const CompiledFormation& f : testing::PegLibrary().formations()) formations.push_back(f.formation);
+  SimulationOptions simulation;
+  simulation.trials = 12;
+  simulation.seed = 6;
+  std::vector<Wrench> readings;
+  for (const SimulatedReading& r : Simulate(formations, identifier.sensor(), simulation)) readings.push_back(r.reading_S);
+  // The emissions from a filter without lag, then forward-backward densely.
+  TrackOptions no_lag = options;
+  no_lag.lag = 0;
+  Tracker filter(identifier, no_lag);
+  std::vector<Eigen::VectorXd> e, alpha;
+  for (const Wrench& w : readings) {
+    e.push_back(Emission(*filter.Update(w)->single, options.outlier_probability));
+    alpha.push_back(alpha.empty() ? Eigen::VectorXd(e.back() / static_cast<double>(e.back().size()))
+                                  : Eigen::VectorXd((T.transpose() * alpha.back()).cwiseProduct(e.back())));
+    alpha.back() /= alpha.back().sum();
+  }
+  auto check = [&](const TrackResult* result, std::size_t last) {
+    ASSERT_NE(result, nullptr);
+    Eigen::VectorXd beta = Eigen::VectorXd::Ones(T.rows());
+    for (std::size_t k = last; k > result->index; --k) beta = T * e[k].cwiseProduct(beta);
+    const Eigen::VectorXd gamma = alpha[result->index].cwiseProduct(beta);
+    EXPECT_LT((result->confidence - gamma / gamma.sum()).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
+  };
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult* result = tracker.Update(readings[t]);
+    if (t >= 3) check(result, t);
+  }
+  while (const TrackResult* result = tracker.Flush()) check(result, readings.size() - 1);
+}
+
 // With lag L the answer for reading t is forward-backward over readings 0..t+L; at the end the
 // flushed answers use every reading there is.
 TEST(TrackerTest, TheFixedLagSmootherIsForwardBackward) {
