@@ -803,17 +803,25 @@ FaceForm ComputeFaceForm(const ContactFormation& formation, Arithmetic arithmeti
              : FloatingFaceForm(formation.name(), MakeSpanForm(formation).generators);
 }
 
-FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant, double share) {
+namespace {
+
+// The directions in which a formation's cone is thin by rounding only (RoundingDirections), which
+// its dominant-contact cones share: each lies in the formation's cone and spans its hull.
+std::vector<RationalVector6> FormationThinDirections(const ContactFormation& formation) {
+  const std::vector<RationalVector6> own = ExactGenerators(formation);
+  return RoundingDirections(formation, own, ExactRank(own));
+}
+
+FaceForm DominantFaceForm(const ContactFormation& formation, std::size_t dominant, double share,
+                          const std::vector<RationalVector6>& thin) {
   const SpanForm span = MakeDominantSpanForm(formation, dominant, share);
   const std::string name = "the dominant-contact cone of contact " + std::to_string(dominant) + " of '" +
                            formation.name() + "'";
   const std::vector<RationalVector6> generators = ExactDominantGenerators(formation, dominant, share);
-  // The dominant-contact cone lies in its formation's cone and spans its hull: where that is thin
-  // by rounding only, so is this one, flattened the same way (OnlineFaceForm).
-  const std::vector<RationalVector6> own = ExactGenerators(formation);
-  std::vector<RationalVector6> thin = RoundingDirections(formation, own, ExactRank(own));
+  // Where the formation's hull is thin by rounding only, so is this one's, flattened the same way
+  // (OnlineFaceForm).
   if (!thin.empty()) {
-    return internal::ToFaceForm(CertifiedOrExactRows(name, Flatten(generators, std::move(thin)), ContactStarts(formation)));
+    return internal::ToFaceForm(CertifiedOrExactRows(name, Flatten(generators, thin), ContactStarts(formation)));
   }
   try {
     // A sliver (the other contacts scaled by the share) can look lower-dimensional to the
@@ -825,6 +833,20 @@ FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t 
     // The floating result failed its check: the exact face form decides.
   }
   return internal::ToFaceForm(CertifiedOrExactRows(name, generators, ContactStarts(formation)));
+}
+
+}  // namespace
+
+FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant, double share) {
+  return DominantFaceForm(formation, dominant, share, FormationThinDirections(formation));
+}
+
+std::vector<FaceForm> ComputeDominantFaceForms(const ContactFormation& formation, double share) {
+  std::vector<FaceForm> faces;
+  if (formation.contacts().size() < 2) return faces;
+  const std::vector<RationalVector6> thin = FormationThinDirections(formation);
+  for (std::size_t c = 0; c < formation.contacts().size(); ++c) faces.push_back(DominantFaceForm(formation, c, share, thin));
+  return faces;
 }
 
 }  // namespace cfid

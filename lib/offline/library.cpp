@@ -427,9 +427,7 @@ void FormationShare::Compile(const ContactFormation& formation, std::size_t inde
       rows = internal::ExactFaceRows(formation, internal::ExactMethod::kAuto);
     }
     face = rows.has_value() ? internal::OnlineFaceForm(formation, *rows) : ComputeFaceForm(formation, options.arithmetic);
-    for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
-      dominant.push_back(ComputeDominantFaceForm(formation, c, options.dominant_share));
-    }
+    dominant = ComputeDominantFaceForms(formation, options.dominant_share);
   } catch (const Error& e) {
     // cddlib's failures do not know the formation; a compile of many must say which one failed.
     throw Error("hypothesis " + Printable(formation.name()) + ": " + e.what());

@@ -155,9 +155,7 @@ Identifier::Identifier(const Library& library, const std::vector<ContactFormatio
     if (compiled == nullptr && options.method == IdentifyMethod::kSpecific) {
       rows.push_back(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto));
       own_face = internal::OnlineFaceForm(formation, *rows.back());
-      for (std::size_t c = 0; formation.contacts().size() >= 2 && c < formation.contacts().size(); ++c) {
-        dominant.push_back(ComputeDominantFaceForm(formation, c, dominant_share_));
-      }
+      dominant = ComputeDominantFaceForms(formation, dominant_share_);
       converted.push_back(CompiledFormation{formation, span, *own_face, Arithmetic::kExact, dominant});
     }
     const FaceForm* face = compiled != nullptr ? &compiled->face : own_face ? &*own_face : nullptr;

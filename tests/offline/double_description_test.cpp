@@ -18,6 +18,7 @@
 #include "cfid/online/lp.hpp"
 #include "offline/exact_face_form.hpp"
 #include "support/eigen_compare.hpp"
+#include "support/evaluation_sets.hpp"
 #include "support/random_formations.hpp"
 #include "support/test_files.hpp"
 
@@ -443,6 +444,34 @@ TEST(DoubleDescriptionTest, DominantContactConesHaveTheirFormationsDimension) {
     return;
   }
   FAIL() << name << " is not generated";
+}
+
+// The per-formation call is the per-contact one for each contact, bit for bit: on generated
+// formations, the paper's face-face and two contacts at one point to 1 ulp (thin by rounding, so
+// flattened along the formation's shared directions); none for one contact.
+TEST(DoubleDescriptionTest, DominantFaceFormsAreEachContactsInOrder) {
+  std::vector<ContactFormation> formations = {ContactFormation(
+      "one point", {PointContact(Vector3(0.1, 0.7, 0.3), Vector3(0, 0, 1), 0.5, 4),
+                    PointContact(Vector3(std::nextafter(0.1, 1.0), 0.7, 0.3), Vector3(0, 1, 1).normalized(), 0.5, 4)})};
+  for (const GeneratedFormation& g :
+       Hypothesize(LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json")).formations) {
+    if (g.formation.contacts().size() >= 2 && formations.size() < 4) formations.push_back(g.formation);
+  }
+  for (const ContactFormation& f : testing::PlateHypotheses()) {
+    if (f.name() == "face-face") formations.push_back(f);
+  }
+  ASSERT_EQ(formations.size(), 5u);
+  for (const ContactFormation& formation : formations) {
+    const std::vector<FaceForm> all = ComputeDominantFaceForms(formation, kDefaultDominantShare);
+    ASSERT_EQ(all.size(), formation.contacts().size()) << formation.name();
+    for (std::size_t c = 0; c < all.size(); ++c) {
+      const FaceForm one = ComputeDominantFaceForm(formation, c, kDefaultDominantShare);
+      EXPECT_EQ(all[c].inequalities(), one.inequalities()) << formation.name() << ", contact " << c;
+      EXPECT_EQ(all[c].equalities(), one.equalities()) << formation.name() << ", contact " << c;
+    }
+  }
+  const ContactFormation alone("alone", {formations.back().contacts().front()});
+  EXPECT_TRUE(ComputeDominantFaceForms(alone, kDefaultDominantShare).empty());
 }
 
 // Three contacts on one line in the user's geometry, their coordinates rounded to doubles so

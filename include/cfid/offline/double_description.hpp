@@ -3,6 +3,8 @@
 /// Span form to face form (paper section 5.2, steps 1–3, eqs. 45–47) by the double description
 /// method (cddlib), exact by default.
 
+#include <vector>
+
 #include "cfid/model/cone.hpp"
 #include "cfid/model/contact.hpp"
 
@@ -44,5 +46,11 @@ enum class Arithmetic {
 /// @throws cfid::Error as MakeDominantSpanForm does.
 [[nodiscard]] FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant,
                                                double share);
+
+/// ComputeDominantFaceForm for every contact of `formation`, in order (none for a formation of
+/// one contact, which is its own contact's cone), with the work that depends on the formation
+/// alone (its exact rank and the directions in which it is thin by rounding) done once.
+/// @throws cfid::Error as ComputeDominantFaceForm does.
+[[nodiscard]] std::vector<FaceForm> ComputeDominantFaceForms(const ContactFormation& formation, double share);
 
 }  // namespace cfid
