@@ -446,9 +446,10 @@ TEST(DoubleDescriptionTest, DominantContactConesHaveTheirFormationsDimension) {
   FAIL() << name << " is not generated";
 }
 
-// The per-formation call is the per-contact one for each contact, bit for bit: on generated
-// formations, the paper's face-face and two contacts at one point to 1 ulp (thin by rounding, so
-// flattened along the formation's shared directions); none for one contact.
+// The per-formation call gives each contact's face form as the per-contact call does, in order:
+// on generated formations, the paper's face-face, and two contacts at one point to 1 ulp, whose
+// hull is thin by rounding (their dominant-contact cones are flattened to that point's
+// 3 dimensions); none for a formation of one contact.
 TEST(DoubleDescriptionTest, DominantFaceFormsAreEachContactsInOrder) {
   std::vector<ContactFormation> formations = {ContactFormation(
       "one point", {PointContact(Vector3(0.1, 0.7, 0.3), Vector3(0, 0, 1), 0.5, 4),
@@ -469,6 +470,9 @@ TEST(DoubleDescriptionTest, DominantFaceFormsAreEachContactsInOrder) {
       EXPECT_EQ(all[c].inequalities(), one.inequalities()) << formation.name() << ", contact " << c;
       EXPECT_EQ(all[c].equalities(), one.equalities()) << formation.name() << ", contact " << c;
     }
+  }
+  for (const FaceForm& face : ComputeDominantFaceForms(formations.front(), kDefaultDominantShare)) {
+    EXPECT_EQ(face.dimension(), 3);
   }
   const ContactFormation alone("alone", {formations.back().contacts().front()});
   EXPECT_TRUE(ComputeDominantFaceForms(alone, kDefaultDominantShare).empty());

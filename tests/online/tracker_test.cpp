@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <new>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <thread>
@@ -174,8 +175,9 @@ TEST(TrackerTest, SparseTransitionsAreTheDenseMatrix) {
   }
 }
 
-// The smoother's backward steps over the same generated set (formations of 0 to many neighbours,
-// so that the sums over neighbours run in several passes), against dense forward-backward.
+// The smoother's backward steps over the same generated set (formations with from few to many
+// neighbours), against dense forward-backward: each answer for reading t - 3 after reading t, and
+// the last three at the end.
 TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
   const Identifier identifier(testing::PegLibrary(), {}, LoadSensorModel(testing::kPegDir + "/sensor-uniform.json"));
   std::size_t fewest = identifier.size(), most = 0;
@@ -214,11 +216,24 @@ TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
     const Eigen::VectorXd gamma = alpha[result->index].cwiseProduct(beta);
     EXPECT_LT((result->confidence - gamma / gamma.sum()).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
   };
+  std::vector<std::size_t> answered;
   for (std::size_t t = 0; t < readings.size(); ++t) {
     const TrackResult* result = tracker.Update(readings[t]);
-    if (t >= 3) check(result, t);
+    if (t < 3) {
+      EXPECT_EQ(result, nullptr);
+      continue;
+    }
+    check(result, t);
+    answered.push_back(result->index);
+    EXPECT_EQ(result->index, t - 3);
   }
-  while (const TrackResult* result = tracker.Flush()) check(result, readings.size() - 1);
+  while (const TrackResult* result = tracker.Flush()) {
+    check(result, readings.size() - 1);
+    answered.push_back(result->index);
+  }
+  std::vector<std::size_t> every(readings.size());
+  std::iota(every.begin(), every.end(), 0);
+  EXPECT_EQ(answered, every);
 }
 
 // With lag L the answer for reading t is forward-backward over readings 0..t+L; at the end the

@@ -47,10 +47,11 @@ enum class Arithmetic {
 [[nodiscard]] FaceForm ComputeDominantFaceForm(const ContactFormation& formation, std::size_t dominant,
                                                double share);
 
-/// ComputeDominantFaceForm for every contact of `formation`, in order (none for a formation of
-/// one contact, which is its own contact's cone), with the work that depends on the formation
-/// alone (its exact rank and the directions in which it is thin by rounding) done once.
-/// @throws cfid::Error as ComputeDominantFaceForm does.
+/// ComputeDominantFaceForm for every contact of `formation`, in order, with the work that
+/// depends on the formation alone (its exact rank and the directions in which it is thin by
+/// rounding) done once. A formation of one contact is its own contact's cone and has none (its
+/// `share` is then not checked).
+/// @throws cfid::Error as ComputeDominantFaceForm does, for a formation of two or more contacts.
 [[nodiscard]] std::vector<FaceForm> ComputeDominantFaceForms(const ContactFormation& formation, double share);
 
 }  // namespace cfid
