@@ -175,9 +175,52 @@ TEST(TrackerTest, SparseTransitionsAreTheDenseMatrix) {
   }
 }
 
+// A Tracker of `options` (lag L >= 1) over `readings`: no answer for the first L readings, then
+// the answer for reading t - L after reading t and the last L from Flush, each reading once, every
+// posterior forward-backward over readings 0..last with the dense transition matrix and the
+// emissions of a filter without lag.
+void ExpectTheSmootherIsForwardBackward(const Identifier& identifier, const TrackOptions& options,
+                                        const std::vector<Wrench>& readings) {
+  const std::size_t lag = static_cast<std::size_t>(options.lag);
+  ASSERT_GE(lag, 1u);
+  Tracker tracker(identifier, options);
+  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
+  TrackOptions no_lag = options;
+  no_lag.lag = 0;
+  Tracker filter(identifier, no_lag);
+  std::vector<Eigen::VectorXd> e, alpha;
+  for (const Wrench& w : readings) {
+    e.push_back(Emission(*filter.Update(w)->single, options.outlier_probability));
+    alpha.push_back(alpha.empty() ? Eigen::VectorXd(e.back() / static_cast<double>(e.back().size()))
+                                  : Eigen::VectorXd((T.transpose() * alpha.back()).cwiseProduct(e.back())));
+    alpha.back() /= alpha.back().sum();
+  }
+  std::vector<std::size_t> answered;
+  auto check = [&](const TrackResult* result, std::size_t last) {
+    ASSERT_NE(result, nullptr);
+    answered.push_back(result->index);
+    Eigen::VectorXd beta = Eigen::VectorXd::Ones(T.rows());
+    for (std::size_t k = last; k > result->index; --k) beta = T * e[k].cwiseProduct(beta);
+    const Eigen::VectorXd gamma = alpha[result->index].cwiseProduct(beta);
+    EXPECT_LT((result->confidence - gamma / gamma.sum()).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
+  };
+  for (std::size_t t = 0; t < readings.size(); ++t) {
+    const TrackResult* result = tracker.Update(readings[t]);
+    if (t < lag) {
+      EXPECT_EQ(result, nullptr);
+      continue;
+    }
+    check(result, t);
+    EXPECT_EQ(result->index, t - lag);
+  }
+  while (const TrackResult* result = tracker.Flush()) check(result, readings.size() - 1);
+  std::vector<std::size_t> every(readings.size());
+  std::iota(every.begin(), every.end(), 0);
+  EXPECT_EQ(answered, every);
+}
+
 // The smoother's backward steps over the same generated set (formations with from few to many
-// neighbours), against dense forward-backward: each answer for reading t - 3 after reading t, and
-// the last three at the end.
+// neighbours), against dense forward-backward.
 TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
   const Identifier identifier(testing::PegLibrary(), {}, LoadSensorModel(testing::kPegDir + "/sensor-uniform.json"));
   std::size_t fewest = identifier.size(), most = 0;
@@ -189,8 +232,6 @@ TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
   TrackOptions options;
   options.switch_rate = 0.05;
   options.lag = 3;
-  Tracker tracker(identifier, options);
-  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
   std::vector<ContactFormation> formations;
   for (const CompiledFormation& f : testing::PegLibrary().formations()) formations.push_back(f.formation);
   SimulationOptions simulation;
@@ -198,42 +239,7 @@ TEST(TrackerTest, SparseBackwardStepsAreTheDenseMatrix) {
   simulation.seed = 6;
   std::vector<Wrench> readings;
   for (const SimulatedReading& r : Simulate(formations, identifier.sensor(), simulation)) readings.push_back(r.reading_S);
-  // The emissions from a filter without lag, then forward-backward densely.
-  TrackOptions no_lag = options;
-  no_lag.lag = 0;
-  Tracker filter(identifier, no_lag);
-  std::vector<Eigen::VectorXd> e, alpha;
-  for (const Wrench& w : readings) {
-    e.push_back(Emission(*filter.Update(w)->single, options.outlier_probability));
-    alpha.push_back(alpha.empty() ? Eigen::VectorXd(e.back() / static_cast<double>(e.back().size()))
-                                  : Eigen::VectorXd((T.transpose() * alpha.back()).cwiseProduct(e.back())));
-    alpha.back() /= alpha.back().sum();
-  }
-  auto check = [&](const TrackResult* result, std::size_t last) {
-    ASSERT_NE(result, nullptr);
-    Eigen::VectorXd beta = Eigen::VectorXd::Ones(T.rows());
-    for (std::size_t k = last; k > result->index; --k) beta = T * e[k].cwiseProduct(beta);
-    const Eigen::VectorXd gamma = alpha[result->index].cwiseProduct(beta);
-    EXPECT_LT((result->confidence - gamma / gamma.sum()).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
-  };
-  std::vector<std::size_t> answered;
-  for (std::size_t t = 0; t < readings.size(); ++t) {
-    const TrackResult* result = tracker.Update(readings[t]);
-    if (t < 3) {
-      EXPECT_EQ(result, nullptr);
-      continue;
-    }
-    check(result, t);
-    answered.push_back(result->index);
-    EXPECT_EQ(result->index, t - 3);
-  }
-  while (const TrackResult* result = tracker.Flush()) {
-    check(result, readings.size() - 1);
-    answered.push_back(result->index);
-  }
-  std::vector<std::size_t> every(readings.size());
-  std::iota(every.begin(), every.end(), 0);
-  EXPECT_EQ(answered, every);
+  ExpectTheSmootherIsForwardBackward(identifier, options, readings);
 }
 
 // With lag L the answer for reading t is forward-backward over readings 0..t+L; at the end the
@@ -243,42 +249,9 @@ TEST(TrackerTest, TheFixedLagSmootherIsForwardBackward) {
   TrackOptions options;
   options.switch_rate = 0.2;
   options.lag = 2;
-  Tracker tracker(identifier, options);
-  const Eigen::MatrixXd T = DenseTransitions(identifier.neighbours(), options);
   const std::vector<Wrench> readings = ShortSequence();
-  // Emissions from a filter without lag over the same readings.
-  Tracker filter(identifier, TrackOptions{options.switch_rate, options.jump_share, options.outlier_probability, 0});
-  std::vector<Eigen::VectorXd> e;
-  for (const Wrench& w : readings) e.push_back(Emission(*filter.Update(w)->single, options.outlier_probability));
-  auto smoothed = [&](std::size_t t, std::size_t last) {
-    std::vector<Eigen::VectorXd> alpha(last + 1);
-    for (std::size_t k = 0; k <= last; ++k) {
-      alpha[k] = (k == 0 ? Eigen::VectorXd::Constant(3, 1.0 / 3) : Eigen::VectorXd(T.transpose() * alpha[k - 1]))
-                     .cwiseProduct(e[k]);
-      alpha[k] /= alpha[k].sum();
-    }
-    Eigen::VectorXd beta = Eigen::VectorXd::Ones(3);
-    for (std::size_t k = last; k > t; --k) beta = T * e[k].cwiseProduct(beta);
-    Eigen::VectorXd gamma = alpha[t].cwiseProduct(beta);
-    return Eigen::VectorXd(gamma / gamma.sum());
-  };
-  std::vector<std::size_t> answered;
-  auto check = [&](const TrackResult* result, std::size_t last) {
-    ASSERT_NE(result, nullptr);
-    answered.push_back(result->index);
-    const Eigen::VectorXd expected = smoothed(result->index, last);
-    EXPECT_LT((result->confidence - expected).cwiseAbs().maxCoeff(), 1e-12) << "reading " << result->index;
-  };
-  for (std::size_t t = 0; t < readings.size(); ++t) {
-    const TrackResult* result = tracker.Update(readings[t]);
-    if (t < 2) {
-      EXPECT_EQ(result, nullptr);
-    } else {
-      check(result, t);
-    }
-  }
-  while (const TrackResult* result = tracker.Flush()) check(result, readings.size() - 1);
-  EXPECT_EQ(answered, (std::vector<std::size_t>{0, 1, 2, 3, 4, 5}));
+  ASSERT_EQ(readings.size(), 6u);
+  ExpectTheSmootherIsForwardBackward(identifier, options, readings);
 }
 
 // 400 light-load readings of face-face, then 400 of edge-face-x+: single readings are often
