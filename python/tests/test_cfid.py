@@ -317,3 +317,44 @@ def test_the_example_script_writes_both_plots(work):
     assert "200 readings: accuracy" in result.stdout
     for name in ("confusion.png", "reliability.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_ceiling_script_identifies_the_dwell_means(work, paper_library):
+    folder = work / "trajectory"
+    run("simulate", PAPER / "hypotheses.json", "--sensor", PLATE_SENSOR, "--trajectory", "--trials", 400,
+        "--dwell", 100, "--seed", 3, "-o", folder)
+    script = SOURCE / "scripts" / "track-ceiling.py"
+    result = subprocess.run([sys.executable, str(script), str(paper_library), str(PLATE_SENSOR), str(folder),
+                             "--caps", "1,0"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    rows = [line.split("|")[1:-1] for line in result.stdout.splitlines()[2:]]
+    assert [r[0].strip() for r in rows] == ["1", "whole dwell"]
+
+    # The uniform sensor as Gaussian of the same covariance; each dwell's running mean by a loop.
+    with open(PLATE_SENSOR) as f:
+        sensor = json.load(f)
+    sensor["sigma"] = [b / np.sqrt(3) for b in sensor["bounds"]]
+    with open(work / "gaussian.json", "w") as f:
+        json.dump(sensor, f)
+    identifier = cfid.Identifier(cfid.Library.load(str(paper_library)), cfid.load_sensor(str(work / "gaussian.json")))
+    readings = read_readings(folder / "readings.csv")
+    with open(folder / "truth.csv", newline="") as f:
+        truth = [r["name"] for r in csv.DictReader(f)]
+    scaled, total, count = [], np.zeros(6), 0
+    for t, name in enumerate(truth):
+        if t > 0 and name != truth[t - 1]:
+            total, count = np.zeros(6), 0
+        total, count = total + readings[t], count + 1
+        scaled.append(total / np.sqrt(count))
+    assert len(set(truth)) > 1  # the sequence switches, so the means restart
+    for row, inputs in zip(rows, (readings, np.array(scaled))):
+        best = np.argmax(np.nan_to_num(identifier.confidences(inputs), nan=0.0), axis=1)
+        accuracy = np.mean([identifier.names[b] == name for b, name in zip(best, truth)])
+        assert float(row[2]) == pytest.approx(accuracy, abs=5e-5)
+
+    bad = subprocess.run([sys.executable, str(script), str(paper_library), str(PLATE_SENSOR), str(folder),
+                          "--caps", "1,x"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.startswith("track-ceiling.py: error: --caps")
+    missing = subprocess.run([sys.executable, str(script), str(paper_library), str(PLATE_SENSOR), str(work / "none")],
+                             capture_output=True, text=True)
+    assert missing.returncode == 2 and len(missing.stderr.splitlines()) == 1
