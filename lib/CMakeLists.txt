@@ -18,6 +18,7 @@ add_library(cfid
   io/sensor.cpp
   offline/cdd_adapter.cpp
   offline/cdd_format.cpp
+  offline/cone_hull.cpp
   offline/double_description.cpp
   offline/exact_predicates.cpp
   offline/hypothesize.cpp

@@ -3,11 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
-#include <cstdio>
-#include <cstdlib>
-#include <iterator>
 #include <map>
-#include <new>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -15,18 +11,7 @@
 #include <vector>
 
 #include "cfid/common/error.hpp"
-
-// qhull's C headers do not declare C linkage themselves. The C++ forms of the standard headers
-// they include come first (above), so that the extern block does not open them.
-#include <cctype>
-#include <cfloat>
-#include <climits>
-#include <csetjmp>
-#include <cstring>
-#include <ctime>
-extern "C" {
-#include <libqhull_r/qhull_ra.h>
-}
+#include "common/qhull_run.hpp"
 
 namespace cfid {
 namespace {
@@ -42,59 +27,6 @@ constexpr char kQhullOptions[] = "qhull Qs";
 struct HullFacet {
   std::vector<int> vertices;
   Vector3 normal;
-};
-
-// One run of qhull, owning its state and the memory stream that takes its messages, so that
-// nothing reaches stderr and everything is freed on every path (qh_new_qhull catches its own
-// errors and returns a code; nothing here calls the qhull functions that would exit instead).
-class QhullRun {
- public:
-  QhullRun() : messages_(open_memstream(&text_, &size_)) {
-    if (messages_ == nullptr) throw std::bad_alloc();
-    qh_zero(&qh_, messages_);
-  }
-  ~QhullRun() {
-    qh_freeqhull(&qh_, !qh_ALL);
-    int long_blocks = 0;
-    int long_bytes = 0;
-    qh_memfreeshort(&qh_, &long_blocks, &long_bytes);
-    std::fclose(messages_);
-    std::free(text_);
-  }
-  QhullRun(const QhullRun&) = delete;
-  QhullRun& operator=(const QhullRun&) = delete;
-
-  // Returns qhull's exit code (qh_ERRnone on success).
-  int Run(std::vector<coordT>& coordinates) {
-    char options[sizeof kQhullOptions];
-    std::copy(std::begin(kQhullOptions), std::end(kQhullOptions), options);
-    return qh_new_qhull(&qh_, 3, static_cast<int>(coordinates.size() / 3), coordinates.data(),
-                        False, options, nullptr, messages_);
-  }
-
-  // qhull's error line (`QH6154 Qhull precision error: ...`). Precision warnings may come before
-  // it, and advice for qhull's command-line users after it.
-  std::string ErrorLine() {
-    std::fflush(messages_);
-    const std::string text(text_, size_);
-    std::string first;
-    for (std::size_t start = 0; start < text.size();) {
-      const std::size_t end = std::min(text.find('\n', start), text.size());
-      const std::string line = text.substr(start, end - start);
-      if (line.rfind("QH", 0) == 0 && line.find(" error") != std::string::npos) return line;
-      if (first.empty()) first = line;
-      start = end + 1;
-    }
-    return first.empty() ? "no message" : first;
-  }
-
-  qhT* qh() { return &qh_; }
-
- private:
-  char* text_ = nullptr;
-  std::size_t size_ = 0;
-  FILE* messages_;
-  qhT qh_;
 };
 
 std::string Field(const char* name, std::size_t i) {
@@ -133,8 +65,8 @@ std::vector<HullFacet> HullFacets(const std::vector<Vector3>& points) {
   for (const Vector3& p : points) {
     for (const double x : p) coordinates.push_back(std::ldexp(x, -exponent));
   }
-  QhullRun run;
-  const int status = run.Run(coordinates);
+  internal::QhullRun run;
+  const int status = run.Run(3, coordinates, kQhullOptions);
   CFID_THROW_UNLESS(status != qh_ERRsingular,
                     "vertices: coplanar (the polyhedron has no interior)");
   CFID_THROW_UNLESS(status == qh_ERRnone, "vertices: qhull failed: " + run.ErrorLine());

@@ -85,51 +85,6 @@ RationalFaceRows ExactDoubleDescription(const std::vector<RationalVector6>& gene
   return face;
 }
 
-void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& inequalities,
-                               RowMatrix& equalities) {
-  CFID_DEMAND(generators.cols() > 0);
-  CddLock lock;
-  const auto rows = static_cast<ddf_rowrange>(generators.cols());
-  DdfMatrixHandle input(ddf_CreateMatrix(rows, kWrenchDim + 1));
-  CFID_DEMAND(input != nullptr);
-  input->representation = ddf_Generator;
-  input->numbtype = ddf_Real;
-  for (ddf_rowrange i = 0; i < rows; ++i) {
-    ddf_set_d(input->matrix[i][0], 0.0);
-    for (int j = 0; j < kWrenchDim; ++j) ddf_set_d(input->matrix[i][j + 1], generators(j, i));
-  }
-  ddf_ErrorType error = ddf_NoError;
-  DdfPolyhedraHandle polyhedron(ddf_DDMatrix2Poly(input.get(), &error));
-  // In double precision cddlib can fail on extreme input (it reports numerical inconsistency):
-  // a limit of the floating path, not a bug.
-  CFID_THROW_UNLESS(error == ddf_NoError && polyhedron != nullptr,
-                    "cddlib's floating-point conversion failed (error " + std::to_string(error) +
-                        "); use exact arithmetic");
-  DdfMatrixHandle output(ddf_CopyInequalities(polyhedron.get()));
-  CFID_DEMAND(output != nullptr && output->colsize == kWrenchDim + 1);
-
-  Eigen::Index n_equalities = 0;
-  for (ddf_rowrange i = 0; i < output->rowsize; ++i) {
-    if (set_member(i + 1, output->linset)) ++n_equalities;
-  }
-  inequalities.resize(output->rowsize - n_equalities, kWrenchDim);
-  equalities.resize(n_equalities, kWrenchDim);
-  Eigen::Index a = 0;
-  Eigen::Index e = 0;
-  for (ddf_rowrange i = 0; i < output->rowsize; ++i) {
-    const bool equality = set_member(i + 1, output->linset);
-    for (int j = 0; j < kWrenchDim; ++j) {
-      const double c = ddf_get_d(output->matrix[i][j + 1]);
-      if (equality) {
-        equalities(e, j) = c;
-      } else {
-        inequalities(a, j) = -c;
-      }
-    }
-    equality ? ++e : ++a;
-  }
-}
-
 double LpMaximum(const Eigen::MatrixXd& constraints, const Eigen::VectorXd& objective) {
   CFID_DEMAND(constraints.cols() == objective.size() && constraints.rows() > 0);
   CddLock lock;

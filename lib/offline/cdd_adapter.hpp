@@ -26,15 +26,6 @@ struct RationalFaceRows {
 /// @pre `generators` is non-empty and has no zero vector.
 [[nodiscard]] RationalFaceRows ExactDoubleDescription(const std::vector<RationalVector6>& generators);
 
-/// Span form to face form by cddlib's double description method in double precision (cddlib's
-/// zero is an absolute 1e-7, so the columns of `generators` should have unit norm).
-/// Rows are returned as cddlib computed them, not normalised.
-/// @throws cfid::Error if cddlib's floating-point conversion fails numerically.
-/// @param[out] inequalities rows `a` with `a . w <= 0`
-/// @param[out] equalities rows `e` with `e . w = 0`
-void FloatingDoubleDescription(const GeneratorMatrix& generators, RowMatrix& inequalities,
-                               RowMatrix& equalities);
-
 /// `max { objective . [1; x] : constraints [1; x] >= 0 }` by cddlib's dual simplex in double
 /// precision (cddlib's row form `b - A x >= 0` is a row `[b, -A]` here), or, when that breaks
 /// down numerically, in GMP rationals. The caller guarantees a bounded feasible problem.

@@ -27,9 +27,6 @@ struct DdLpDeleter {
 struct DdfMatrixDeleter {
   void operator()(ddf_MatrixPtr m) const { if (m != nullptr) ddf_FreeMatrix(m); }
 };
-struct DdfPolyhedraDeleter {
-  void operator()(ddf_PolyhedraPtr p) const { if (p != nullptr) ddf_FreePolyhedra(p); }
-};
 struct DdfLpDeleter {
   void operator()(ddf_LPPtr lp) const { if (lp != nullptr) ddf_FreeLPData(lp); }
 };
@@ -39,8 +36,6 @@ using DdPolyhedraHandle =
     std::unique_ptr<std::remove_pointer_t<dd_PolyhedraPtr>, DdPolyhedraDeleter>;
 using DdLpHandle = std::unique_ptr<std::remove_pointer_t<dd_LPPtr>, DdLpDeleter>;
 using DdfMatrixHandle = std::unique_ptr<std::remove_pointer_t<ddf_MatrixPtr>, DdfMatrixDeleter>;
-using DdfPolyhedraHandle =
-    std::unique_ptr<std::remove_pointer_t<ddf_PolyhedraPtr>, DdfPolyhedraDeleter>;
 using DdfLpHandle = std::unique_ptr<std::remove_pointer_t<ddf_LPPtr>, DdfLpDeleter>;
 
 }  // namespace cfid::internal

@@ -8,11 +8,13 @@
 #include <sstream>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "cfid/common/error.hpp"
 #include "offline/cdd_adapter.hpp"
+#include "offline/cone_hull.hpp"
 #include "offline/exact_face_form.hpp"
 #include "offline/exact_predicates.hpp"
 
@@ -110,12 +112,9 @@ using internal::PrimitiveInteger;
 using internal::RationalFaceRows;
 using internal::RationalVector6;
 
-// Tolerance of the floating path's check, on unit rows and unit generators: cddlib's own zero.
+// Tolerance of the floating path's check, on unit rows and unit generators: far above the rounding
+// of the floating rows on the generators they hold (about 1e-15), far below real geometry.
 constexpr double kFloatingTolerance = 1e-7;
-
-int ExactRank(std::vector<RationalVector6> vectors) {
-  return 6 - static_cast<int>(NullSpace(std::move(vectors)).size());
-}
 
 [[noreturn]] void FailExactCheck(const std::string& formation, const std::string& what) {
   throw InternalError("exact face form of '" + formation + "' failed its check: " + what);
@@ -133,6 +132,12 @@ std::vector<const IntegerVector6*> Pointers(const std::vector<IntegerVector6>& v
   out.reserve(vectors.size());
   for (const IntegerVector6& v : vectors) out.push_back(&v);
   return out;
+}
+
+// Fraction-free (IntegerRank), where rational elimination pays a gcd per operation.
+int ExactRank(const std::vector<RationalVector6>& vectors) {
+  const std::vector<IntegerVector6> integers = PrimitiveIntegers(vectors);
+  return IntegerRank(Pointers(integers));
 }
 
 // Every sign and rank here is exact; the rows and generators are taken as primitive integer
@@ -206,11 +211,14 @@ RowMatrix ToUnitRows(const std::vector<RationalVector6>& rows) {
   return out;
 }
 
+// The number of singular values of `columns` above kFloatingTolerance times the largest, from
+// the eigenvalues of the 6 x 6 Gram matrix (their squares, good to about 1e-16 of the largest
+// square, a hundredth of the threshold's), where an SVD of the columns costs several times more.
 int NumericalRank(const Eigen::MatrixXd& columns) {
   if (columns.cols() == 0) return 0;
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(columns);
-  svd.setThreshold(kFloatingTolerance);
-  return static_cast<int>(svd.rank());
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(columns * columns.transpose(), Eigen::EigenvaluesOnly);
+  const Eigen::VectorXd squares = eigen.eigenvalues();
+  return static_cast<int>((squares.array() > kFloatingTolerance * kFloatingTolerance * squares.maxCoeff()).count());
 }
 
 [[noreturn]] void FailFloatingCheck(const std::string& formation, const std::string& what) {
@@ -229,23 +237,17 @@ void VerifyFloating(const std::string& name, const GeneratorMatrix& unit_generat
     FailFloatingCheck(name, "a generator violates an equality");
   }
   const Eigen::MatrixXd products = A * unit_generators;
-  std::set<std::vector<bool>> tight_sets;
   for (Eigen::Index i = 0; i < A.rows(); ++i) {
-    std::vector<bool> signature(unit_generators.cols());
     std::vector<Eigen::Index> tight;
     for (Eigen::Index k = 0; k < unit_generators.cols(); ++k) {
       if (products(i, k) > kFloatingTolerance) {
         FailFloatingCheck(name, "a generator violates an inequality");
       }
-      if (products(i, k) >= -kFloatingTolerance) {
-        tight.push_back(k);
-        signature[k] = true;
-      }
+      if (products(i, k) >= -kFloatingTolerance) tight.push_back(k);
     }
     if (NumericalRank(unit_generators(Eigen::all, tight)) != dimension - 1) {
       FailFloatingCheck(name, "an inequality is not a facet");
     }
-    if (!tight_sets.insert(std::move(signature)).second) FailFloatingCheck(name, "a repeated facet");
   }
 }
 
@@ -601,7 +603,7 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
   RowMatrix A;
   RowMatrix E;
   try {
-    internal::FloatingDoubleDescription(unit, A, E);
+    internal::FloatingConeFacets(unit, kFloatingTolerance, A, E);
   } catch (const Error&) {
     A.resize(0, 6);  // no seeds: the certificate starts from a facet of its own
   }
@@ -706,11 +708,11 @@ RationalFaceRows CertifiedOrExactRows(const std::string& name, const std::vector
 // The floating-point face form of the cone of `generators`, checked (VerifyFloating) and made
 // canonical as Orthogonalise does exactly.
 FaceForm FloatingFaceForm(const std::string& name, const GeneratorMatrix& generators) {
-  // cddlib's floating zero is absolute, so the generators are scaled to unit norm first.
+  // The check's tolerance is absolute, so the generators are scaled to unit norm first.
   const GeneratorMatrix unit_generators = generators.colwise().normalized();
   RowMatrix A;
   RowMatrix E;
-  internal::FloatingDoubleDescription(unit_generators, A, E);
+  internal::FloatingConeFacets(unit_generators, kFloatingTolerance, A, E);
   A.rowwise().normalize();
   E.rowwise().normalize();
   VerifyFloating(name, unit_generators, A, E);

@@ -34,7 +34,7 @@ void MakePrimitive(RationalVector6& v);
 enum class ExactMethod {
   /// cddlib's double description in GMP rationals, then the exact check.
   kDoubleDescription,
-  /// cddlib in double precision, each facet then rebuilt and certified in exact arithmetic, the
+  /// The floating conversion (qhull), each facet then rebuilt and certified in exact arithmetic, the
   /// facets it misses found by exact gift wrapping, the set proved complete by its ridges (see
   /// double_description.cpp). Gives the double description's rows, in another order.
   kCertifiedFloating,

@@ -74,8 +74,8 @@ TEST(MpiCliTest, AFailingFormationEndsEveryRankWithOneErrorLine) {
   serial_args.insert(serial_args.end(), {"--jobs", "1"});
   const Outcome serial = RunCfid(serial_args);
   ASSERT_EQ(serial.status, 2);
-  // With three ranks each of the three formations goes to another rank at once, and formation
-  // 6's failure (the first to arrive) must not hide formation 1's.
+  // With three ranks each of the three formations goes to another rank at once, and the
+  // corners' failure (the first to arrive) must not hide the ring's.
   for (const int ranks : {2, 3}) {
     SCOPED_TRACE(std::to_string(ranks) + " ranks");
     const Outcome o = RunMpi(ranks, args);

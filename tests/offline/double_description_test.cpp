@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <array>
 #include <random>
-#include <set>
+#include <tuple>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -203,6 +202,21 @@ TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
   return ::testing::AssertionSuccess();
 }
 
+// Every row of `a` within `tolerance` of a row of `b` and every row of `b` of one of `a` (unit
+// rows): the same facets, where two that meet within rounding may be one row in one of them.
+::testing::AssertionResult SameFacets(const RowMatrix& a, const RowMatrix& b, double tolerance) {
+  for (const auto& [from, to, what] : {std::tuple{&a, &b, "first"}, std::tuple{&b, &a, "second"}}) {
+    for (Eigen::Index i = 0; i < from->rows(); ++i) {
+      const double nearest = (to->rowwise() - from->row(i)).rowwise().norm().minCoeff();
+      if (nearest > tolerance) {
+        return ::testing::AssertionFailure() << "row " << i << " of the " << what << " (of " << a.rows() << " and "
+                                             << b.rows() << " rows) is " << nearest << " from the other's";
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
 // The same half-spaces exactly: as many rows, every inequality of `a` a positive multiple of one
 // of `b`'s, and the same linear hull.
 ::testing::AssertionResult SameHalfSpaces(const internal::RationalFaceRows& a, const internal::RationalFaceRows& b) {
@@ -231,15 +245,6 @@ TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
     return ::testing::AssertionFailure() << "the linear hulls differ";
   }
   return ::testing::AssertionSuccess();
-}
-
-// The rows of `rows` as a set of exact doubles, to compare face forms regardless of row order.
-std::set<std::array<double, 6>> UnitRowSet(const RowMatrix& rows) {
-  std::set<std::array<double, 6>> out;
-  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
-    out.insert({rows(i, 0), rows(i, 1), rows(i, 2), rows(i, 3), rows(i, 4), rows(i, 5)});
-  }
-  return out;
 }
 
 // The floor-and-wall contacts of DegenerateConesGiveTheExactDoubleDescriptionsRows (four on the
@@ -344,19 +349,31 @@ TEST(DoubleDescriptionTest, CertificateCompletesConesOfContactsCoplanarToRoundin
   }
 }
 
-// Dominant-contact cones of the same rotated contacts on which cddlib's floating conversion fails
-// outright: the certificate then finds a first facet itself (a separating hyperplane turned about
-// its tight generators) and wraps from it; the face form is the exact double description's.
-TEST(DoubleDescriptionTest, DominantContactConesCddlibCannotConvertInFloatingPointAreExact) {
-  const std::vector<Contact> contacts = RotatedFloorAndWall(0.1);
-  const ContactFormation formation("rotated", contacts);
-  for (const std::size_t dominant : {std::size_t{0}, std::size_t{7}}) {
-    SCOPED_TRACE(::testing::Message() << "dominant contact " << dominant);
+// Every facet of a dominant-contact cone, against the exact double description of its exact
+// generators: on the rotated floor and wall above, and on the generated peg on the floor (its
+// four corners) and on a wall (two corners, two edges), whose pyramids are symmetric and whose
+// contacts are coplanar. cddlib's floating conversion, which the dominant-contact cones took
+// before qhull's, dropped 32 of the 190 facets of the first corner's cone on the floor and 78 of
+// the wall's fourth, and passed its check.
+TEST(DoubleDescriptionTest, DominantContactConesHaveEveryFacetOfTheExactCone) {
+  std::vector<std::pair<ContactFormation, std::size_t>> cones = {{ContactFormation("rotated", RotatedFloorAndWall(0.1)), 0},
+                                                                 {ContactFormation("rotated", RotatedFloorAndWall(0.1)), 7}};
+  const Scene scene = LoadScene(std::string(CFID_SOURCE_DIR) + "/examples/scenes/peg-in-hole.json");
+  for (const GeneratedFormation& g : Hypothesize(scene).formations) {
+    const std::string& name = g.formation.name();
+    if (name == "W.v0~floor.f5+W.v1~floor.f5+W.v2~floor.f5+W.v3~floor.f5@o0") {
+      for (std::size_t c = 0; c < 4; ++c) cones.emplace_back(g.formation, c);
+    }
+    if (name == "W.e0~wall_xm.e6+W.e2~wall_xm.e6+W.v0~wall_xm.f1+W.v2~wall_xm.f1@o1") cones.emplace_back(g.formation, 3);
+  }
+  ASSERT_EQ(cones.size(), 7u);
+  for (const auto& [formation, dominant] : cones) {
+    SCOPED_TRACE(::testing::Message() << formation.name() << ", dominant contact " << dominant);
     const FaceForm face = ComputeDominantFaceForm(formation, dominant, kDefaultDominantShare);
     const internal::RationalFaceRows exact = internal::ExactDoubleDescription(
         internal::ExactDominantGenerators(formation, dominant, kDefaultDominantShare));
     ASSERT_TRUE(exact.equalities.empty());  // full-dimensional: the rows need no orthogonalising
-    EXPECT_EQ(UnitRowSet(face.inequalities()), UnitRowSet(internal::ToFaceForm(exact).inequalities()));
+    EXPECT_TRUE(SameFacets(face.inequalities(), internal::ToFaceForm(exact).inequalities(), kTolerance));
   }
 }
 

@@ -28,6 +28,7 @@
 #include "cfid/offline/hypothesize.hpp"
 #include "cfid/offline/library.hpp"
 #include "offline/parsers.hpp"
+#include "support/floating_failures.hpp"
 #include "support/test_files.hpp"
 
 namespace cfid {
@@ -613,18 +614,17 @@ std::string FloatingFailure(const std::vector<ContactFormation>& hypotheses, uns
   return "";
 }
 
-// Peg formations 1 (twelve contacts) and 6 (eight) are degenerate cones that cddlib's floating
-// conversion fails on; 6 fails sooner, so with two jobs its failure arrives first, and the
-// compile must still report 1's, as a serial compile does.
+// The floating conversion fails on the ring (formation 0 of FloatingFailureFormations) later
+// than on the corners (1), so with two jobs the corners' failure arrives first, and the compile
+// must still report the ring's, as a serial compile does.
 TEST(LibraryTest, ParallelCompileReportsTheFirstFailingFormationInFileOrder) {
-  const std::vector<ContactFormation> peg = PegFormations();
-  ASSERT_GE(peg.size(), 7u);
+  const std::vector<ContactFormation> failing = testing::FloatingFailureFormations();
   const std::vector<ContactFormation> paper = PaperHypotheses();
   for (const std::vector<ContactFormation>& hypotheses :
-       {std::vector<ContactFormation>{peg[1], peg[6], paper[0], paper[1]},
-        std::vector<ContactFormation>{paper[0], peg[6], peg[1], paper[1], paper[2]}}) {
+       {std::vector<ContactFormation>{failing[0], failing[1], paper[0], paper[1]},
+        std::vector<ContactFormation>{paper[0], failing[1], failing[0], paper[1], paper[2]}}) {
     const std::string serial = FloatingFailure(hypotheses, 1);
-    const std::string& first = hypotheses[hypotheses[0].name() == peg[1].name() ? 0 : 1].name();
+    const std::string& first = hypotheses[hypotheses[0].name() == failing[0].name() ? 0 : 1].name();
     EXPECT_NE(serial.find("hypothesis '" + first + "'"), std::string::npos) << serial;
     EXPECT_NE(serial.find("floating-point"), std::string::npos) << serial;
     EXPECT_EQ(FloatingFailure(hypotheses, 2), serial);

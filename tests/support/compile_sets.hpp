@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cfid/model/contact.hpp"
+#include "support/floating_failures.hpp"
 #include "support/run_cfid.hpp"
 #include "support/test_files.hpp"
 
@@ -41,13 +43,21 @@ inline std::string SmallGeneratedSet() {
   });
 }
 
-// Generated formations 1 and 6 are degenerate cones cddlib's floating conversion fails on (6
-// sooner, so with two jobs its failure arrives first); 16 compiles. A floating compile must
-// report formation 1, as a serial one does.
+// FloatingFailureFormations as a hypotheses file in the test's folder; returns its path.
 inline std::string FloatingFailureSet() {
-  return GeneratedSubset("failing.json", [](std::size_t i, const nlohmann::json&) {
-    return i == 1 || i == 6 || i == 16;
-  });
+  nlohmann::json hypotheses = nlohmann::json::array();
+  for (const ContactFormation& formation : FloatingFailureFormations()) {
+    nlohmann::json contacts = nlohmann::json::array();
+    for (const Contact& c : formation.contacts()) {
+      contacts.push_back({{"type", "B"},
+                          {"point", {c.point.x(), c.point.y(), c.point.z()}},
+                          {"normal", {c.normal.x(), c.normal.y(), c.normal.z()}},
+                          {"mu", c.mu},
+                          {"pyramid_sides", c.pyramid_sides}});
+    }
+    hypotheses.push_back({{"name", formation.name()}, {"contacts", contacts}});
+  }
+  return WriteTestFile("failing.json", nlohmann::json{{"format", "cfid-hypotheses/1"}, {"hypotheses", hypotheses}}.dump());
 }
 
 }  // namespace cfid::testing

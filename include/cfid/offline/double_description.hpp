@@ -1,7 +1,8 @@
 #pragma once
 /// @file
-/// Span form to face form (paper section 5.2, steps 1–3, eqs. 45–47) by the double description
-/// method (cddlib), exact by default.
+/// Span form to face form (paper section 5.2, steps 1–3, eqs. 45–47): exact by default (cddlib's
+/// double description in GMP rationals, or a floating conversion certified exactly), or in
+/// floating point (qhull).
 
 #include <vector>
 
@@ -16,8 +17,9 @@ enum class Arithmetic {
   /// `[d ; r x d]` is formed in rational arithmetic, and the result is exact before it is rounded
   /// once to unit double rows. Lower-dimensional cones keep their exact dimension.
   kExact,
-  /// cddlib in double precision on unit-scaled generators: faster, checked numerically with a
-  /// tolerance of 1e-7 (cddlib's zero). For speed when the exact path is too slow.
+  /// qhull in double precision on unit-scaled generators (the facets through the origin of the hull
+  /// of the origin and the generators, found on a section of the cone when it is pointed),
+  /// checked numerically with a tolerance of 1e-7. For speed when the exact path is too slow.
   kFloating,
 };
 
@@ -30,15 +32,18 @@ enum class Arithmetic {
 ///
 /// The result is verified before it is returned: every generator satisfies every row, the
 /// equalities are independent and their number is 6 minus the rank of H, and each inequality is
-/// tight on generators spanning `dimension - 1` dimensions (so it is a facet) with no two
-/// inequalities tight on the same set (so none is repeated). The check is exact for kExact.
+/// tight on generators spanning `dimension - 1` dimensions (so it is a facet). For kExact the
+/// check is exact, no two inequalities are tight on the same set, and the certificate or the
+/// double description shows that no facet is missing; for kFloating the rows are the merged
+/// facets of a hull, which closes up around its points, and facets that meet at angles within
+/// rounding may be one row.
 ///
 /// @throws cfid::Error if the floating-point result fails its check (use kExact then).
 /// @throws cfid::InternalError if an exact result fails its check (a bug, never expected).
 [[nodiscard]] FaceForm ComputeFaceForm(const ContactFormation& formation,
                                        Arithmetic arithmetic = Arithmetic::kExact);
 
-/// The face form of a dominant-contact cone (MakeDominantSpanForm): cddlib's floating conversion
+/// The face form of a dominant-contact cone (MakeDominantSpanForm): the floating conversion
 /// checked as Arithmetic::kFloating's is and of its generators' exact rank, or, when either check
 /// fails, the exact face form (as Arithmetic::kExact computes it for a formation).
 /// These cones shape the identifier's prior (docs/identification.md) rather than decide what is
