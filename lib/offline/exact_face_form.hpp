@@ -39,11 +39,11 @@ enum class ExactMethod {
   /// double_description.cpp). Gives the double description's rows, in another order.
   kCertifiedFloating,
   /// kCertifiedFloating, falling back to kDoubleDescription when the certificate fails.
-  /// Measured (bench/compile_bench.cpp, CPU time on one core) with the filtered predicates
-  /// (exact_predicates.hpp): 49 ms against 18 ms for cddlib's floating conversion on 8 random
-  /// contacts (1.5 s by kDoubleDescription); the paper's symmetric face-face cone costs 35 ms
-  /// against 1.8 ms, nearly all of it the small exact conversions that list the ridges of its
-  /// facets that are not direct sums of pyramid faces (RidgesByDoubleDescription).
+  /// Measured (bench/compile_bench.cpp, CPU time on one core, docs/results.md): 54-76 ms against
+  /// 15-21 ms for the floating conversion on 8 random contacts (1.5 s by kDoubleDescription); on
+  /// the paper's symmetric face-face cone nearly all of it is the small exact conversions that
+  /// list the ridges of its facets that are not direct sums of pyramid faces
+  /// (RidgesByDoubleDescription).
   kAuto,
 };
 
