@@ -1,5 +1,7 @@
 #include "offline/cone_hull.hpp"
 
+#include <algorithm>
+#include <numeric>
 #include <vector>
 
 #include <Eigen/QR>
@@ -11,10 +13,17 @@
 namespace cfid::internal {
 namespace {
 
-// A hull facet whose offset is this close to zero passes through the origin. The points are the
-// origin and unit vectors, and qhull's hyperplanes are good to its roundoff (about 1e-15 here);
-// a facet this close to the origin that is not one of the cone's fails the caller's check.
-constexpr double kThroughOrigin = 1e-9;
+// Without a section, a hull facet whose offset is this close to zero may pass through the origin
+// (qhull's offsets of merged facets that do are off by up to about 1e-9 here); it is one of the
+// cone's if the hyperplane through the origin recomputed from its generators holds every
+// generator to kSupport. Facets of the hull farther from the origin are not the cone's.
+constexpr double kThroughOrigin = 1e-6;
+constexpr double kSupport = 1e-9;
+
+// Rows within this of each other are one facet that qhull left in pieces, recomputed from each
+// piece's generators. The facets of a cone that meet at the smallest angles seen here (about 1e-9,
+// on symmetric pyramids) stay apart.
+constexpr double kSameFacet = 1e-11;
 
 // The least cosine between the section's axis and a unit generator for the section to be taken:
 // the generators' points on it then lie within a distance of 1/kSectionMargin of the axis.
@@ -93,10 +102,10 @@ void FloatingConeFacets(const GeneratorMatrix& generators, double rank_tolerance
     if (sectioned) {
       // n . p + offset <= 0 on the section a . c = 1 is (B n + offset a) . c <= 0 on the cone.
       row = section_basis * normal + facet->offset * axis;
-    } else if (facet->offset >= -kThroughOrigin) {  // else a facet of the hull away from the origin
+    } else if (facet->offset >= -kThroughOrigin) {
       row = normal;
     } else {
-      continue;
+      continue;  // a facet of the hull away from the origin
     }
     // qhull's hyperplane of a facet it merged, or of a piece of one, is good only to about 1e-9
     // here; the normal of the generators it holds is good to their conditioning.
@@ -107,11 +116,25 @@ void FloatingConeFacets(const GeneratorMatrix& generators, double rank_tolerance
       const int id = qh_pointid(qh, vertex->point) - (sectioned ? 0 : 1);  // the origin is point 0
       if (id >= 0) on.push_back(id);
     }
-    rows.push_back(Polished(coordinates(Eigen::all, on), row));
+    row = Polished(coordinates(Eigen::all, on), row);
+    if (!sectioned && (row.transpose() * coordinates).maxCoeff() > kSupport) continue;
+    rows.push_back(std::move(row));
   }
-  inequalities.resize(static_cast<Eigen::Index>(rows.size()), 6);
+  // Pieces of one facet: sorted by their first coordinate, a row is compared only with those
+  // that follow it within kSameFacet there.
+  std::vector<std::size_t> order(rows.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&rows](std::size_t a, std::size_t b) { return rows[a][0] < rows[b][0]; });
+  std::vector<bool> copy(rows.size(), false);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    for (std::size_t j = i + 1; j < order.size() && rows[order[j]][0] - rows[order[i]][0] < kSameFacet; ++j) {
+      if ((rows[order[i]] - rows[order[j]]).norm() < kSameFacet) copy[std::max(order[i], order[j])] = true;
+    }
+  }
+  inequalities.resize(static_cast<Eigen::Index>(std::count(copy.begin(), copy.end(), false)), 6);
+  Eigen::Index next = 0;
   for (std::size_t f = 0; f < rows.size(); ++f) {
-    inequalities.row(static_cast<Eigen::Index>(f)) = (basis * rows[f]).normalized().transpose();
+    if (!copy[f]) inequalities.row(next++) = (basis * rows[f]).transpose();
   }
 }
 

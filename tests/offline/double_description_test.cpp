@@ -202,6 +202,23 @@ TEST(DoubleDescriptionTest, FloatingAgreesWithExactOnRandomCones) {
   return ::testing::AssertionSuccess();
 }
 
+// Six three-sided pyramids on axis normals at integer points: qhull leaves facets of the cone in
+// pieces (54 rows for its 52 facets), which recomputed from their generators are the same rows
+// to 1e-15; the floating face form keeps each once.
+TEST(DoubleDescriptionTest, FloatingKeepsAFacetQhullLeftInPiecesOnce) {
+  const auto contact = [](const Vector3& point, const Vector3& normal) { return PointContact(point, normal, 0.6, 3); };
+  const ContactFormation formation("pieces", {contact(Vector3(1, -3, -5), Vector3::UnitX()),
+                                              contact(Vector3(-2, 2, 4), Vector3::UnitY()),
+                                              contact(Vector3(2, 4, -3), -Vector3::UnitX()),
+                                              contact(Vector3(1, -5, 3), Vector3::UnitY()),
+                                              contact(Vector3(-1, 3, 3), Vector3::UnitY()),
+                                              contact(Vector3(-1, -4, 3), Vector3::UnitZ())});
+  const FaceForm exact = ComputeFaceForm(formation, Arithmetic::kExact);
+  const FaceForm floating = ComputeFaceForm(formation, Arithmetic::kFloating);
+  ASSERT_EQ(exact.inequalities().rows(), 52);
+  EXPECT_TRUE(SameRows(floating.inequalities(), exact.inequalities(), 1e-9));
+}
+
 // Every row of `a` within `tolerance` of a row of `b` and every row of `b` of one of `a` (unit
 // rows): the same facets, where two that meet within rounding may be one row in one of them.
 ::testing::AssertionResult SameFacets(const RowMatrix& a, const RowMatrix& b, double tolerance) {

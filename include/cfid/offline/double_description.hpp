@@ -27,16 +27,17 @@ enum class Arithmetic {
 [[nodiscard]] const char* to_string(Arithmetic arithmetic);
 
 /// The face form of a contact formation's wrench cone `K = { H c : c >= 0 }` (H of
-/// MakeSpanForm), minimal (no redundant inequality), with the equalities of a lower-dimensional
-/// cone kept apart and every row scaled to unit norm.
+/// MakeSpanForm), minimal (no redundant inequality; for kFloating within rounding, below), with
+/// the equalities of a lower-dimensional cone kept apart and every row scaled to unit norm.
 ///
 /// The result is verified before it is returned: every generator satisfies every row, the
 /// equalities are independent and their number is 6 minus the rank of H, and each inequality is
 /// tight on generators spanning `dimension - 1` dimensions (so it is a facet). For kExact the
 /// check is exact, no two inequalities are tight on the same set, and the certificate or the
 /// double description shows that no facet is missing; for kFloating the rows are the merged
-/// facets of a hull, which closes up around its points, and facets that meet at angles within
-/// rounding may be one row.
+/// facets of a hull, which closes up around its points, and differ from the exact facets within
+/// rounding only: facets that meet at angles below about 1e-11 may be one row, and a facet may
+/// come as several rows within about 1e-10 of each other.
 ///
 /// @throws cfid::Error if the floating-point result fails its check (use kExact then).
 /// @throws cfid::InternalError if an exact result fails its check (a bug, never expected).
