@@ -11,7 +11,8 @@ namespace cfid::internal {
 /// The face form of the cone of the columns of `generators` (of unit norm) in double precision:
 /// equalities for the directions in which the generators' singular values are below
 /// `rank_tolerance` of the largest, and an inequality `a . w <= 0` for each facet, `a` of unit
-/// norm. Facets of the hull that meet at angles within qhull's roundoff are merged into one.
+/// norm and in the generators' linear hull (orthogonal to the equalities). Facets of the hull that
+/// meet at angles within qhull's roundoff are merged into one.
 /// Unchecked: the caller verifies the rows.
 /// @pre `generators` has at least one column.
 /// @throws cfid::Error if a generator is not finite or all are zero (unit vectors formed from

@@ -9,7 +9,6 @@
 #include <vector>
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "cfid/common/error.hpp"
@@ -610,7 +609,6 @@ std::optional<RationalFaceRows> CertifiedFloatingFaceRows(const std::vector<Rati
   FacetCertificate certificate(generators, first, face.equalities, rank);
   // Floating facets of another dimension than the exact hull's are not near facets of the cone.
   if (E.rows() == 6 - rank) {
-    A.rowwise().normalize();
     for (Eigen::Index f = 0; f < A.rows(); ++f) {
       std::vector<int> tight;
       for (Eigen::Index k = 0; k < unit.cols(); ++k) {
@@ -705,24 +703,16 @@ RationalFaceRows CertifiedOrExactRows(const std::string& name, const std::vector
   return std::move(*face);
 }
 
-// The floating-point face form of the cone of `generators`, checked (VerifyFloating) and made
-// canonical as Orthogonalise does exactly.
+// The floating-point face form of the cone of `generators`, checked (VerifyFloating). It is
+// canonical as Orthogonalise makes the exact one: FloatingConeFacets gives orthonormal
+// equalities and unit rows within the linear hull.
 FaceForm FloatingFaceForm(const std::string& name, const GeneratorMatrix& generators) {
   // The check's tolerance is absolute, so the generators are scaled to unit norm first.
   const GeneratorMatrix unit_generators = generators.colwise().normalized();
   RowMatrix A;
   RowMatrix E;
   internal::FloatingConeFacets(unit_generators, kFloatingTolerance, A, E);
-  A.rowwise().normalize();
-  E.rowwise().normalize();
   VerifyFloating(name, unit_generators, A, E);
-  if (E.rows() > 0) {
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(E.transpose());
-    const Eigen::MatrixXd basis = qr.householderQ() * Eigen::MatrixXd::Identity(6, E.rows());
-    E = basis.transpose();
-    A -= (A * E.transpose()) * E;
-    A.rowwise().normalize();
-  }
   return FaceForm(std::move(A), std::move(E));
 }
 
