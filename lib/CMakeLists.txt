@@ -22,6 +22,7 @@ add_library(cfid
   offline/double_description.cpp
   offline/exact_predicates.cpp
   offline/hypothesize.cpp
+  offline/integer_double_description.cpp
   offline/library.cpp
   offline/neighbours.cpp
   offline/nesting.cpp

@@ -28,6 +28,7 @@ cfid_add_test(model/cone_test)
 cfid_add_test(offline/double_description_test)
 cfid_add_test(offline/cone_hull_test)
 cfid_add_test(offline/exact_predicates_test)
+cfid_add_test(offline/integer_double_description_test)
 cfid_add_test(online/lp_test)
 cfid_add_test(offline/cdd_format_test)
 target_link_libraries(cdd_format_test PRIVATE Cddgmp::Cddgmp)  # cddlib's reader checks the files

@@ -49,6 +49,8 @@ bool SatisfiesEveryRow(const Eigen::MatrixXd& constraints, const ddf_Arow x) {
 
 }  // namespace
 
+void InitializeCddlib() { CddLock lock; }
+
 RationalFaceRows ExactDoubleDescription(const std::vector<RationalVector6>& generators) {
   CFID_DEMAND(!generators.empty());
   CddLock lock;

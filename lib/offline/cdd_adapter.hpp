@@ -33,4 +33,8 @@ struct RationalFaceRows {
 [[nodiscard]] double LpMaximum(const Eigen::MatrixXd& constraints,
                                 const Eigen::VectorXd& objective);
 
+/// Sets cddlib's global constants for the rest of the process, as the first call of the functions
+/// above does: for the one caller of cddlib outside this adapter, the format test's file reader.
+void InitializeCddlib();
+
 }  // namespace cfid::internal

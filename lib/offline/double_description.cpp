@@ -16,6 +16,7 @@
 #include "offline/cone_hull.hpp"
 #include "offline/exact_face_form.hpp"
 #include "offline/exact_predicates.hpp"
+#include "offline/integer_double_description.hpp"
 
 namespace cfid {
 namespace internal {
@@ -302,28 +303,6 @@ std::optional<std::vector<std::vector<int>>> FacetRidges(const std::vector<int>&
   return ridges;
 }
 
-// The ridges of a facet tight on `tight`, in general: the facets of the facet's own cone, by an
-// exact double description of its few generators; nullopt if that cone is not pointed (its
-// facet hyperplanes and hull then meet in more than the origin).
-std::optional<std::vector<std::vector<int>>> RidgesByDoubleDescription(
-    const std::vector<int>& tight, const std::vector<RationalVector6>& generators) {
-  std::vector<RationalVector6> facet_generators;
-  for (const int t : tight) facet_generators.push_back(generators[t]);
-  const RationalFaceRows facet = internal::ExactDoubleDescription(facet_generators);
-  std::vector<RationalVector6> all_rows = facet.inequalities;
-  all_rows.insert(all_rows.end(), facet.equalities.begin(), facet.equalities.end());
-  if (ExactRank(std::move(all_rows)) != 6) return std::nullopt;
-  std::vector<std::vector<int>> ridges;
-  for (const RationalVector6& a : facet.inequalities) {
-    std::vector<int> ridge;
-    for (std::size_t i = 0; i < tight.size(); ++i) {
-      if (sgn(Dot(a, facet_generators[i])) == 0) ridge.push_back(tight[i]);
-    }
-    ridges.push_back(std::move(ridge));
-  }
-  return ridges;
-}
-
 // The first generator of each contact in a cone's generator list (MakeSpanForm's order, which
 // ExactGenerators and ExactDominantGenerators keep), then their number.
 std::vector<int> ContactStarts(const ContactFormation& formation) {
@@ -459,7 +438,7 @@ class FacetCertificate {
     if (tight_sets_.count(*tight) > 0) return Outcome::kSkipped;  // already certified
     if (!SpansFacet(*tight)) return Outcome::kSkipped;
     std::optional<std::vector<std::vector<int>>> ridges = FacetRidges(*tight, first_, polygonal_, rank_);
-    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(*tight, generators_);
+    if (!ridges.has_value()) ridges = RidgesByDoubleDescription(a, *tight);
     if (!ridges.has_value()) return Outcome::kFailed;
     // A ridge listed twice would pass for one held by two facets.
     std::sort(ridges->begin(), ridges->end());
@@ -491,6 +470,25 @@ class FacetCertificate {
     vectors.reserve(tight.size());
     for (const int k : tight) vectors.push_back(&integer_generators_[k]);
     return IntegerRank(vectors) == rank_ - 1;
+  }
+
+  // The ridges of the facet `a` tight on `tight`, in general: the facets of the facet's own cone
+  // (of its tight generators, in the cone's linear hull and on a's hyperplane) by an exact
+  // double description; nullopt if that cone is not pointed (its facet hyperplanes and hull
+  // then meet in more than the origin).
+  [[nodiscard]] std::optional<std::vector<std::vector<int>>> RidgesByDoubleDescription(
+      const IntegerVector6& a, const std::vector<int>& tight) const {
+    std::vector<const IntegerVector6*> facet_generators;
+    facet_generators.reserve(tight.size());
+    for (const int k : tight) facet_generators.push_back(&integer_generators_[k]);
+    std::vector<const IntegerVector6*> hyperplanes = Pointers(integer_equalities_);
+    hyperplanes.push_back(&a);
+    std::optional<std::vector<std::vector<int>>> ridges = IntegerConeFacets(facet_generators, hyperplanes);
+    if (!ridges.has_value()) return std::nullopt;
+    for (std::vector<int>& ridge : *ridges) {
+      for (int& k : ridge) k = tight[k];
+    }
+    return ridges;
   }
 
   [[nodiscard]] bool empty() const { return facets_.empty(); }

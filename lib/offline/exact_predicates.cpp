@@ -19,6 +19,11 @@ constexpr std::size_t kMaxApproxBits = 1000;
 
 using IntegerRows = std::vector<std::array<mpz_class, 6>>;
 
+double Approximate(const mpz_class& x) {
+  return mpz_sizeinbase(x.get_mpz_t(), 2) <= kMaxApproxBits ? x.get_d()
+                                                             : std::numeric_limits<double>::quiet_NaN();
+}
+
 // Reduces `rows` to row echelon form by Bareiss's fraction-free elimination: after the step on
 // pivot column c_s, entry (i, j) is the determinant of the rows {r_1..r_s, i} and columns
 // {c_1..c_s, j}, so every division is exact and the numbers grow only as such minors do
@@ -85,10 +90,12 @@ IntegerVector6::IntegerVector6(const RationalVector6& v) {
   for (int i = 0; i < 6; ++i) {
     CFID_DEMAND(v[i].get_den() == 1);
     exact_[i] = v[i].get_num();
-    approx_[i] = mpz_sizeinbase(exact_[i].get_mpz_t(), 2) <= kMaxApproxBits
-                     ? exact_[i].get_d()
-                     : std::numeric_limits<double>::quiet_NaN();
+    approx_[i] = Approximate(exact_[i]);
   }
+}
+
+IntegerVector6::IntegerVector6(std::array<mpz_class, 6> v) : exact_(std::move(v)) {
+  for (int i = 0; i < 6; ++i) approx_[i] = Approximate(exact_[i]);
 }
 
 mpz_class ExactDot(const IntegerVector6& a, const IntegerVector6& b) {

@@ -27,6 +27,7 @@ class IntegerVector6 {
  public:
   /// @pre every entry of `v` is an integer
   explicit IntegerVector6(const RationalVector6& v);
+  explicit IntegerVector6(std::array<mpz_class, 6> v);
 
   [[nodiscard]] const std::array<mpz_class, 6>& exact() const { return exact_; }
   [[nodiscard]] const std::array<double, 6>& approx() const { return approx_; }

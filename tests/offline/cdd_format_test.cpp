@@ -13,6 +13,7 @@
 #include "cfid/io/hypotheses.hpp"
 #include "cfid/offline/cdd_format.hpp"
 #include "cfid/offline/library.hpp"
+#include "offline/cdd_adapter.hpp"
 #include "offline/cdd_handles.hpp"
 
 namespace cfid {
@@ -21,11 +22,13 @@ namespace {
 using Matrix = internal::DdMatrixHandle;
 
 // The paper's nine formations (full-dimensional, 5- and 3-dimensional cones), compiled once.
-// Compiling also sets cddlib's global constants, which its reader below needs (cfid's adapter
-// sets them once per process and frees them at exit, so the test must not do either).
+// cddlib's reader below needs its global constants, which cfid's adapter sets once per process
+// and frees at exit (so the test must not do either).
 const Library& PaperLibrary() {
-  static const Library library =
-      CompileLibrary(LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json"));
+  static const Library library = [] {
+    internal::InitializeCddlib();
+    return CompileLibrary(LoadHypotheses(std::string(CFID_SOURCE_DIR) + "/examples/paper/hypotheses.json"));
+  }();
   return library;
 }
 
