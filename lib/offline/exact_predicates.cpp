@@ -127,16 +127,24 @@ std::optional<IntegerVector6> IntegerNullVector(const std::vector<const IntegerV
   if (pivots.size() != 5) return std::nullopt;
   int free = 0;
   while (free < 5 && pivots[free] == free) ++free;
-  // Back substitution on the echelon rows with y_free = 1; the other five columns are pivots.
-  RationalVector6 y;
-  for (mpq_class& x : y) x = 0;
-  y[free] = 1;
+  // Back substitution in integers: with y_free = |the last pivot|, the 5 x 5 minor of the pivot
+  // columns, every y is a 5 x 5 minor too (Cramer's rule), so each division is exact. The same
+  // ray as y_free = 1 in rationals, without a gcd per operation.
+  std::array<mpz_class, 6> y;
+  y[free] = abs(rows[4][pivots[4]]);
+  mpz_class rest;
   for (int i = 4; i >= 0; --i) {
-    mpq_class rest = mpq_class(rows[i][free]);
-    for (int k = i + 1; k < 5; ++k) rest += mpq_class(rows[i][pivots[k]]) * y[pivots[k]];
-    y[pivots[i]] = -rest / mpq_class(rows[i][pivots[i]]);
+    mpz_mul(rest.get_mpz_t(), rows[i][free].get_mpz_t(), y[free].get_mpz_t());
+    for (int k = i + 1; k < 5; ++k) {
+      mpz_addmul(rest.get_mpz_t(), rows[i][pivots[k]].get_mpz_t(), y[pivots[k]].get_mpz_t());
+    }
+    mpz_neg(rest.get_mpz_t(), rest.get_mpz_t());
+    mpz_divexact(y[pivots[i]].get_mpz_t(), rest.get_mpz_t(), rows[i][pivots[i]].get_mpz_t());
   }
-  return PrimitiveInteger(std::move(y));
+  mpz_class divisor = 0;
+  for (const mpz_class& x : y) mpz_gcd(divisor.get_mpz_t(), divisor.get_mpz_t(), x.get_mpz_t());
+  for (mpz_class& x : y) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), divisor.get_mpz_t());
+  return IntegerVector6(std::move(y));
 }
 
 }  // namespace cfid::internal

@@ -169,6 +169,9 @@ TEST(IntegerRank, MatchesRationalNullSpace) {
       RationalVector6 n;
       for (int i = 0; i < 6; ++i) n[i] = normal->exact()[i];
       for (const RationalVector6& v : rows) EXPECT_EQ(sgn(Dot(n, v)), 0);
+      mpz_class divisor = 0;  // primitive: the smallest integer vector on the line
+      for (const mpz_class& x : normal->exact()) mpz_gcd(divisor.get_mpz_t(), divisor.get_mpz_t(), x.get_mpz_t());
+      EXPECT_EQ(divisor, 1);
       const std::vector<RationalVector6> reference = NullSpace(rows);
       // The same line: n is a multiple of the rational basis vector.
       RationalVector6 cross_check = reference.front();
