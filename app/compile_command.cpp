@@ -15,6 +15,7 @@
 #include "cfid/io/hypotheses.hpp"
 #include "cfid/offline/library.hpp"
 #include "commands.hpp"
+#include "common/file_io.hpp"
 #include "mpi_compile.hpp"
 
 namespace cfid::app {
@@ -95,6 +96,7 @@ void RunCompile(const CompileArgs& args) {
     return;
   }
   const std::vector<ContactFormation> hypotheses = LoadHypotheses(args.hypotheses);
+  internal::CheckWritableBeside(args.output);  // before the compile's minutes, not after
   const Library library = CompileLibrary(hypotheses, options);
   library.Save(args.output);
 }

@@ -178,6 +178,13 @@ void WriteFilesAtomically(const std::vector<FileToWrite>& files) {
   }
 }
 
+void CheckWritableBeside(const std::string& path) {
+  Discard(WriteTemporary(FileToWrite{path, {}, {}}));
+  // The rename would fail on a folder (EISDIR) only once everything else is done.
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw Error(path + ": cannot write (" + std::strerror(EISDIR) + ")");
+}
+
 void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what) {
   WriteFilesAtomically({{path, bytes, what}});
 }

@@ -20,6 +20,12 @@ namespace cfid::internal {
 /// @throws cfid::Error naming `path` if any step fails; the temporary file is removed then.
 void WriteFileAtomically(const std::string& path, const std::string& bytes, const std::string& what);
 
+/// Whether WriteFileAtomically could write `path` now: creates a temporary beside it, as the
+/// write would, and removes it. For a long job (a compile of hours) to refuse an output it
+/// cannot write before it starts rather than when it is done.
+/// @throws cfid::Error naming `path`, with the message the write would give, if it cannot.
+void CheckWritableBeside(const std::string& path);
+
 /// A file for WriteFilesAtomically.
 struct FileToWrite {
   std::string path;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -293,6 +294,19 @@ TEST(CliTest, CompileRejectsNameWithNewline) {
 TEST(CliTest, CompileToMissingDirectoryFails) {
   const std::string output = TestPath("no-such-dir") + "/library.cfidlib";
   EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o", output}, {output, "cannot"}));
+}
+
+// The output is checked before the compile: a formation over --max-contacts would fail it, and
+// the error is the output's. A folder as the output is refused too (the rename would fail).
+TEST(CliTest, CompileRefusesAnOutputItCannotWriteBeforeCompiling) {
+  const std::string output = TestPath("no-such-dir") + "/library.cfidlib";
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o", output, "--max-contacts", "1"},
+                        {output, "cannot create a file beside it"}));
+  const std::string folder = TestPath("a-folder");
+  std::filesystem::create_directories(folder);
+  EXPECT_TRUE(FailsWith({"compile", kPaperHypotheses, "-o", folder, "--max-contacts", "1"},
+                        {folder, "Is a directory"}));
+  EXPECT_TRUE(std::filesystem::is_empty(folder));
 }
 
 TEST(CliTest, InspectRejectsMissingFile) {
