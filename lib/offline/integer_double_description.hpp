@@ -2,9 +2,9 @@
 // The facets of a small cone in exact integer arithmetic, by the double description method: the
 // exact certificate (double_description.cpp) lists the ridges of each facet it certifies, the
 // facets of the facet's own cone of a few generators, about two thousand times in a compile of
-// the 61 generated peg formations. cddlib's rational double description costs 0.4-3 ms on each
-// and holds the adapter's global lock, which serialises the compile's jobs; this costs a few
-// null vectors and filtered signs. Private to lib/ (and its tests).
+// the 61 generated peg formations. cddlib's rational double description cost 0.4-3 ms on each,
+// a quarter of that compile; this costs a few null vectors and filtered signs. Private to lib/
+// (and its tests).
 
 #include <optional>
 #include <vector>
