@@ -16,6 +16,7 @@
 
 #include "cfid/common/error.hpp"
 #include "cfid/io/hypotheses.hpp"
+#include "common/file_io.hpp"
 #include "error_line.hpp"
 
 namespace cfid::app {
@@ -306,12 +307,13 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
   std::optional<Failure> failure;
 
   // Every rank reads the hypotheses (from a path all nodes see) and checks them, so a bad file
-  // is reported once, by rank 0, before any conversion.
+  // is reported once, by rank 0, before any conversion; so is an output rank 0 cannot write.
   std::vector<ContactFormation> hypotheses;
   Try(failure, kNoFormation, [&] {
     CFID_THROW_UNLESS(options.jobs == 1, "--jobs cannot be combined with MPI: each rank compiles on one "
                                          "core, so start one rank per core instead");
     hypotheses = LoadHypotheses(hypotheses_path);
+    if (rank == 0) internal::CheckWritableBeside(output);  // the rank that writes it, at the end
     CheckCompileInput(hypotheses, options);
   });
   Agree(mpi, failure);

@@ -1,6 +1,7 @@
 // cfid compile started by mpirun as real processes: two ranks write the library a one-process
 // compile writes, byte for byte, and a failing formation ends every rank with a nonzero status
-// and one `cfid: error:` line, the one a one-process compile prints.
+// and one `cfid: error:` line, the one a one-process compile prints, as does an output rank 0
+// cannot write, before any conversion.
 
 #include <algorithm>
 #include <string>
@@ -83,6 +84,17 @@ TEST(MpiCliTest, AFailingFormationEndsEveryRankWithOneErrorLine) {
     // mpirun adds its own account of the nonzero exit; cfid's is one line, the serial one.
     EXPECT_EQ(ErrorLines(o.err), std::vector<std::string>{WithoutProgress(serial.err)});
   }
+}
+
+// Rank 0 writes the library, and checks that it can before any conversion: a formation over
+// --max-contacts would fail the compile, and the one error line is the output's.
+TEST(MpiCliTest, AnOutputRankZeroCannotWriteIsRefusedFirst) {
+  const std::string output = TestPath("no-such-dir") + "/library.cfidlib";
+  const Outcome o = RunMpi(2, {"compile", kPaperHypotheses, "-o", output, "--max-contacts", "1"});
+  EXPECT_TRUE(o.exited && o.status == 2) << o.err;
+  const std::vector<std::string> errors = ErrorLines(o.err);
+  ASSERT_EQ(errors.size(), 1u) << o.err;
+  EXPECT_NE(errors[0].find(output + ": cannot create a file beside it"), std::string::npos) << errors[0];
 }
 
 TEST(MpiCliTest, JobsAreRefusedUnderMpi) {
