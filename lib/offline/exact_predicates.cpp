@@ -116,6 +116,14 @@ IntegerVector6 PrimitiveInteger(RationalVector6 v) {
   return IntegerVector6(v);
 }
 
+IntegerVector6 PrimitiveInteger(std::array<mpz_class, 6> v) {
+  mpz_class divisor = 0;
+  for (const mpz_class& x : v) mpz_gcd(divisor.get_mpz_t(), divisor.get_mpz_t(), x.get_mpz_t());
+  CFID_DEMAND(sgn(divisor) != 0);
+  for (mpz_class& x : v) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), divisor.get_mpz_t());
+  return IntegerVector6(std::move(v));
+}
+
 int IntegerRank(const std::vector<const IntegerVector6*>& vectors) {
   IntegerRows rows = Copy(vectors);
   return static_cast<int>(BareissEchelon(rows).size());
@@ -141,10 +149,7 @@ std::optional<IntegerVector6> IntegerNullVector(const std::vector<const IntegerV
     mpz_neg(rest.get_mpz_t(), rest.get_mpz_t());
     mpz_divexact(y[pivots[i]].get_mpz_t(), rest.get_mpz_t(), rows[i][pivots[i]].get_mpz_t());
   }
-  mpz_class divisor = 0;
-  for (const mpz_class& x : y) mpz_gcd(divisor.get_mpz_t(), divisor.get_mpz_t(), x.get_mpz_t());
-  for (mpz_class& x : y) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), divisor.get_mpz_t());
-  return IntegerVector6(std::move(y));
+  return PrimitiveInteger(std::move(y));
 }
 
 }  // namespace cfid::internal

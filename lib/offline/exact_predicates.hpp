@@ -47,6 +47,10 @@ class IntegerVector6 {
 /// `v` scaled by a positive rational to a primitive integer vector, as an IntegerVector6.
 [[nodiscard]] IntegerVector6 PrimitiveInteger(RationalVector6 v);
 
+/// The integer vector `v` divided by the gcd of its entries, as an IntegerVector6.
+/// @pre some entry of `v` is nonzero
+[[nodiscard]] IntegerVector6 PrimitiveInteger(std::array<mpz_class, 6> v);
+
 /// The rank of `vectors`, exactly, by fraction-free (Bareiss) elimination: integer arithmetic
 /// without the gcds that rational elimination pays on every operation.
 [[nodiscard]] int IntegerRank(const std::vector<const IntegerVector6*>& vectors);

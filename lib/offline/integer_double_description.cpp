@@ -56,20 +56,15 @@ IntegerVector6 Negated(const IntegerVector6& v) {
 
 // The ray of `positive` and `negative` (on either side of the hyperplane of `g`, with
 // `positive . g > 0 > negative . g`) on that hyperplane: `(p.g) n - (n.g) p`, both weights
-// positive, so it keeps every inequality the two keep; divided by the gcd of its entries.
+// positive, so it keeps every inequality the two keep; made primitive (it is not zero: two
+// extreme rays of a pointed cone are independent).
 IntegerVector6 Combination(const IntegerVector6& positive, const IntegerVector6& negative,
                            const IntegerVector6& g) {
   const mpz_class p_dot = ExactDot(positive, g);
   const mpz_class n_dot = ExactDot(negative, g);
   std::array<mpz_class, 6> v;
-  mpz_class divisor = 0;
-  for (int i = 0; i < 6; ++i) {
-    v[i] = p_dot * negative.exact()[i] - n_dot * positive.exact()[i];
-    mpz_gcd(divisor.get_mpz_t(), divisor.get_mpz_t(), v[i].get_mpz_t());
-  }
-  CFID_DEMAND(sgn(divisor) != 0);  // two extreme rays of a pointed cone are independent
-  for (mpz_class& x : v) mpz_divexact(x.get_mpz_t(), x.get_mpz_t(), divisor.get_mpz_t());
-  return IntegerVector6(std::move(v));
+  for (int i = 0; i < 6; ++i) v[i] = p_dot * negative.exact()[i] - n_dot * positive.exact()[i];
+  return PrimitiveInteger(std::move(v));
 }
 
 }  // namespace
