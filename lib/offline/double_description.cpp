@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <set>
@@ -199,13 +200,33 @@ void Orthogonalise(RationalFaceRows& face) {
   }
 }
 
+// mpq_get_d(x / largest), x / largest truncated toward zero to a double, without the two gcds
+// that forming the canonical quotient costs: the integer quotient of |x| 2^s / largest for an s
+// that gives it at least 54 bits has the same leading 53 bits, which mpz_get_d truncates to.
+// @pre largest > 0, |x| <= largest
+double TruncatedRatio(const mpq_class& x, const mpq_class& largest) {
+  if (sgn(x) == 0) return 0.0;
+  mpz_class numerator = abs(x.get_num()) * largest.get_den();
+  const mpz_class denominator = x.get_den() * largest.get_num();
+  const auto numerator_bits = static_cast<long>(mpz_sizeinbase(numerator.get_mpz_t(), 2));
+  const auto denominator_bits = static_cast<long>(mpz_sizeinbase(denominator.get_mpz_t(), 2));
+  // The quotient is at least 2^(numerator_bits - 1 - denominator_bits). Scaling back is exact for
+  // a normal double; an entry 300 orders of magnitude below its row's largest is left to mpq.
+  if (denominator_bits - numerator_bits > 1000) return mpq_class(x / largest).get_d();
+  const long shift = denominator_bits - numerator_bits + 54;
+  numerator <<= static_cast<mp_bitcnt_t>(shift);
+  mpz_tdiv_q(numerator.get_mpz_t(), numerator.get_mpz_t(), denominator.get_mpz_t());
+  const double magnitude = std::ldexp(numerator.get_d(), static_cast<int>(-shift));
+  return sgn(x) < 0 ? -magnitude : magnitude;
+}
+
 RowMatrix ToUnitRows(const std::vector<RationalVector6>& rows) {
   RowMatrix out(static_cast<Eigen::Index>(rows.size()), 6);
   for (std::size_t i = 0; i < rows.size(); ++i) {
     // Divide by the largest entry in exact arithmetic first, so no entry over- or underflows.
     mpq_class largest = 0;
     for (const mpq_class& x : rows[i]) largest = std::max(largest, mpq_class(abs(x)));
-    for (int j = 0; j < 6; ++j) out(i, j) = mpq_class(rows[i][j] / largest).get_d();
+    for (int j = 0; j < 6; ++j) out(i, j) = TruncatedRatio(rows[i][j], largest);
     out.row(i).normalize();
   }
   return out;

@@ -1,6 +1,7 @@
 // Span form to face form: known answers, exact against floating, and face form against LP.
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <random>
 #include <tuple>
@@ -600,6 +601,57 @@ TEST(DoubleDescriptionTest, ThinByRoundingIsJudgedAboutTheContactsCentroid) {
                                                       contact(Vector3(std::nextafter(0.1, 1.0), 0.7, 0.3),
                                                               Vector3(0, 1, 1))})),
             (std::vector<int>{3, 3, 3}));
+}
+
+
+// ToFaceForm rounds each row's entries divided by its largest without forming the rational
+// quotients; the doubles must be those of the quotients (mpq_get_d, which truncates), bit for bit,
+// since the library file stores them.
+TEST(DoubleDescriptionTest, UnitRowsAreTheRationalQuotientsRounded) {
+  std::mt19937_64 random(17);
+  auto integer = [&](int bits) -> mpz_class {
+    mpz_class z = 0;
+    for (int b = 0; b < bits; b += 32) z = (z << 32) + static_cast<unsigned>(random());
+    return mpz_class(z >> static_cast<mp_bitcnt_t>((bits + 31) / 32 * 32 - bits)) + 1;
+  };
+  auto entry = [&](int bits, int denominator_bits) -> mpq_class {
+    mpq_class x(integer(bits), denominator_bits > 0 ? integer(denominator_bits) : mpz_class(1));
+    x.canonicalize();
+    if (random() % 2 == 0) x = -x;
+    return random() % 7 == 0 ? mpq_class(0) : x;
+  };
+  internal::RationalFaceRows rows;
+  for (int t = 0; t < 3000; ++t) {
+    internal::RationalVector6 row;
+    const int spread = static_cast<int>(random() % 4);
+    for (mpq_class& x : row) {
+      const int bits = 1 + static_cast<int>(random() % (spread == 0 ? 8 : spread == 1 ? 64 : spread == 2 ? 300 : 1200));
+      x = entry(bits, random() % 2 == 0 ? 0 : 1 + static_cast<int>(random() % 200));
+    }
+    if (t % 5 == 0) row[t % 6] = -row[(t + 1) % 6];  // two largest entries of equal size
+    if (std::all_of(row.begin(), row.end(), [](const mpq_class& x) { return sgn(x) == 0; })) row[0] = 1;
+    rows.inequalities.push_back(row);
+  }
+  // Entries in the subnormal range of the quotient, and just above it.
+  rows.inequalities.push_back({mpq_class(mpz_class(1) << 1100), 1, -3, 0, 0, 0});
+  rows.inequalities.push_back({mpq_class(mpz_class(1) << 1010), 1, -3, mpq_class(1, 7), 0, 0});
+  rows.inequalities.push_back({mpq_class(1, mpz_class(1) << 900), mpq_class(1, 3), 0, 0, 0, -1});
+
+  RowMatrix expected(static_cast<Eigen::Index>(rows.inequalities.size()), 6);
+  for (std::size_t i = 0; i < rows.inequalities.size(); ++i) {
+    mpq_class largest = 0;
+    for (const mpq_class& x : rows.inequalities[i]) largest = std::max(largest, mpq_class(abs(x)));
+    for (int j = 0; j < 6; ++j) expected(static_cast<Eigen::Index>(i), j) = mpq_class(rows.inequalities[i][j] / largest).get_d();
+    expected.row(static_cast<Eigen::Index>(i)).normalize();
+  }
+  const RowMatrix unit = internal::ToFaceForm(rows).inequalities();
+  ASSERT_EQ(unit.rows(), expected.rows());
+  for (Eigen::Index i = 0; i < unit.rows(); ++i) {
+    for (int j = 0; j < 6; ++j) {
+      ASSERT_EQ(std::memcmp(&unit(i, j), &expected(i, j), sizeof(double)), 0)
+          << "row " << i << " entry " << j << ": " << unit(i, j) << " against " << expected(i, j);
+    }
+  }
 }
 
 }  // namespace
