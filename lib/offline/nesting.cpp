@@ -7,14 +7,15 @@
 #include "cfid/common/error.hpp"
 #include "cfid/offline/library.hpp"
 #include "offline/exact_face_form.hpp"
+#include "offline/exact_predicates.hpp"
 #include "offline/nesting_exact.hpp"
 
 namespace cfid {
 namespace {
 
-using internal::Dot;
+using internal::DotSign;
+using internal::IntegerVector6;
 using internal::RationalFaceRows;
-using internal::RationalVector6;
 
 // Unit roundoff of binary64.
 constexpr double kUnitRoundoff = 0x1p-53;
@@ -29,7 +30,7 @@ constexpr double kFloatingZero = 1e-6;
 
 // A formation's generators as the nesting test uses them: the stored double columns, the
 // bound on each column's products with exact unit rows, and (when first needed) the exact
-// generators.
+// generators, primitive integer vectors (ExactGenerators).
 class Generators {
  public:
   explicit Generators(const CompiledFormation& f)
@@ -46,22 +47,52 @@ class Generators {
   }
   [[nodiscard]] const GeneratorMatrix& columns() const { return formation_.span.generators; }
   [[nodiscard]] double error_bound(Eigen::Index k) const { return error_bound_[k]; }
-  [[nodiscard]] const RationalVector6& exact(Eigen::Index k) {
-    if (exact_.empty()) exact_ = internal::ExactGenerators(formation_.formation);
+  [[nodiscard]] const IntegerVector6& exact(Eigen::Index k) {
+    if (exact_.empty()) {
+      for (const internal::RationalVector6& h : internal::ExactGenerators(formation_.formation)) exact_.emplace_back(h);
+    }
     return exact_[static_cast<std::size_t>(k)];
   }
 
  private:
   const CompiledFormation& formation_;
   Eigen::VectorXd error_bound_;
-  std::vector<RationalVector6> exact_;
+  std::vector<IntegerVector6> exact_;
 };
 
-// A formation's exact face rows beside their rounding, row for row (ToFaceForm).
-struct ExactRows {
-  explicit ExactRows(RationalFaceRows exact) : rows(std::move(exact)), unit(internal::ToFaceForm(rows)) {}
-  RationalFaceRows rows;
-  FaceForm unit;
+// A formation's exact face rows beside their rounding, row for row (ToFaceForm), each row scaled
+// to a primitive integer vector when first needed: a sign is all the test asks, and integer dot
+// products skip the gcds of rational ones.
+class ExactRows {
+ public:
+  explicit ExactRows(RationalFaceRows exact) : ExactRows(std::move(exact), nullptr) {}
+  // `online` is the formation's OnlineFaceForm of `exact`, computed by this build: ToFaceForm of
+  // the same rows unless the cone is thin by rounding, whose online form has more equalities.
+  ExactRows(RationalFaceRows exact, const FaceForm* online)
+      : rows_(std::move(exact)),
+        unit_(online != nullptr && online->equalities().rows() == static_cast<Eigen::Index>(rows_.equalities.size()) &&
+                      online->inequalities().rows() == static_cast<Eigen::Index>(rows_.inequalities.size())
+                  ? *online
+                  : internal::ToFaceForm(rows_)),
+        inequalities_(rows_.inequalities.size()),
+        equalities_(rows_.equalities.size()) {}
+
+  [[nodiscard]] const FaceForm& unit() const { return unit_; }
+  [[nodiscard]] const IntegerVector6& inequality(Eigen::Index r) { return Integer(rows_.inequalities, inequalities_, r); }
+  [[nodiscard]] const IntegerVector6& equality(Eigen::Index r) { return Integer(rows_.equalities, equalities_, r); }
+
+ private:
+  static const IntegerVector6& Integer(const std::vector<internal::RationalVector6>& rows,
+                                       std::vector<std::optional<IntegerVector6>>& integers, Eigen::Index r) {
+    std::optional<IntegerVector6>& row = integers[static_cast<std::size_t>(r)];
+    if (!row.has_value()) row.emplace(internal::PrimitiveInteger(rows[static_cast<std::size_t>(r)]));
+    return *row;
+  }
+
+  RationalFaceRows rows_;
+  FaceForm unit_;
+  std::vector<std::optional<IntegerVector6>> inequalities_;
+  std::vector<std::optional<IntegerVector6>> equalities_;
 };
 
 enum class Verdict { kInside, kOutside, kUndecided };
@@ -72,7 +103,7 @@ enum class Verdict { kInside, kOutside, kUndecided };
 // left undecided. Without exact rows, an exact face form's equalities decide nothing: they may
 // be those of a cone thin by rounding (OnlineFaceForm), whose exact cone leaves their
 // hyperplane by up to 1e-12, more than the bound; its inequalities hold on the exact cone too.
-Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceRows* exact, bool floating) {
+Verdict Screen(Generators& generators, const FaceForm& face, ExactRows* exact, bool floating) {
   const RowMatrix& A = face.inequalities();
   const RowMatrix& E = face.equalities();
   bool undecided = false;
@@ -85,7 +116,7 @@ Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceR
         continue;
       }
       if (std::abs(E.row(r).dot(h)) > bound) return Verdict::kOutside;
-      if (exact != nullptr && sgn(Dot(exact->equalities[static_cast<std::size_t>(r)], generators.exact(k))) != 0) {
+      if (exact != nullptr && DotSign(exact->equality(r), generators.exact(k)) != 0) {
         return Verdict::kOutside;
       }
     }
@@ -94,7 +125,7 @@ Verdict Screen(Generators& generators, const FaceForm& face, const RationalFaceR
       if (v > bound) return Verdict::kOutside;
       if (v < -bound) continue;
       if (exact != nullptr) {
-        if (sgn(Dot(exact->inequalities[static_cast<std::size_t>(r)], generators.exact(k))) > 0) return Verdict::kOutside;
+        if (DotSign(exact->inequality(r), generators.exact(k)) > 0) return Verdict::kOutside;
       } else {
         undecided = undecided || !floating;
       }
@@ -118,7 +149,7 @@ bool Inside(const CompiledFormation& inner, Generators& inner_generators,
     if (verdict != Verdict::kUndecided) return verdict == Verdict::kInside;
     outer_rows.emplace(*internal::ExactFaceRows(outer.formation, internal::ExactMethod::kAuto));
   }
-  return Screen(inner_generators, outer_rows->unit, &outer_rows->rows, false) == Verdict::kInside;
+  return Screen(inner_generators, outer_rows->unit(), &*outer_rows, false) == Verdict::kInside;
 }
 
 }  // namespace
@@ -135,7 +166,7 @@ Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
   for (const CompiledFormation& f : formations) generators.emplace_back(f);
   std::vector<std::optional<ExactRows>> exact_rows(formations.size());
   for (std::size_t j = 0; j < formations.size(); ++j) {
-    if (rows[j].has_value()) exact_rows[j].emplace(std::move(*rows[j]));
+    if (rows[j].has_value()) exact_rows[j].emplace(std::move(*rows[j]), &formations[j].face);
   }
   std::vector<std::vector<std::uint32_t>> containers(formations.size());
   for (std::size_t i = 0; i < formations.size(); ++i) {
@@ -159,7 +190,7 @@ std::vector<std::vector<std::uint32_t>> ComputeNestedIn(const std::vector<Compil
     const std::size_t j = columns[c].outer;
     CFID_DEMAND(j < formations.size());
     std::optional<ExactRows> exact_rows;
-    if (columns[c].rows.has_value()) exact_rows.emplace(std::move(*columns[c].rows));
+    if (columns[c].rows.has_value()) exact_rows.emplace(std::move(*columns[c].rows), &formations[j].face);
     for (std::size_t i = 0; i < formations.size(); ++i) {
       if (i != j && Inside(formations[i], generators[i], formations[j], exact_rows)) {
         nested[c].push_back(static_cast<std::uint32_t>(i));

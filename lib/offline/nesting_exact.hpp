@@ -15,7 +15,9 @@ namespace cfid::internal {
 /// (ExactFaceRows) when at hand, or nullopt to have them computed if they are needed (only for
 /// formations compiled in exact arithmetic). When `known` is given, it is the nesting of the
 /// first `known->size()` formations, and only the pairs that involve a later one are decided.
-/// @pre `rows.size() == formations.size()`, `known` (if given) no larger
+/// @pre `rows.size() == formations.size()`, `known` (if given) no larger; a formation given with
+/// its rows has the face form this build makes of them, `OnlineFaceForm(formation, rows)`, whose
+/// rows the test reads beside the exact ones (as a compile or an Identifier's conversion makes it)
 [[nodiscard]] Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
                                      std::vector<std::optional<RationalFaceRows>> rows,
                                      const Nesting* known = nullptr);
@@ -30,7 +32,8 @@ struct NestingColumn {
 /// For each column, the formations i != outer of `formations` with `K_i ⊆ K_outer`, ascending:
 /// the pairs ComputeNesting decides for those outer formations, decided the same way, so that
 /// processes that each hold some formations' exact rows can decide their columns apart.
-/// @pre every `outer` is below `formations.size()`
+/// @pre every `outer` is below `formations.size()`; an outer formation given with its rows has
+/// the face form `OnlineFaceForm(formation, rows)`, as in ComputeNesting
 [[nodiscard]] std::vector<std::vector<std::uint32_t>> ComputeNestedIn(
     const std::vector<CompiledFormation>& formations, std::vector<NestingColumn> columns);
 
