@@ -1,6 +1,7 @@
 // Span form to face form: known answers, exact against floating, and face form against LP.
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <cmath>
 #include <random>
@@ -17,6 +18,7 @@
 #include "cfid/offline/library.hpp"
 #include "cfid/online/lp.hpp"
 #include "offline/exact_face_form.hpp"
+#include "support/collinear_contacts.hpp"
 #include "support/eigen_compare.hpp"
 #include "support/evaluation_sets.hpp"
 #include "support/random_formations.hpp"
@@ -521,15 +523,8 @@ TEST(DoubleDescriptionTest, DominantFaceFormsAreEachContactsInOrder) {
 // 5-dimensional cone the contacts describe; the exact rows stay the sliver's; a cone as thin
 // in the geometry itself (the middle point 1e-8 off the line) stays 6-dimensional.
 TEST(DoubleDescriptionTest, ContactsCollinearToRoundingGiveTheConeTheyDescribe) {
-  const double mu = 0.74726486505679901;
-  const Vector3 p0(4.1535083940006343, 2.2021661570221038, 2.9787552900952883);
-  const Vector3 p1(3.2923451131748953, -1.6964356688754569, -1.4789488133757198);
-  const Vector3 p2(3.5431607108963652, -0.56095977363883642, -0.18063321623894821);
-  const Vector3 n0(0.58552838916173067, -0.39645260630829954, 0.70709393749135285);
-  const Vector3 n1(0.51494131911780794, -0.044818100541816598, 0.8560530215641059);
-  const Vector3 n2(0.54831225385999427, 0.44911387823836324, 0.70544340427894692);
-  const ContactFormation formation(
-      "collinear", {PointContact(p0, n0, mu, 4), PointContact(p1, n1, mu, 4), PointContact(p2, n2, mu, 4)});
+  const std::array<Contact, 3> collinear = testing::CollinearToRoundingContacts();
+  const ContactFormation formation("collinear", {collinear[0], collinear[1], collinear[2]});
   ASSERT_TRUE(internal::ExactFaceRows(formation, internal::ExactMethod::kAuto)->equalities.empty());
 
   const GeneratorMatrix H = MakeSpanForm(formation).generators.colwise().normalized();
@@ -550,9 +545,9 @@ TEST(DoubleDescriptionTest, ContactsCollinearToRoundingGiveTheConeTheyDescribe) 
   CompileLibrary({formation}).Save(path);
   EXPECT_EQ(Library::Load(path).formations()[0].face.dimension(), 5);
 
-  const Vector3 off = p2 + 1e-8 * (p1 - p0).cross(n2).normalized();
-  const ContactFormation thin(
-      "thin", {PointContact(p0, n0, mu, 4), PointContact(p1, n1, mu, 4), PointContact(off, n2, mu, 4)});
+  Contact off = collinear[2];
+  off.point += 1e-8 * (collinear[1].point - collinear[0].point).cross(collinear[2].normal).normalized();
+  const ContactFormation thin("thin", {collinear[0], collinear[1], off});
   EXPECT_EQ(ComputeFaceForm(thin).dimension(), 6);
 }
 

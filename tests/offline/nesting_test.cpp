@@ -3,6 +3,7 @@
 // floating libraries; and the relation's own checks.
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "cfid/model/contact.hpp"
 #include "cfid/offline/library.hpp"
 #include "cfid/offline/nesting.hpp"
+#include "support/collinear_contacts.hpp"
 #include "support/evaluation_sets.hpp"
 #include "support/test_files.hpp"
 
@@ -165,28 +167,15 @@ TEST(NestingTest, ComputeNestingAgreesWithTheCompile) {
 // equalities: the nesting must read its exact rows beside their own rounding, not beside the
 // online form's rows. Its own contacts' cones lie on its facets, where only the exact rows decide.
 TEST(NestingTest, AConeThinByRoundingContainsItsContactsByItsExactRows) {
-  const double mu = 0.74726486505679901;
-  const Vector3 p0(4.1535083940006343, 2.2021661570221038, 2.9787552900952883);
-  const Vector3 p1(3.2923451131748953, -1.6964356688754569, -1.4789488133757198);
-  const Vector3 p2(3.5431607108963652, -0.56095977363883642, -0.18063321623894821);
-  const Vector3 n0(0.58552838916173067, -0.39645260630829954, 0.70709393749135285);
-  const Vector3 n1(0.51494131911780794, -0.044818100541816598, 0.8560530215641059);
-  const Vector3 n2(0.54831225385999427, 0.44911387823836324, 0.70544340427894692);
-  auto contact = [&](const Vector3& point, const Vector3& normal) {
-    Contact c;
-    c.type = ContactType::kB;
-    c.point = point;
-    c.normal = normal;
-    c.mu = mu;
-    c.pyramid_sides = 4;
-    return c;
-  };
+  const std::array<Contact, 3> c = testing::CollinearToRoundingContacts();
+  Contact reversed = c[0];
+  reversed.normal = -reversed.normal;
   const Library library = CompileLibrary({
-      ContactFormation("collinear", {contact(p0, n0), contact(p1, n1), contact(p2, n2)}),
-      ContactFormation("p0", {contact(p0, n0)}),
-      ContactFormation("p2", {contact(p2, n2)}),
-      ContactFormation("p0-p1", {contact(p0, n0), contact(p1, n1)}),
-      ContactFormation("p0-reversed", {contact(p0, -n0)}),
+      ContactFormation("collinear", {c[0], c[1], c[2]}),
+      ContactFormation("p0", {c[0]}),
+      ContactFormation("p2", {c[2]}),
+      ContactFormation("p0-p1", {c[0], c[1]}),
+      ContactFormation("p0-reversed", {reversed}),
   });
   ASSERT_EQ(library.formations()[IndexOf(library, "collinear")].face.dimension(), 5);
   const Nesting& n = library.nesting();
