@@ -157,20 +157,19 @@ int Count(std::size_t items) {
   return static_cast<int>(items);
 }
 
-// Every rank's bytes on every rank, in rank order.
-std::vector<std::string> AllGather(const std::string& mine, int ranks) {
-  const int my_count = Count(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(ranks));
-  MPI_Allgather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+// The offset of each rank's part in the concatenation of parts of `counts` items.
+std::vector<int> Offsets(const std::vector<int>& counts) {
   std::vector<int> offsets(counts.size());
   std::size_t total = 0;
   for (std::size_t r = 0; r < counts.size(); ++r) {
     offsets[r] = Count(total);
     total += static_cast<std::size_t>(counts[r]);
   }
-  std::string all(total, '\0');
-  MPI_Allgatherv(mine.data(), my_count, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR,
-                 MPI_COMM_WORLD);
+  return offsets;
+}
+
+// The concatenation `all` cut into each rank's part.
+std::vector<std::string> Parts(const std::string& all, const std::vector<int>& counts, const std::vector<int>& offsets) {
   std::vector<std::string> parts;
   for (std::size_t r = 0; r < counts.size(); ++r) {
     parts.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(counts[r])));
@@ -178,21 +177,27 @@ std::vector<std::string> AllGather(const std::string& mine, int ranks) {
   return parts;
 }
 
-// Every rank's numbers on rank 0, concatenated in rank order (empty elsewhere).
-std::vector<std::uint32_t> GatherToRoot(const std::vector<std::uint32_t>& mine, int ranks, int rank) {
+// Every rank's bytes on every rank, in rank order.
+std::vector<std::string> AllGather(const std::string& mine, int ranks) {
   const int my_count = Count(mine.size());
-  std::vector<int> counts(rank == 0 ? static_cast<std::size_t>(ranks) : 0);
+  std::vector<int> counts(static_cast<std::size_t>(ranks));
+  MPI_Allgather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+  const std::vector<int> offsets = Offsets(counts);
+  std::string all(counts.empty() ? 0 : static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()), '\0');
+  MPI_Allgatherv(mine.data(), my_count, MPI_CHAR, all.data(), counts.data(), offsets.data(), MPI_CHAR,
+                 MPI_COMM_WORLD);
+  return Parts(all, counts, offsets);
+}
+
+// Every rank's items on rank 0 (`all`, in rank order, and each rank's count); empty elsewhere.
+template <typename Items>
+void GatherToRoot(const Items& mine, MPI_Datatype type, int ranks, int rank, Items& all, std::vector<int>& counts) {
+  const int my_count = Count(mine.size());
+  counts.assign(rank == 0 ? static_cast<std::size_t>(ranks) : 0, 0);
   MPI_Gather(&my_count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::vector<int> offsets(counts.size());
-  std::size_t total = 0;
-  for (std::size_t r = 0; r < counts.size(); ++r) {
-    offsets[r] = Count(total);
-    total += static_cast<std::size_t>(counts[r]);
-  }
-  std::vector<std::uint32_t> all(total);
-  MPI_Gatherv(mine.data(), my_count, MPI_UINT32_T, all.data(), counts.data(), offsets.data(), MPI_UINT32_T, 0,
-              MPI_COMM_WORLD);
-  return all;
+  const std::vector<int> offsets = Offsets(counts);
+  all.resize(counts.empty() ? 0 : static_cast<std::size_t>(offsets.back()) + static_cast<std::size_t>(counts.back()));
+  MPI_Gatherv(mine.data(), my_count, type, all.data(), counts.data(), offsets.data(), type, 0, MPI_COMM_WORLD);
 }
 
 constexpr int kRequestTag = 10;  // a rank asks rank 0 for a formation: 1 if it failed, else 0
@@ -322,26 +327,22 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
   const std::vector<std::uint32_t> owner = CompileHandedOut(mpi, hypotheses, options, share, failure);
   Agree(mpi, failure);
 
-  // The formations in file order on every rank: rank r compiled those it owns, in file order.
-  const std::vector<std::string> parts = AllGather(SerializeFormations(share.formations()), mpi.size());
-  std::vector<CompiledFormation> all;
+  // Every formation's cone dimension on every rank, a byte each: of the formations the other
+  // ranks compiled the nesting needs no more, so no rank but the one that writes holds them all.
+  std::string my_dimensions;
+  for (const CompiledFormation& f : share.formations()) my_dimensions.push_back(static_cast<char>(f.face.dimension()));
+  const std::vector<std::string> dimension_parts = AllGather(my_dimensions, mpi.size());
+  std::vector<int> dimensions(hypotheses.size());
   Try(failure, kNoFormation, [&] {
-    std::vector<std::vector<CompiledFormation>> received;
-    for (std::size_t r = 0; r < ranks; ++r) {
-      received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
-    }
     std::vector<std::size_t> taken(ranks, 0);
-    all.reserve(hypotheses.size());
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-      all.push_back(std::move(received.at(owner[i]).at(taken[owner[i]]++)));
-    }
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) dimensions[i] = dimension_parts.at(owner[i]).at(taken[owner[i]]++);
   });
   Agree(mpi, failure);
 
   // Each rank's nesting columns, as (formation, count, formations inside it ...), to rank 0.
   std::vector<std::uint32_t> columns;
   Try(failure, kNoFormation, [&] {
-    const std::vector<std::vector<std::uint32_t>> nested = share.NestedIn(all);
+    const std::vector<std::vector<std::uint32_t>> nested = share.NestedIn(hypotheses, dimensions);
     for (std::size_t k = 0; k < nested.size(); ++k) {
       columns.push_back(static_cast<std::uint32_t>(share.indices()[k]));
       columns.push_back(static_cast<std::uint32_t>(nested[k].size()));
@@ -349,10 +350,28 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
     }
   });
   Agree(mpi, failure);
-  const std::vector<std::uint32_t> gathered = GatherToRoot(columns, mpi.size(), mpi.rank());
+  std::vector<std::uint32_t> gathered;
+  std::vector<int> column_counts;
+  GatherToRoot(columns, MPI_UINT32_T, mpi.size(), mpi.rank(), gathered, column_counts);
+  // The compiled formations, in the library file's records, to rank 0, which writes the library.
+  std::string records;
+  std::vector<int> record_counts;
+  GatherToRoot(SerializeFormations(share.formations()), MPI_CHAR, mpi.size(), mpi.rank(), records, record_counts);
 
   Try(failure, kNoFormation, [&] {
     if (rank != 0) return;
+    // Rank r compiled the formations it owns, in file order.
+    const std::vector<std::string> parts = Parts(records, record_counts, Offsets(record_counts));
+    std::vector<std::vector<CompiledFormation>> received;
+    for (std::size_t r = 0; r < ranks; ++r) {
+      received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
+    }
+    std::vector<std::size_t> taken(ranks, 0);
+    std::vector<CompiledFormation> all;
+    all.reserve(hypotheses.size());
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+      all.push_back(std::move(received.at(owner[i]).at(taken[owner[i]]++)));
+    }
     std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
     for (std::size_t at = 0; at < gathered.size();) {
       const std::uint32_t j = gathered[at];

@@ -406,7 +406,10 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses, const Co
     share.Compile(hypotheses[i], i, options);
     if (options.progress) options.progress(i + 1, hypotheses.size(), hypotheses[i].name());
   }
-  return AssembleLibrary(share.formations(), share.NestedIn(share.formations()), options.dominant_share);
+  std::vector<int> dimensions;
+  dimensions.reserve(share.formations().size());
+  for (const CompiledFormation& f : share.formations()) dimensions.push_back(f.face.dimension());
+  return AssembleLibrary(share.formations(), share.NestedIn(hypotheses, dimensions), options.dominant_share);
 }
 
 struct FormationShare::ExactRows {
@@ -443,16 +446,21 @@ void FormationShare::Compile(const ContactFormation& formation, std::size_t inde
   rows_->rows.push_back(std::move(rows));
 }
 
-std::vector<std::vector<std::uint32_t>> FormationShare::NestedIn(const std::vector<CompiledFormation>& all) const {
+std::vector<std::vector<std::uint32_t>> FormationShare::NestedIn(const std::vector<ContactFormation>& hypotheses,
+                                                                 const std::vector<int>& dimensions) const {
+  CFID_THROW_UNLESS(dimensions.size() == hypotheses.size(),
+                    std::to_string(dimensions.size()) + " cone dimensions for the " +
+                        std::to_string(hypotheses.size()) + " hypotheses of the compile");
   std::vector<internal::NestingColumn> columns;
   columns.reserve(indices_.size());
   for (std::size_t k = 0; k < indices_.size(); ++k) {
-    CFID_THROW_UNLESS(indices_[k] < all.size(), "formation index " + std::to_string(indices_[k]) +
-                                                    " of the share is beyond the " + std::to_string(all.size()) +
-                                                    " formations of the compile");
-    columns.push_back(internal::NestingColumn{indices_[k], rows_->rows[k]});
+    CFID_THROW_UNLESS(indices_[k] < hypotheses.size(), "formation index " + std::to_string(indices_[k]) +
+                                                           " of the share is beyond the " +
+                                                           std::to_string(hypotheses.size()) +
+                                                           " formations of the compile");
+    columns.push_back(internal::NestingColumn{&formations_[k], indices_[k], rows_->rows[k]});
   }
-  return internal::ComputeNestedIn(all, std::move(columns));
+  return internal::ComputeNestedIn(hypotheses, dimensions, std::move(columns));
 }
 
 std::string SerializeFormations(const std::vector<CompiledFormation>& formations) {

@@ -28,34 +28,35 @@ constexpr double kErrorBoundFactor = 64 * kUnitRoundoff;
 // generator within this of the generator's norm counts as zero.
 constexpr double kFloatingZero = 1e-6;
 
-// A formation's generators as the nesting test uses them: the stored double columns, the
-// bound on each column's products with exact unit rows, and (when first needed) the exact
-// generators, primitive integer vectors (ExactGenerators).
+// A formation's generators as the nesting test uses them: its span form's double columns
+// (MakeSpanForm), the bound on each column's products with exact unit rows, and (when first
+// needed) the exact generators, primitive integer vectors (ExactGenerators).
 class Generators {
  public:
-  explicit Generators(const CompiledFormation& f)
-      : formation_(f), error_bound_(f.span.generators.cols()) {
+  Generators(const ContactFormation& formation, GeneratorMatrix columns)
+      : formation_(formation), columns_(std::move(columns)), error_bound_(columns_.cols()) {
     Eigen::Index k = 0;
-    for (const Contact& contact : f.formation.contacts()) {
+    for (const Contact& contact : formation.contacts()) {
       const Eigen::Matrix3Xd edges = FrictionPyramidEdges(contact);
       for (Eigen::Index e = 0; e < edges.cols(); ++e, ++k) {
         error_bound_[k] = kErrorBoundFactor * (contact.point.cwiseAbs().maxCoeff() * edges.col(e).lpNorm<1>() +
-                                               f.span.generators.col(k).lpNorm<1>());
+                                               columns_.col(k).lpNorm<1>());
       }
     }
-    CFID_DEMAND(k == f.span.generators.cols());
+    CFID_DEMAND(k == columns_.cols());
   }
-  [[nodiscard]] const GeneratorMatrix& columns() const { return formation_.span.generators; }
+  [[nodiscard]] const GeneratorMatrix& columns() const { return columns_; }
   [[nodiscard]] double error_bound(Eigen::Index k) const { return error_bound_[k]; }
   [[nodiscard]] const IntegerVector6& exact(Eigen::Index k) {
     if (exact_.empty()) {
-      for (const internal::RationalVector6& h : internal::ExactGenerators(formation_.formation)) exact_.emplace_back(h);
+      for (const internal::RationalVector6& h : internal::ExactGenerators(formation_)) exact_.emplace_back(h);
     }
     return exact_[static_cast<std::size_t>(k)];
   }
 
  private:
-  const CompiledFormation& formation_;
+  const ContactFormation& formation_;
+  GeneratorMatrix columns_;
   Eigen::VectorXd error_bound_;
   std::vector<IntegerVector6> exact_;
 };
@@ -134,13 +135,14 @@ Verdict Screen(Generators& generators, const FaceForm& face, ExactRows* exact, b
   return undecided ? Verdict::kUndecided : Verdict::kInside;
 }
 
-// Whether every generator of `inner` satisfies the face form of `outer`. `outer_rows` are outer's
-// exact rows, computed here if missing and needed. The stored rows screen first; where they
-// cannot decide, the exact rows and their own rounding do, since a library written by another
-// build need not list its facets in the order the exact conversion here produces.
-bool Inside(const CompiledFormation& inner, Generators& inner_generators,
-            const CompiledFormation& outer, std::optional<ExactRows>& outer_rows) {
-  if (inner.face.dimension() > outer.face.dimension()) return false;
+// Whether every generator of a cone of dimension `inner_dimension` satisfies the face form of
+// `outer`. `outer_rows` are outer's exact rows, computed here if missing and needed. The stored
+// rows screen first; where they cannot decide, the exact rows and their own rounding do, since a
+// library written by another build need not list its facets in the order the exact conversion
+// here produces.
+bool Inside(int inner_dimension, Generators& inner_generators, const CompiledFormation& outer,
+            std::optional<ExactRows>& outer_rows) {
+  if (inner_dimension > outer.face.dimension()) return false;
   if (outer.arithmetic == Arithmetic::kFloating) {
     return Screen(inner_generators, outer.face, nullptr, true) == Verdict::kInside;
   }
@@ -163,7 +165,7 @@ Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
   CFID_DEMAND(settled <= formations.size());
   std::vector<Generators> generators;
   generators.reserve(formations.size());
-  for (const CompiledFormation& f : formations) generators.emplace_back(f);
+  for (const CompiledFormation& f : formations) generators.emplace_back(f.formation, f.span.generators);
   std::vector<std::optional<ExactRows>> exact_rows(formations.size());
   for (std::size_t j = 0; j < formations.size(); ++j) {
     if (rows[j].has_value()) exact_rows[j].emplace(std::move(*rows[j]), &formations[j].face);
@@ -173,26 +175,30 @@ Nesting ComputeNesting(const std::vector<CompiledFormation>& formations,
     for (std::size_t j = 0; j < formations.size(); ++j) {
       const bool inside = i < settled && j < settled
                               ? i != j && known->Contains(j, i)
-                              : i != j && Inside(formations[i], generators[i], formations[j], exact_rows[j]);
+                              : i != j && Inside(formations[i].face.dimension(), generators[i], formations[j],
+                                                 exact_rows[j]);
       if (inside) containers[i].push_back(static_cast<std::uint32_t>(j));
     }
   }
   return Nesting(std::move(containers));
 }
 
-std::vector<std::vector<std::uint32_t>> ComputeNestedIn(const std::vector<CompiledFormation>& formations,
+std::vector<std::vector<std::uint32_t>> ComputeNestedIn(const std::vector<ContactFormation>& formations,
+                                                        const std::vector<int>& dimensions,
                                                         std::vector<NestingColumn> columns) {
+  CFID_DEMAND(dimensions.size() == formations.size());
   std::vector<Generators> generators;
   generators.reserve(formations.size());
-  for (const CompiledFormation& f : formations) generators.emplace_back(f);
+  for (const ContactFormation& f : formations) generators.emplace_back(f, MakeSpanForm(f).generators);
   std::vector<std::vector<std::uint32_t>> nested(columns.size());
   for (std::size_t c = 0; c < columns.size(); ++c) {
-    const std::size_t j = columns[c].outer;
-    CFID_DEMAND(j < formations.size());
+    const std::size_t j = columns[c].index;
+    CFID_DEMAND(j < formations.size() && columns[c].outer != nullptr);
+    const CompiledFormation& outer = *columns[c].outer;
     std::optional<ExactRows> exact_rows;
-    if (columns[c].rows.has_value()) exact_rows.emplace(std::move(*columns[c].rows), &formations[j].face);
+    if (columns[c].rows.has_value()) exact_rows.emplace(std::move(*columns[c].rows), &outer.face);
     for (std::size_t i = 0; i < formations.size(); ++i) {
-      if (i != j && Inside(formations[i], generators[i], formations[j], exact_rows)) {
+      if (i != j && Inside(dimensions[i], generators[i], outer, exact_rows)) {
         nested[c].push_back(static_cast<std::uint32_t>(i));
       }
     }

@@ -28,7 +28,8 @@ namespace {
 // What a message between the compiling process and a worker carries.
 enum class Kind : std::uint8_t {
   kCompile,         // to a worker: compile the hypothesis at `index`
-  kNest,            // to a worker: the payload is every formation; decide your nesting columns
+  kNest,            // to a worker: the payload is every formation's cone dimension, a byte each;
+                    // decide your nesting columns
   kCompiled,        // from a worker: the payload is the formation at `index` (one record)
   kNested,          // from a worker: the payload is its columns (index, count, indices ...)
   kInputError,      // from a worker: cfid::Error at `index`; the payload is its message
@@ -135,8 +136,8 @@ bool SendFailure(int fd, std::uint64_t index) {
       }
     } else {
       try {
-        const std::vector<std::vector<std::uint32_t>> nested =
-            share.NestedIn(ParseFormations(message.payload, "formations sent to a compile worker"));
+        const std::vector<int> dimensions(message.payload.begin(), message.payload.end());
+        const std::vector<std::vector<std::uint32_t>> nested = share.NestedIn(hypotheses, dimensions);
         std::string columns;
         for (std::size_t k = 0; k < nested.size(); ++k) {
           AppendU32(columns, static_cast<std::uint32_t>(share.indices()[k]));
@@ -316,10 +317,13 @@ Library CompileInProcesses(const std::vector<ContactFormation>& hypotheses, cons
   std::vector<CompiledFormation> formations;
   formations.reserve(n);
   for (std::optional<CompiledFormation>& f : compiled) formations.push_back(std::move(*f));
-  const std::string all = SerializeFormations(formations);
+  // A worker has the hypotheses (the parent's, forked) and its own formations: of the others'
+  // the nesting needs only their dimensions.
+  std::string dimensions;
+  for (const CompiledFormation& f : formations) dimensions.push_back(static_cast<char>(f.face.dimension()));
   const std::string doing = "deciding the nesting of the cones";
   for (std::size_t w = 0; w < pool.size(); ++w) {
-    if (owns_some[w]) pool.Post(w, Kind::kNest, 0, all, doing);
+    if (owns_some[w]) pool.Post(w, Kind::kNest, 0, dimensions, doing);
   }
   std::vector<std::vector<std::uint32_t>> nested_in(n);
   for (std::size_t w = 0; w < pool.size(); ++w) {

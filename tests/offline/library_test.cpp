@@ -655,8 +655,8 @@ TEST(LibraryTest, ParallelCompileReportsProgressOnTheCallingThread) {
 }
 
 // The pieces an MPI compile is made of: two shares (even and odd formations), their formations
-// through the file's records, each share's nesting columns, then AssembleLibrary, give the
-// library CompileLibrary gives.
+// through the file's records, each share's nesting columns from the hypotheses and every cone's
+// dimension alone, then AssembleLibrary, give the library CompileLibrary gives.
 TEST(LibraryTest, SharesAssembleToTheCompiledLibrary) {
   const std::vector<ContactFormation> hypotheses = PaperHypotheses();
   FormationShare shares[2];
@@ -667,9 +667,12 @@ TEST(LibraryTest, SharesAssembleToTheCompiledLibrary) {
   }
   std::vector<CompiledFormation> all;
   for (std::size_t i = 0; i < hypotheses.size(); ++i) all.push_back(received[i % 2][i / 2]);
+  std::vector<int> dimensions;
+  for (const CompiledFormation& f : all) dimensions.push_back(f.face.dimension());
   std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
   for (const FormationShare& share : shares) {
-    const std::vector<std::vector<std::uint32_t>> columns = share.NestedIn(all);
+    EXPECT_TRUE(ThrowsErrorWith([&] { (void)share.NestedIn(hypotheses, {6, 6}); }, {"2 cone dimensions", "9 hypotheses"}));
+    const std::vector<std::vector<std::uint32_t>> columns = share.NestedIn(hypotheses, dimensions);
     ASSERT_EQ(columns.size(), share.indices().size());
     for (std::size_t k = 0; k < columns.size(); ++k) nested_in[share.indices()[k]] = columns[k];
   }

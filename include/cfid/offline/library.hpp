@@ -134,10 +134,10 @@ void CheckCompileInput(const std::vector<ContactFormation>& hypotheses, const Co
                                      const CompileOptions& options = {});
 
 /// The formations one process compiles when a compile is shared among processes (`cfid
-/// compile` under MPI gives each rank some): their compiled form, which goes to the others in
-/// the library file's formation records (SerializeFormations), and their exact face rows, which
-/// only the nesting test needs and which stay here, so that this process decides the nesting's
-/// pairs whose outer cone is one of its own (NestedIn).
+/// compile` under MPI gives each rank some): their compiled form, which goes to the process
+/// that writes the library in the library file's formation records (SerializeFormations), and
+/// their exact face rows, which only the nesting test needs and which stay here, so that this
+/// process decides the nesting's pairs whose outer cone is one of its own (NestedIn).
 class FormationShare {
  public:
   FormationShare(const FormationShare&) = delete;
@@ -161,11 +161,16 @@ class FormationShare {
   [[nodiscard]] const std::vector<CompiledFormation>& formations() const { return formations_; }
 
   /// The nesting's pairs whose outer cone is one of this share's: for the k-th formation of the
-  /// share, the indices i != indices()[k] of `all` with `K_i ⊆ K_outer`, ascending.
-  /// @param all every formation of the compile in file order (so `all[indices()[k]]` is
-  ///   `formations()[k]`, for instance as received through ParseFormations)
-  /// @throws cfid::Error if an index of the share is not below `all.size()`.
-  [[nodiscard]] std::vector<std::vector<std::uint32_t>> NestedIn(const std::vector<CompiledFormation>& all) const;
+  /// share, the indices i != indices()[k] of `hypotheses` with `K_i ⊆ K_outer`, ascending. Of
+  /// the formations other processes compiled it needs only their cones' dimensions, so a
+  /// process never holds the whole compile.
+  /// @param hypotheses every hypothesis of the compile, in file order (`hypotheses[indices()[k]]`
+  ///   is the one compiled into `formations()[k]`)
+  /// @param dimensions `dimensions[i]`: the dimension of hypothesis i's compiled cone
+  ///   (`CompiledFormation::face.dimension()`)
+  /// @throws cfid::Error if the two sizes differ, or an index of the share is not below them.
+  [[nodiscard]] std::vector<std::vector<std::uint32_t>> NestedIn(const std::vector<ContactFormation>& hypotheses,
+                                                                 const std::vector<int>& dimensions) const;
 
  private:
   struct ExactRows;
