@@ -12,6 +12,7 @@
 #include <new>
 #include <optional>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cfid/common/error.hpp"
@@ -200,6 +201,17 @@ void GatherToRoot(const Items& mine, MPI_Datatype type, int ranks, int rank, Ite
   MPI_Gatherv(mine.data(), my_count, type, all.data(), counts.data(), offsets.data(), type, 0, MPI_COMM_WORLD);
 }
 
+// Each rank's items (of the formations it owns, in file order) in file order: item i from the
+// part of rank owner[i].
+template <typename Part>
+std::vector<typename Part::value_type> InFileOrder(const std::vector<std::uint32_t>& owner, std::vector<Part> parts) {
+  std::vector<std::size_t> taken(parts.size(), 0);
+  std::vector<typename Part::value_type> items;
+  items.reserve(owner.size());
+  for (const std::uint32_t r : owner) items.push_back(std::move(parts.at(r).at(taken.at(r)++)));
+  return items;
+}
+
 constexpr int kRequestTag = 10;  // a rank asks rank 0 for a formation: 1 if it failed, else 0
 constexpr int kIndexTag = 11;    // rank 0's answer: a formation's index, or n for "none left"
 
@@ -329,13 +341,12 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
 
   // Every formation's cone dimension on every rank, a byte each: of the formations the other
   // ranks compiled the nesting needs no more, so no rank but the one that writes holds them all.
-  std::string my_dimensions;
-  for (const CompiledFormation& f : share.formations()) my_dimensions.push_back(static_cast<char>(f.face.dimension()));
-  const std::vector<std::string> dimension_parts = AllGather(my_dimensions, mpi.size());
-  std::vector<int> dimensions(hypotheses.size());
+  const std::vector<int> my_dimensions = ConeDimensions(share.formations());
+  const std::vector<std::string> dimension_parts =
+      AllGather(std::string(my_dimensions.begin(), my_dimensions.end()), mpi.size());
+  std::vector<int> dimensions;
   Try(failure, kNoFormation, [&] {
-    std::vector<std::size_t> taken(ranks, 0);
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) dimensions[i] = dimension_parts.at(owner[i]).at(taken[owner[i]]++);
+    for (const char d : InFileOrder(owner, dimension_parts)) dimensions.push_back(d);
   });
   Agree(mpi, failure);
 
@@ -360,18 +371,12 @@ void CompileShared(MpiSession& mpi, const std::string& hypotheses_path, const st
 
   Try(failure, kNoFormation, [&] {
     if (rank != 0) return;
-    // Rank r compiled the formations it owns, in file order.
     const std::vector<std::string> parts = Parts(records, record_counts, Offsets(record_counts));
     std::vector<std::vector<CompiledFormation>> received;
     for (std::size_t r = 0; r < ranks; ++r) {
       received.push_back(ParseFormations(parts[r], "formations from MPI rank " + std::to_string(r)));
     }
-    std::vector<std::size_t> taken(ranks, 0);
-    std::vector<CompiledFormation> all;
-    all.reserve(hypotheses.size());
-    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-      all.push_back(std::move(received.at(owner[i]).at(taken[owner[i]]++)));
-    }
+    std::vector<CompiledFormation> all = InFileOrder(owner, std::move(received));
     std::vector<std::vector<std::uint32_t>> nested_in(hypotheses.size());
     for (std::size_t at = 0; at < gathered.size();) {
       const std::uint32_t j = gathered[at];

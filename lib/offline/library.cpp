@@ -406,10 +406,8 @@ Library CompileLibrary(const std::vector<ContactFormation>& hypotheses, const Co
     share.Compile(hypotheses[i], i, options);
     if (options.progress) options.progress(i + 1, hypotheses.size(), hypotheses[i].name());
   }
-  std::vector<int> dimensions;
-  dimensions.reserve(share.formations().size());
-  for (const CompiledFormation& f : share.formations()) dimensions.push_back(f.face.dimension());
-  return AssembleLibrary(share.formations(), share.NestedIn(hypotheses, dimensions), options.dominant_share);
+  return AssembleLibrary(share.formations(), share.NestedIn(hypotheses, ConeDimensions(share.formations())),
+                         options.dominant_share);
 }
 
 struct FormationShare::ExactRows {
@@ -461,6 +459,13 @@ std::vector<std::vector<std::uint32_t>> FormationShare::NestedIn(const std::vect
     columns.push_back(internal::NestingColumn{&formations_[k], indices_[k], rows_->rows[k]});
   }
   return internal::ComputeNestedIn(hypotheses, dimensions, std::move(columns));
+}
+
+std::vector<int> ConeDimensions(const std::vector<CompiledFormation>& formations) {
+  std::vector<int> dimensions;
+  dimensions.reserve(formations.size());
+  for (const CompiledFormation& f : formations) dimensions.push_back(f.face.dimension());
+  return dimensions;
 }
 
 std::string SerializeFormations(const std::vector<CompiledFormation>& formations) {

@@ -319,8 +319,8 @@ Library CompileInProcesses(const std::vector<ContactFormation>& hypotheses, cons
   for (std::optional<CompiledFormation>& f : compiled) formations.push_back(std::move(*f));
   // A worker has the hypotheses (the parent's, forked) and its own formations: of the others'
   // the nesting needs only their dimensions.
-  std::string dimensions;
-  for (const CompiledFormation& f : formations) dimensions.push_back(static_cast<char>(f.face.dimension()));
+  const std::vector<int> cone_dimensions = ConeDimensions(formations);
+  const std::string dimensions(cone_dimensions.begin(), cone_dimensions.end());
   const std::string doing = "deciding the nesting of the cones";
   for (std::size_t w = 0; w < pool.size(); ++w) {
     if (owns_some[w]) pool.Post(w, Kind::kNest, 0, dimensions, doing);

@@ -179,6 +179,10 @@ class FormationShare {
   std::unique_ptr<ExactRows> rows_;  // one entry per formation; empty for floating arithmetic
 };
 
+/// Each formation's cone dimension (`face.dimension()`), in order: what FormationShare::NestedIn
+/// needs of the formations other processes compiled.
+[[nodiscard]] std::vector<int> ConeDimensions(const std::vector<CompiledFormation>& formations);
+
 /// Compiled formations as the library file stores them (its formation records, after a count;
 /// docs/library-format.md), for sending between processes.
 [[nodiscard]] std::string SerializeFormations(const std::vector<CompiledFormation>& formations);
